@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.20)
+project(motionedit VERSION 0.1.0 LANGUAGES CXX)
+
+# One build for the whole project. Targets:
+#   motionedit_motion   plain C++ motion representation and file formats (no LibTorch;
+#                       the thin client links it)
+#   motionedit_softdtw  Soft-DTW targets (plain C++ + Eigen, SIMD variants)
+#   motionedit_data     synthetic edit dataset and dataset files (plain C++)
+#   motionedit_model    the LibTorch model library (precompiled header)
+#   motionedit-train    model-side tool;  motionedit  user-facing CLI
+option(MOTIONEDIT_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(MOTIONEDIT_BUILD_BENCHES "Build benchmarks" ON)
+option(MOTIONEDIT_WITH_TORCH "Build the LibTorch model library and tools" ON)
+option(MOTIONEDIT_CUDA "Build the model against a CUDA LibTorch" OFF)
+option(MOTIONEDIT_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+  message(STATUS "Using ccache: ${CCACHE_PROGRAM}")
+endif()
+
+if(MOTIONEDIT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+find_package(absl REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+include_directories(${PROJECT_SOURCE_DIR})
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_subdirectory(model)
+add_subdirectory(client)
+
+if(MOTIONEDIT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

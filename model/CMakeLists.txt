@@ -1,0 +1,33 @@
+file(READ ${PROJECT_SOURCE_DIR}/assets/skeleton/default.json MOTIONEDIT_DEFAULT_SKELETON_JSON)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/assets/skeleton/default.json)
+configure_file(motion/default_skeleton_json.h.in
+  ${PROJECT_BINARY_DIR}/generated/model/motion/default_skeleton_json.h @ONLY)
+
+# --- Plain C++ motion library (no LibTorch): representation and file formats. ---
+add_library(motionedit_motion STATIC
+  motion/rotation.cc
+  motion/skeleton.cc
+  motion/motion.cc
+  motion/kinematics.cc
+  motion/features.cc
+  motion/resample.cc
+  motion/npy.cc
+  motion/npz.cc
+  motion/amass_npz.cc
+  motion/safetensors.cc
+  motion/bvh.cc
+  motion/motion_file.cc
+)
+target_link_libraries(motionedit_motion
+  PUBLIC absl::status absl::statusor absl::strings absl::str_format
+  PRIVATE PkgConfig::LIBZIP nlohmann_json::nlohmann_json)
+target_include_directories(motionedit_motion PUBLIC ${PROJECT_BINARY_DIR}/generated)
+set_target_properties(motionedit_motion PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_subdirectory(softdtw)
+add_subdirectory(data)
+
+if(MOTIONEDIT_WITH_TORCH)
+  add_subdirectory(torch)
+  add_subdirectory(tools)
+endif()

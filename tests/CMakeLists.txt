@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# motionedit_test(NAME LIBS...): one gtest binary per module, from NAME.cc
+# (plus any NAME_*.cc beside it), registered with ctest.
+function(motionedit_test name)
+  file(GLOB extra CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}_*.cc)
+  add_executable(${name} ${name}.cc ${extra} test_util.cc)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE
+    MOTIONEDIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    MOTIONEDIT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=1")
+endfunction()
+
+motionedit_test(motion_test motionedit_motion)
+motionedit_test(formats_test motionedit_motion)
+motionedit_test(softdtw_test motionedit_softdtw)
+motionedit_test(data_test motionedit_data)
+if(MOTIONEDIT_WITH_TORCH)
+  motionedit_test(model_data_test motionedit_model)
+endif()
+motionedit_test(cli_test motionedit_motion)
