@@ -26,8 +26,14 @@ set_target_properties(motionedit_motion PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_subdirectory(softdtw)
 add_subdirectory(data)
+add_subdirectory(tools)
 
+# --- The LibTorch model library (precompiled header; few torch translation units). ---
 if(MOTIONEDIT_WITH_TORCH)
-  add_subdirectory(torch)
-  add_subdirectory(tools)
+  add_library(motionedit_model STATIC
+    data/tensor_batch.cc
+  )
+  target_link_libraries(motionedit_model PUBLIC motionedit_data ${TORCH_LIBRARIES})
+  target_precompile_headers(motionedit_model PUBLIC torch_pch.h)
+  set_target_properties(motionedit_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()

@@ -1,0 +1,206 @@
+#include "model/data/edits.h"
+
+#include <algorithm>
+#include <cctype>
+
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
+
+namespace motionedit::data {
+namespace {
+
+using A = Action;
+
+const std::vector<EditFamily>& Table() {
+  static const std::vector<EditFamily>* const kTable = new std::vector<EditFamily>{
+      {"raise_arm", false, {A::kWave, A::kRaiseArms, A::kPunch, A::kArmCircles, A::kStand},
+       {"raise your {side} arm higher", "lift the {side} arm higher", "{side} arm higher",
+        "bring your {side} arm up more", "hold the {side} arm up higher", "put your {side} hand up higher",
+        "move the {side} arm higher up"},
+       {"elevate your {side} arm", "get that {side} hand up higher"}},
+      {"lower_arm", false, {A::kWave, A::kRaiseArms, A::kPunch, A::kArmCircles, A::kStand},
+       {"lower your {side} arm", "keep the {side} arm lower", "{side} arm lower",
+        "bring your {side} arm down a bit", "drop the {side} hand lower", "don't raise the {side} arm so high"},
+       {"let your {side} arm sink", "the {side} hand should stay lower"}},
+      {"other_side", false, {A::kWave, A::kPunch, A::kKick, A::kRaiseArms},
+       {"use the other {limb}", "use your {side} {limb} instead", "switch to the {side} {limb}",
+        "do it with the {side} {limb}", "same but with the other {limb}", "swap {limb}s"},
+       {"mirror it with your {side} {limb}", "the {side} {limb} should do it"}},
+      {"faster", true, {A::kWalk, A::kJog, A::kWave, A::kSquat, A::kPunch, A::kSideStep, A::kArmCircles, A::kTurnInPlace, A::kJump},
+       {"faster", "do it faster", "speed it up", "move more quickly", "go faster", "make it quicker", "hurry up"},
+       {"pick up the pace", "a lot more rapidly"}},
+      {"slower", true, {A::kWalk, A::kJog, A::kWave, A::kSquat, A::kPunch, A::kSideStep, A::kArmCircles, A::kTurnInPlace, A::kJump},
+       {"slower", "do it slower", "slow down", "move more slowly", "take your time", "make it less rushed"},
+       {"reduce the speed", "more leisurely"}},
+      {"bigger_steps", false, {A::kWalk, A::kJog, A::kSideStep},
+       {"take bigger steps", "longer steps", "make your strides longer", "step further each time", "bigger steps"},
+       {"lengthen your stride", "cover more ground with each step"}},
+      {"smaller_steps", false, {A::kWalk, A::kJog, A::kSideStep},
+       {"take smaller steps", "shorter steps", "make your strides shorter", "smaller steps", "take tiny steps"},
+       {"shorten your stride", "don't step so far"}},
+      {"squat_deeper", false, {A::kSquat},
+       {"squat deeper", "go lower in the squat", "bend your knees more", "deeper squat", "get lower"},
+       {"sink further down", "drop down more"}},
+      {"squat_shallower", false, {A::kSquat},
+       {"don't squat so deep", "shallower squat", "bend your knees less", "squat less deep", "stay higher in the squat"},
+       {"only a half squat", "don't go down as far"}},
+      {"jump_higher", false, {A::kJump},
+       {"jump higher", "higher jumps", "jump up more", "leap higher", "get more height on the jump"},
+       {"spring up further", "more air on the jump"}},
+      {"turn_left", false, {A::kWalk, A::kTurnInPlace, A::kStand},
+       {"turn left", "turn to the left", "face left", "rotate to your left", "turn towards the left"},
+       {"spin to the left", "pivot left"}},
+      {"turn_right", false, {A::kWalk, A::kTurnInPlace, A::kStand},
+       {"turn right", "turn to the right", "face right", "rotate to your right", "turn towards the right"},
+       {"spin to the right", "pivot right"}},
+      {"lean_forward", false, {A::kStand, A::kWalk, A::kBow, A::kSquat},
+       {"lean forward", "bend forward more", "lean further forward", "tilt your upper body forward", "bow deeper"},
+       {"hunch over", "incline your torso forwards"}},
+      {"stand_straighter", false, {A::kStand, A::kWalk, A::kBow},
+       {"stand up straighter", "straighten your back", "don't lean forward", "keep your back straight", "stand tall"},
+       {"upright posture please", "less of a forward lean"}},
+      {"kick_higher", false, {A::kKick},
+       {"kick higher", "higher kick", "raise the kick", "kick up higher", "lift your leg higher when kicking"},
+       {"a loftier kick", "get the foot up higher"}},
+      {"arms_wider", false, {A::kRaiseArms, A::kArmCircles, A::kJump, A::kStand, A::kSquat},
+       {"spread your arms wider", "arms wider", "hold your arms further out", "open your arms more", "wider arms"},
+       {"stretch the arms out to the sides", "more distance between your arms and body"}},
+      {"earlier", true, {A::kWave, A::kKick, A::kBow, A::kRaiseArms, A::kStand},
+       {"do it earlier", "start sooner", "earlier", "begin earlier", "don't wait so long"},
+       {"start it right away", "move the action forward in time"}},
+      {"later", true, {A::kWave, A::kKick, A::kBow, A::kRaiseArms, A::kStand},
+       {"do it later", "start later", "later", "wait a bit before starting", "delay it"},
+       {"hold off a moment first", "postpone the movement"}},
+      {"keep_arms_still", false, {A::kWalk, A::kJog, A::kJump, A::kSquat, A::kSideStep},
+       {"keep your arms still", "don't swing your arms", "arms still", "no arm movement", "keep the arms at your sides"},
+       {"hold the arms motionless", "stop moving your arms around"}},
+  };
+  return *kTable;
+}
+
+std::string Fill(const std::string& tmpl, Side side, const char* limb) {
+  return absl::StrReplaceAll(tmpl, {{"{side}", SideName(side)}, {"{limb}", limb}});
+}
+
+// Casing and punctuation vary the way people type.
+std::string Decorate(std::string s, Rng& rng) {
+  const double r = rng.Uniform();
+  if (r < 0.3) s[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(s[0])));
+  const double q = rng.Uniform();
+  if (q < 0.25) s += ".";
+  else if (q < 0.3) s += "!";
+  return s;
+}
+
+}  // namespace
+
+const std::vector<EditFamily>& AllEditFamilies() { return Table(); }
+
+absl::StatusOr<int> EditFamilyIndex(const std::string& name) {
+  for (size_t i = 0; i < Table().size(); ++i)
+    if (Table()[i].name == name) return static_cast<int>(i);
+  return absl::NotFoundError(absl::StrFormat("unknown edit family '%s'", name));
+}
+
+EditInstance MakeEdit(int family, bool use_held_out, Rng& rng) {
+  const EditFamily& fam = Table()[family];
+  EditInstance e;
+  e.family = family;
+  const Action action = rng.Pick(fam.actions);
+  ActionParams s = RandomParams(action, rng);
+  const std::string& name = fam.name;
+  Side phrase_side = s.side;
+  const char* limb = action == A::kKick ? (rng.Chance(0.5) ? "leg" : "foot")
+                                        : (rng.Chance(0.5) ? "arm" : "hand");
+  ActionParams t;
+  if (name == "raise_arm" || name == "lower_arm") {
+    const bool raise = name == "raise_arm";
+    Side side = s.side;
+    if (action == A::kRaiseArms && s.both_sides) side = rng.Chance(0.5) ? Side::kLeft : Side::kRight;
+    if (action == A::kArmCircles) side = rng.Chance(0.5) ? Side::kLeft : Side::kRight;
+    s.raise_side = side;
+    phrase_side = side;
+    if (action == A::kStand) {
+      double& src = side == Side::kLeft ? s.raise_left : s.raise_right;
+      t = s;
+      double& tgt = side == Side::kLeft ? t.raise_left : t.raise_right;
+      if (raise) tgt = rng.Uniform(1.2, 1.7);
+      else src = rng.Uniform(1.2, 1.7);
+    } else {
+      if (action == A::kRaiseArms) s.amplitude = raise ? rng.Uniform(0.75, 0.95) : rng.Uniform(1.1, 1.25);
+      t = s;
+      const double amount = rng.Uniform(0.4, 0.7);
+      t.arm_raise = raise ? amount : -amount;
+    }
+  } else if (name == "other_side") {
+    t = s;
+    t.side = Other(s.side);
+    t.raise_side = t.side;
+    phrase_side = t.side;
+  } else if (name == "faster" || name == "slower") {
+    t = s;
+    const double f = name == "faster" ? rng.Uniform(1.4, 1.8) : rng.Uniform(0.55, 0.7);
+    t.tempo = s.tempo * f;
+    t.duration = s.duration / f;  // non-cyclic actions play out in less/more time
+  } else if (name == "bigger_steps" || name == "smaller_steps") {
+    t = s;
+    t.step_length *= name == "bigger_steps" ? rng.Uniform(1.35, 1.6) : rng.Uniform(0.5, 0.7);
+  } else if (name == "squat_deeper") {
+    s.squat_depth = rng.Uniform(0.9, 1.3);
+    t = s;
+    t.squat_depth += rng.Uniform(0.45, 0.7);
+  } else if (name == "squat_shallower") {
+    s.squat_depth = rng.Uniform(1.5, 1.9);
+    t = s;
+    t.squat_depth -= rng.Uniform(0.5, 0.8);
+  } else if (name == "jump_higher") {
+    s.jump_height = rng.Uniform(0.1, 0.2);
+    t = s;
+    t.jump_height *= rng.Uniform(1.8, 2.5);
+  } else if (name == "turn_left" || name == "turn_right") {
+    const double dir = name == "turn_left" ? 1.0 : -1.0;
+    if (action == A::kTurnInPlace) s.turn = -dir * rng.Uniform(1.2, 2.5);  // turns the other way
+    else s.turn = 0;
+    t = s;
+    t.turn = dir * rng.Uniform(1.2, 2.2);
+    if (action != A::kWalk) t.tempo = std::max(t.tempo, 1.2);
+    if (action == A::kTurnInPlace) s.tempo = t.tempo;
+  } else if (name == "lean_forward") {
+    t = s;
+    t.lean = action == A::kBow ? rng.Uniform(0.3, 0.5) : rng.Uniform(0.3, 0.55);
+  } else if (name == "stand_straighter") {
+    s.lean = rng.Uniform(0.3, 0.55);
+    t = s;
+    t.lean = action == A::kBow ? -0.4 * s.lean : 0.0;
+  } else if (name == "kick_higher") {
+    s.kick_height = rng.Uniform(0.7, 1.0);
+    t = s;
+    t.kick_height += rng.Uniform(0.45, 0.7);
+  } else if (name == "arms_wider") {
+    if (action == A::kRaiseArms) s.both_sides = true;
+    t = s;
+    t.arm_spread = rng.Uniform(0.5, 0.8);
+  } else if (name == "earlier" || name == "later") {
+    if (action == A::kStand) {  // a stand with a held arm raise as the event
+      (s.side == Side::kLeft ? s.raise_left : s.raise_right) = rng.Uniform(1.2, 1.6);
+    }
+    s.onset = name == "earlier" ? rng.Uniform(0.4, 0.5) : rng.Uniform(0.05, 0.15);
+    s.event_length = std::min(s.event_length, 0.4);
+    t = s;
+    t.onset = name == "earlier" ? s.onset - rng.Uniform(0.28, 0.35) : s.onset + rng.Uniform(0.28, 0.35);
+  } else if (name == "keep_arms_still") {
+    t = s;
+    t.arm_swing = 0.0;
+  } else {
+    t = s;
+  }
+  e.source = s;
+  e.target = t;
+  const auto& list = use_held_out ? fam.held_out_phrasings : fam.phrasings;
+  e.held_out_phrasing = use_held_out;
+  e.phrasing = rng.Int(static_cast<int>(list.size()));
+  e.instruction = Decorate(Fill(list[e.phrasing], phrase_side, limb), rng);
+  return e;
+}
+
+}  // namespace motionedit::data

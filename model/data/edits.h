@@ -1,0 +1,47 @@
+// Edit families of the synthetic dataset: what an instruction such as "raise
+// your left arm higher" does to an action's parameters, which actions it
+// applies to, and the phrasings it is said with (some held out of training to
+// measure generalisation to new wording). Immutable tables; thread-safe.
+#ifndef MOTIONEDIT_MODEL_DATA_EDITS_H_
+#define MOTIONEDIT_MODEL_DATA_EDITS_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "model/data/actions.h"
+#include "model/data/rng.h"
+
+namespace motionedit::data {
+
+struct EditFamily {
+  std::string name;
+  // Timing edits (faster, earlier, ...) change when things happen rather than
+  // which poses occur: every moving joint and every frame counts as changed.
+  bool timing = false;
+  std::vector<Action> actions;
+  // Templates; "{side}" = left/right, "{limb}" = arm/hand/leg/foot as fits.
+  std::vector<std::string> phrasings;
+  std::vector<std::string> held_out_phrasings;
+};
+
+const std::vector<EditFamily>& AllEditFamilies();
+absl::StatusOr<int> EditFamilyIndex(const std::string& name);
+
+// A concrete edit: source and target parameters and the instruction.
+struct EditInstance {
+  ActionParams source;
+  ActionParams target;
+  std::string instruction;
+  int family = 0;
+  int phrasing = 0;          // index into phrasings, or into held_out_phrasings
+  bool held_out_phrasing = false;
+};
+
+// Draws an edit of `family` on a random action it applies to. With
+// `use_held_out`, the instruction comes from the held-out phrasings.
+EditInstance MakeEdit(int family, bool use_held_out, Rng& rng);
+
+}  // namespace motionedit::data
+
+#endif  // MOTIONEDIT_MODEL_DATA_EDITS_H_

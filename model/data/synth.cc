@@ -1,0 +1,117 @@
+#include "model/data/synth.h"
+
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <thread>
+
+#include "absl/strings/str_format.h"
+#include "model/data/edits.h"
+#include "model/data/ground_truth.h"
+
+namespace motionedit::data {
+namespace {
+
+int Threads(int requested) {
+  if (requested > 0) return requested;
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+
+}  // namespace
+
+absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) {
+  const motion::Skeleton& skeleton = options.skeleton ? *options.skeleton : motion::Skeleton::Default();
+  const auto& families = AllEditFamilies();
+  Rng rng = Rng::For(options.seed, /*stream=*/1, static_cast<uint64_t>(index));
+  // Families in turn, so every family is equally represented.
+  const int family = index % static_cast<int>(families.size());
+  const bool held_out = rng.Chance(options.held_out_share);
+  EditInstance edit = MakeEdit(family, held_out, rng);
+  const Style style = Style::Random(rng);
+  auto source = Synthesize(edit.source, style, skeleton, options.fps);
+  if (!source.ok()) return source.status();
+  auto target = Synthesize(edit.target, style, skeleton, options.fps);
+  if (!target.ok()) return target.status();
+
+  Triplet t;
+  t.info.id = absl::StrFormat("synth-%06d", index);
+  const double u = rng.Uniform();
+  t.info.split = held_out ? "test" : u < 0.8 ? "train" : u < 0.9 ? "val" : "test";
+  t.info.instruction = edit.instruction;
+  t.info.family = families[family].name;
+  t.info.action = ActionName(edit.source.action);
+  t.info.phrasing = edit.phrasing;
+  t.info.held_out_phrasing = edit.held_out_phrasing;
+  auto src = motion::EncodeFeatures(*source, skeleton);
+  if (!src.ok()) return src.status();
+  auto tgt = motion::EncodeFeatures(*target, skeleton);
+  if (!tgt.ok()) return tgt.status();
+  t.source = *std::move(src);
+  t.target = *std::move(tgt);
+  auto labels = LabelEdit(t.source, t.target, families[family].timing);
+  if (!labels.ok()) return labels.status();
+  t.has_labels = true;
+  t.changed_joints = labels->changed_joints;
+  t.source_frame_changed = std::move(labels->source_frame_changed);
+  t.target_frame_changed = std::move(labels->target_frame_changed);
+  t.frame_similarity = std::move(labels->frame_similarity);
+  return t;
+}
+
+absl::Status AddSoftDtwTargets(std::vector<Triplet>* triplets, double gamma, int num_threads,
+                               const SynthOptions::Progress* progress) {
+  // In chunks, so progress can be reported and memory stays bounded.
+  const size_t chunk = 64;
+  for (size_t begin = 0; begin < triplets->size(); begin += chunk) {
+    const size_t end = std::min(triplets->size(), begin + chunk);
+    std::vector<const motion::Features*> src, tgt;
+    for (size_t i = begin; i < end; ++i) src.push_back(&(*triplets)[i].source), tgt.push_back(&(*triplets)[i].target);
+    auto targets = ComputeSoftDtwTargets(src, tgt, gamma, num_threads);
+    if (!targets.ok()) return targets.status();
+    for (size_t i = begin; i < end; ++i) {
+      Triplet& t = (*triplets)[i];
+      t.sdtw_raw = targets->raw[i - begin];
+      t.sdtw_divergence = targets->divergence[i - begin];
+      t.sdtw_debiased = targets->debiased[i - begin];
+      t.has_softdtw = true;
+    }
+    if (progress && *progress) (*progress)("soft-dtw", static_cast<int64_t>(end), static_cast<int64_t>(triplets->size()));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<Triplet>> GenerateTriplets(const SynthOptions& options) {
+  if (options.pairs <= 0)
+    return absl::InvalidArgumentError(absl::StrFormat("--pairs must be > 0, got %d", options.pairs));
+  if (!(options.fps > 0)) return absl::InvalidArgumentError("fps must be > 0");
+  std::vector<Triplet> out(options.pairs);
+  std::vector<absl::Status> errors(options.pairs);
+  std::atomic<int> next{0}, done{0};
+  std::mutex progress_mu;
+  auto worker = [&] {
+    for (int i = next++; i < options.pairs; i = next++) {
+      auto t = GenerateTriplet(options, i);
+      if (t.ok()) out[i] = *std::move(t);
+      else errors[i] = t.status();
+      const int d = ++done;
+      if (options.progress) {
+        std::lock_guard<std::mutex> lock(progress_mu);
+        options.progress("motions", d, options.pairs);
+      }
+    }
+  };
+  const int threads = std::min(Threads(options.num_threads), options.pairs);
+  std::vector<std::thread> pool;
+  for (int k = 0; k < threads; ++k) pool.emplace_back(worker);
+  for (auto& th : pool) th.join();
+  for (int i = 0; i < options.pairs; ++i)
+    if (!errors[i].ok())
+      return absl::Status(errors[i].code(), absl::StrFormat("sample %d: %s", i, errors[i].message()));
+  if (options.compute_softdtw) {
+    if (absl::Status s = AddSoftDtwTargets(&out, options.softdtw_gamma, options.num_threads, &options.progress); !s.ok())
+      return s;
+  }
+  return out;
+}
+
+}  // namespace motionedit::data

@@ -1,0 +1,45 @@
+// The synthetic edit dataset generator: MotionFix-like triplets (source motion,
+// instruction, target motion) on the default skeleton, with ground truth.
+// Sample i depends only on (seed, i), so results do not depend on the thread
+// count or on how many samples are generated. Functions are thread-safe.
+#ifndef MOTIONEDIT_MODEL_DATA_SYNTH_H_
+#define MOTIONEDIT_MODEL_DATA_SYNTH_H_
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "model/data/dataset.h"
+#include "model/motion/skeleton.h"
+
+namespace motionedit::data {
+
+struct SynthOptions {
+  int pairs = 1000;
+  uint64_t seed = 1;
+  double fps = 30.0;
+  double softdtw_gamma = 10.0;
+  bool compute_softdtw = true;
+  double held_out_share = 0.1;  // share of samples worded with held-out phrasings (test split)
+  int num_threads = 0;          // 0 = hardware concurrency
+  const motion::Skeleton* skeleton = nullptr;  // default skeleton when null
+  // Called as work completes (from worker threads, serialised by the generator).
+  using Progress = std::function<void(const char* stage, int64_t done, int64_t total)>;
+  Progress progress;
+};
+
+// One sample without Soft-DTW targets (has_softdtw = false).
+absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index);
+
+// All samples, with Soft-DTW targets when options.compute_softdtw.
+absl::StatusOr<std::vector<Triplet>> GenerateTriplets(const SynthOptions& options);
+
+// Fills Soft-DTW targets of every triplet (threaded). Used by the generator and
+// by `motionedit-train data targets` for converted data.
+absl::Status AddSoftDtwTargets(std::vector<Triplet>* triplets, double gamma, int num_threads,
+                               const SynthOptions::Progress* = nullptr);
+
+}  // namespace motionedit::data
+
+#endif  // MOTIONEDIT_MODEL_DATA_SYNTH_H_

@@ -1,0 +1,41 @@
+// Collates dataset triplets into padded LibTorch tensors for training and
+// evaluation: normalised features with key-padding masks (source and target
+// lengths may differ), standardised Soft-DTW targets, ground-truth masks.
+// Pure functions; thread-safe. Tensors are CPU, owned by the returned Batch.
+#ifndef MOTIONEDIT_MODEL_DATA_TENSOR_BATCH_H_
+#define MOTIONEDIT_MODEL_DATA_TENSOR_BATCH_H_
+
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "absl/status/statusor.h"
+#include "model/data/dataset.h"
+#include "model/data/stats.h"
+#include "model/softdtw/target_mode.h"
+
+namespace motionedit::data {
+
+struct Batch {
+  torch::Tensor source;          // [B, Ns, 207] float32, normalised, zero padding
+  torch::Tensor source_mask;     // [B, Ns] bool, true = real frame
+  torch::Tensor target;          // [B, Nt, 207]
+  torch::Tensor target_mask;     // [B, Nt]
+  torch::Tensor sdtw;            // [B, 126] float32, standardised (empty if absent)
+  torch::Tensor changed_joints;  // [B, 22] float32 (empty if absent)
+  torch::Tensor similarity;      // [B, Ns] int64 classes, -1 on padding (empty if absent)
+  std::vector<std::string> instructions;
+};
+
+struct BatchOptions {
+  const FeatureStats* feature_stats = nullptr;   // required
+  const TargetStats* target_stats = nullptr;     // standardises sdtw when set
+  softdtw::TargetMode mode = softdtw::TargetMode::kDivergence;
+};
+
+absl::StatusOr<Batch> Collate(const std::vector<const Triplet*>& triplets, const BatchOptions& options);
+
+}  // namespace motionedit::data
+
+#endif  // MOTIONEDIT_MODEL_DATA_TENSOR_BATCH_H_

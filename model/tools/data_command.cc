@@ -1,0 +1,231 @@
+#include "model/tools/data_command.h"
+
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <mutex>
+
+#include "absl/flags/flag.h"
+#include "absl/strings/str_format.h"
+#include "model/data/dataset.h"
+#include "model/data/ground_truth.h"
+#include "model/data/stats.h"
+#include "model/data/synth.h"
+#include "model/softdtw/target_mode.h"
+#include "model/tools/progress_bar.h"
+#include "nlohmann/json.hpp"
+
+ABSL_FLAG(std::string, out, "", "data synth: output dataset directory; data stats: statistics file to write");
+ABSL_FLAG(int, pairs, 1000, "data synth: number of triplets to generate");
+ABSL_FLAG(uint64_t, seed, 1, "data synth: generator seed");
+ABSL_FLAG(double, gamma, 10.0, "Soft-DTW temperature for the targets");
+ABSL_FLAG(int, threads, 0, "worker threads (0 = all cores)");
+ABSL_FLAG(int, index, 0, "data inspect: sample index");
+ABSL_FLAG(bool, json, false, "data inspect: print JSON");
+ABSL_FLAG(std::string, mode, "raw", "data inspect: Soft-DTW target mode (raw, divergence, debiased)");
+ABSL_FLAG(std::string, split, "train", "data stats: split for the normalisation statistics ('' = all)");
+ABSL_FLAG(bool, progress, true, "show a progress bar on long work");
+
+namespace motionedit::tools {
+
+const char kDataUsage[] =
+    "  data synth --out DIR --pairs N --seed S [--gamma G] [--threads T]\n"
+    "      generate the synthetic edit dataset\n"
+    "  data inspect DIR --index I [--json] [--mode raw|divergence|debiased]\n"
+    "      print one sample: instruction, lengths, features, Soft-DTW targets, masks\n"
+    "  data stats DIR [--split train] [--out stats.safetensors]\n"
+    "      summarise a dataset; write feature normalisation statistics\n"
+    "  data targets DIR [--gamma G]\n"
+    "      (re)compute labels and Soft-DTW targets of a dataset (e.g. converted MotionFix)\n";
+
+namespace {
+
+using nlohmann::json;
+
+int Fail(const absl::Status& s) {
+  std::fprintf(stderr, "motionedit-train: error: %s\n", std::string(s.message()).c_str());
+  return 1;
+}
+int Usage(const std::string& msg) {
+  std::fprintf(stderr, "motionedit-train: error: %s\nusage:\n%s", msg.c_str(), kDataUsage);
+  return 2;
+}
+
+int Synth() {
+  const std::string out = absl::GetFlag(FLAGS_out);
+  if (out.empty()) return Usage("data synth needs --out DIR");
+  data::SynthOptions opt;
+  opt.pairs = absl::GetFlag(FLAGS_pairs);
+  opt.seed = absl::GetFlag(FLAGS_seed);
+  opt.softdtw_gamma = absl::GetFlag(FLAGS_gamma);
+  opt.num_threads = absl::GetFlag(FLAGS_threads);
+  std::map<std::string, std::unique_ptr<ProgressBar>> bars;
+  const bool show = absl::GetFlag(FLAGS_progress);
+  opt.progress = [&](const char* stage, int64_t done, int64_t total) {
+    auto& bar = bars[stage];
+    if (!bar) bar = std::make_unique<ProgressBar>(stage, show);
+    bar->Update(done, total);
+    if (done == total) bar->Finish();
+  };
+  auto triplets = data::GenerateTriplets(opt);
+  if (!triplets.ok()) return Fail(triplets.status());
+  data::DatasetMeta meta;
+  meta.origin = "synthetic";
+  meta.seed = opt.seed;
+  meta.softdtw_gamma = opt.softdtw_gamma;
+  meta.labels = "synthetic";
+  if (absl::Status s = data::WriteDataset(out, *triplets, meta); !s.ok()) return Fail(s);
+  std::printf("wrote %zu triplets to %s\n", triplets->size(), out.c_str());
+  return 0;
+}
+
+json FeaturesJson(const motion::Features& f) {
+  json rows = json::array();
+  for (int i = 0; i < f.num_frames; ++i) rows.push_back(std::vector<float>(f.Frame(i), f.Frame(i) + motion::kFeatureDims));
+  return rows;
+}
+
+int Inspect(const std::vector<std::string>& args) {
+  if (args.size() != 2) return Usage("data inspect needs one dataset directory");
+  auto ds = data::Dataset::Load(args[1]);
+  if (!ds.ok()) return Fail(ds.status());
+  const int index = absl::GetFlag(FLAGS_index);
+  if (index < 0 || static_cast<size_t>(index) >= ds->size())
+    return Fail(absl::OutOfRangeError(absl::StrFormat("--index %d is out of range: the dataset has %d samples", index, ds->size())));
+  auto mode = softdtw::ParseTargetMode(absl::GetFlag(FLAGS_mode));
+  if (!mode.ok()) return Fail(mode.status());
+  const data::Triplet t = ds->Get(index);
+  const auto& sd = *mode == softdtw::TargetMode::kRaw ? t.sdtw_raw
+                 : *mode == softdtw::TargetMode::kDivergence ? t.sdtw_divergence : t.sdtw_debiased;
+  json j = {{"index", index}, {"id", t.info.id}, {"split", t.info.split}, {"instruction", t.info.instruction},
+            {"family", t.info.family}, {"action", t.info.action}, {"held_out_phrasing", t.info.held_out_phrasing},
+            {"fps", ds->meta().fps}, {"source_frames", t.source.num_frames}, {"target_frames", t.target.num_frames}};
+  if (t.has_softdtw)
+    j["softdtw"] = {{"gamma", ds->meta().softdtw_gamma}, {"mode", softdtw::TargetModeName(*mode)},
+                    {"channels", "feature dims [15:141]"}, {"values", std::vector<double>(sd.begin(), sd.end())}};
+  if (t.has_labels) {
+    std::vector<std::string> joints;
+    for (int k = 0; k < motion::kNumJoints; ++k)
+      if (t.changed_joints[k]) joints.push_back(k == 0 ? "root" : motion::kJointNames[k]);
+    j["ground_truth"] = {{"changed_joints", joints},
+                         {"changed_joint_mask", std::vector<int>(t.changed_joints.begin(), t.changed_joints.end())},
+                         {"source_frame_changed", std::vector<int>(t.source_frame_changed.begin(), t.source_frame_changed.end())},
+                         {"target_frame_changed", std::vector<int>(t.target_frame_changed.begin(), t.target_frame_changed.end())},
+                         {"frame_similarity", std::vector<int>(t.frame_similarity.begin(), t.frame_similarity.end())},
+                         {"similarity_classes", {"kept", "partial", "changed"}}};
+  }
+  if (absl::GetFlag(FLAGS_json)) {
+    j["source_features"] = FeaturesJson(t.source);
+    j["target_features"] = FeaturesJson(t.target);
+    std::cout << j.dump() << "\n";
+    return 0;
+  }
+  std::printf("sample %d (%s, %s split)\n  instruction: %s\n  family: %s   action: %s%s\n",
+              index, t.info.id.c_str(), t.info.split.c_str(), t.info.instruction.c_str(), t.info.family.c_str(),
+              t.info.action.c_str(), t.info.held_out_phrasing ? "   (held-out phrasing)" : "");
+  std::printf("  frames: source %d, target %d at %.0f fps\n", t.source.num_frames, t.target.num_frames, ds->meta().fps);
+  if (t.has_labels) {
+    std::string names;
+    for (const auto& n : j["ground_truth"]["changed_joints"]) names += " " + n.get<std::string>();
+    int changed = 0;
+    for (auto v : t.source_frame_changed) changed += v;
+    std::printf("  changed joints:%s\n  changed source frames: %d of %d\n", names.empty() ? " none" : names.c_str(),
+                changed, t.source.num_frames);
+  }
+  if (t.has_softdtw) {
+    double lo = sd[0], hi = sd[0];
+    for (double v : sd) lo = std::min(lo, v), hi = std::max(hi, v);
+    std::printf("  soft-dtw (%s, gamma %g): min %.3f max %.3f over 126 channels\n",
+                std::string(softdtw::TargetModeName(*mode)).c_str(), ds->meta().softdtw_gamma, lo, hi);
+  }
+  return 0;
+}
+
+int Stats(const std::vector<std::string>& args) {
+  if (args.size() != 2) return Usage("data stats needs one dataset directory");
+  auto ds = data::Dataset::Load(args[1]);
+  if (!ds.ok()) return Fail(ds.status());
+  std::map<std::string, int> splits, families, actions;
+  int64_t src_frames = 0, tgt_frames = 0, held_out = 0;
+  for (const auto& s : ds->samples()) {
+    ++splits[s.split];
+    ++families[s.family.empty() ? "(unknown)" : s.family];
+    ++actions[s.action.empty() ? "(unknown)" : s.action];
+    src_frames += s.source_frames;
+    tgt_frames += s.target_frames;
+    held_out += s.held_out_phrasing;
+  }
+  std::printf("%s: %zu triplets (origin %s, %.0f fps)\n", args[1].c_str(), ds->size(), ds->meta().origin.c_str(), ds->meta().fps);
+  std::printf("splits:");
+  for (const auto& [k, v] : splits) std::printf(" %s %d", k.c_str(), v);
+  std::printf("\nframes: source %lld (mean %.1f), target %lld (mean %.1f); held-out phrasings %lld\n",
+              static_cast<long long>(src_frames), double(src_frames) / std::max<size_t>(1, ds->size()),
+              static_cast<long long>(tgt_frames), double(tgt_frames) / std::max<size_t>(1, ds->size()),
+              static_cast<long long>(held_out));
+  std::printf("families:");
+  for (const auto& [k, v] : families) std::printf(" %s %d", k.c_str(), v);
+  std::printf("\nactions:");
+  for (const auto& [k, v] : actions) std::printf(" %s %d", k.c_str(), v);
+  std::printf("\nlabels: %s   soft-dtw targets: %s\n", ds->has_labels() ? "yes" : "no", ds->has_softdtw() ? "yes" : "no");
+  auto st = data::ComputeFeatureStats(*ds, absl::GetFlag(FLAGS_split));
+  if (!st.ok()) return Fail(st.status());
+  int constant = 0, floored = 0;
+  for (int d = 0; d < motion::kFeatureDims; ++d) {
+    constant += st->raw_std[d] < data::kConstantStd;
+    floored += st->raw_std[d] >= data::kConstantStd && st->raw_std[d] < data::kMinStd;
+  }
+  std::printf("feature statistics over %lld frames: %d constant dims (passed through), %d floored at std %.2g\n",
+              static_cast<long long>(st->frames), constant, floored, data::kMinStd);
+  const std::string out = absl::GetFlag(FLAGS_out);
+  if (!out.empty()) {
+    if (absl::Status s = data::WriteFeatureStats(out, *st); !s.ok()) return Fail(s);
+    std::printf("wrote %s\n", out.c_str());
+  }
+  return 0;
+}
+
+int Targets(const std::vector<std::string>& args) {
+  if (args.size() != 2) return Usage("data targets needs one dataset directory");
+  auto ds = data::Dataset::Load(args[1]);
+  if (!ds.ok()) return Fail(ds.status());
+  std::vector<data::Triplet> triplets;
+  ProgressBar bar("labels", absl::GetFlag(FLAGS_progress));
+  for (size_t i = 0; i < ds->size(); ++i) {
+    data::Triplet t = ds->Get(i);
+    auto labels = data::LabelEdit(t.source, t.target, /*timing=*/false);
+    if (!labels.ok()) return Fail(absl::InvalidArgumentError(absl::StrFormat("sample %s: %s", t.info.id, labels.status().message())));
+    t.has_labels = true;
+    t.changed_joints = labels->changed_joints;
+    t.source_frame_changed = labels->source_frame_changed;
+    t.target_frame_changed = labels->target_frame_changed;
+    t.frame_similarity = labels->frame_similarity;
+    triplets.push_back(std::move(t));
+    bar.Update(i + 1, ds->size());
+  }
+  bar.Finish();
+  ProgressBar sbar("soft-dtw", absl::GetFlag(FLAGS_progress));
+  data::SynthOptions::Progress progress = [&](const char*, int64_t d, int64_t n) { sbar.Update(d, n); };
+  if (absl::Status s = data::AddSoftDtwTargets(&triplets, absl::GetFlag(FLAGS_gamma), absl::GetFlag(FLAGS_threads), &progress); !s.ok())
+    return Fail(s);
+  sbar.Finish();
+  data::DatasetMeta meta = ds->meta();
+  meta.softdtw_gamma = absl::GetFlag(FLAGS_gamma);
+  if (meta.labels != "synthetic") meta.labels = "derived";
+  if (absl::Status s = data::WriteDataset(args[1], triplets, meta); !s.ok()) return Fail(s);
+  std::printf("labelled %zu triplets in %s\n", triplets.size(), args[1].c_str());
+  return 0;
+}
+
+}  // namespace
+
+int RunDataCommand(const std::vector<std::string>& args) {
+  if (args.empty()) return Usage("data needs a verb: synth, inspect, stats or targets");
+  const std::string& verb = args[0];
+  if (verb == "synth") return args.size() == 1 ? Synth() : Usage("data synth takes no positional arguments");
+  if (verb == "inspect") return Inspect(args);
+  if (verb == "stats") return Stats(args);
+  if (verb == "targets") return Targets(args);
+  return Usage("unknown data verb '" + verb + "'");
+}
+
+}  // namespace motionedit::tools

@@ -1,0 +1,48 @@
+#include "model/tools/progress_bar.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+
+#include "absl/strings/str_format.h"
+
+namespace motionedit::tools {
+
+ProgressBar::ProgressBar(std::string label, bool enabled)
+    : label_(std::move(label)), enabled_(enabled), tty_(::isatty(STDERR_FILENO) == 1),
+      start_(std::chrono::steady_clock::now()), last_(start_ - std::chrono::hours(1)) {}
+
+ProgressBar::~ProgressBar() { Finish(); }
+
+void ProgressBar::Update(int64_t done, int64_t total, const std::string& extra) {
+  if (!enabled_ || finished_) return;
+  last_done_ = done;
+  last_total_ = total;
+  const auto now = std::chrono::steady_clock::now();
+  const double since_last = std::chrono::duration<double>(now - last_).count();
+  if (done < total && since_last < (tty_ ? 0.1 : 5.0)) return;
+  last_ = now;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double rate = elapsed > 0 ? done / elapsed : 0;
+  const double eta = rate > 0 ? (total - done) / rate : 0;
+  constexpr int kWidth = 30;
+  const int filled = total > 0 ? static_cast<int>(kWidth * done / total) : 0;
+  std::string bar(filled, '=');
+  if (filled < kWidth) bar += '>' + std::string(kWidth - filled - 1, ' ');
+  const std::string line = absl::StrFormat("%s [%s] %d/%d %.1f/s ETA %.0fs%s%s", label_, bar, done,
+                                           total, rate, eta, extra.empty() ? "" : "  ", extra);
+  if (tty_) std::fprintf(stderr, "\r\033[K%s", line.c_str());
+  else std::fprintf(stderr, "%s\n", line.c_str());
+  std::fflush(stderr);
+}
+
+void ProgressBar::Finish() {
+  if (!enabled_ || finished_) return;
+  if (last_total_ > 0 && last_done_ < last_total_) {
+    last_ = std::chrono::steady_clock::time_point{};
+  }
+  finished_ = true;
+  if (tty_ && last_total_ > 0) std::fprintf(stderr, "\n");
+}
+
+}  // namespace motionedit::tools

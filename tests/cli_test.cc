@@ -1,0 +1,174 @@
+// The `motionedit` CLI: help, convert between formats, resampling, errors.
+#include <algorithm>
+#include <array>
+#include <fstream>
+#include <string>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "model/motion/amass_npz.h"
+#include "model/motion/kinematics.h"
+#include "model/motion/npz.h"
+#include "model/motion/skeleton.h"
+#include "tests/formats_test_helpers.h"
+#include "tests/test_util.h"
+
+namespace motionedit {
+namespace {
+
+using motion::Motion;
+using motion::Skeleton;
+using ::motionedit::testing::BinaryPath;
+using ::motionedit::testing::MakeTempDir;
+using ::motionedit::testing::MaxRotationDiff;
+using ::motionedit::testing::MaxTranslationDiff;
+using ::motionedit::testing::RunCommand;
+using ::motionedit::testing::WavyMotion;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+class CliTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = MakeTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  }
+  // Runs `motionedit ARGS`; returns the exit status.
+  int Run(const std::string& args) {
+    return RunCommand(BinaryPath("motionedit") + " " + args, &output_);
+  }
+  // Asserts the output is exactly one "motionedit: error: ..." line.
+  void ExpectOneLineError() {
+    EXPECT_THAT(output_, StartsWith("motionedit: error: "));
+    EXPECT_EQ(std::count(output_.begin(), output_.end(), '\n'), 1) << output_;
+  }
+  std::string Path(const std::string& name) const { return dir_ + "/" + name; }
+
+  std::string dir_;
+  std::string output_;
+};
+
+TEST_F(CliTest, HelpListsSubcommands) {
+  EXPECT_EQ(Run("help"), 0);
+  EXPECT_THAT(output_, HasSubstr("convert"));
+  EXPECT_THAT(output_, HasSubstr("edit"));  // mentioned as coming later
+  EXPECT_EQ(Run("--help"), 0);
+  EXPECT_THAT(output_, HasSubstr("convert"));
+  EXPECT_EQ(Run("help convert"), 0);
+  EXPECT_THAT(output_, HasSubstr("--fps"));
+  EXPECT_EQ(Run("convert --help"), 0);
+  EXPECT_THAT(output_, HasSubstr("--skeleton"));
+}
+
+TEST_F(CliTest, UsageErrorsAreOneLineWithExitCode2) {
+  EXPECT_EQ(Run(""), 2);
+  EXPECT_EQ(Run("frobnicate"), 2);
+  ExpectOneLineError();
+  EXPECT_THAT(output_, HasSubstr("frobnicate"));
+  EXPECT_EQ(Run("convert"), 2);
+  ExpectOneLineError();
+  EXPECT_EQ(Run("convert a.npz"), 2);
+  ExpectOneLineError();
+  EXPECT_EQ(Run("convert a.npz b.txt"), 2);
+  ExpectOneLineError();
+  EXPECT_THAT(output_, HasSubstr(".bvh"));
+  EXPECT_EQ(Run("convert a.npz b.bvh --fps abc"), 2);
+  ExpectOneLineError();
+  EXPECT_EQ(Run("convert a.npz b.bvh --fps -5"), 2);
+  ExpectOneLineError();
+  EXPECT_EQ(Run("convert a.npz b.bvh --fps"), 2);
+  ExpectOneLineError();
+  EXPECT_EQ(Run("convert a.npz b.bvh --bogus 1"), 2);
+  ExpectOneLineError();
+  EXPECT_THAT(output_, HasSubstr("--bogus"));
+}
+
+TEST_F(CliTest, FailuresAreOneLineWithExitCode1) {
+  EXPECT_EQ(Run("convert " + Path("missing.npz") + " " + Path("out.bvh")), 1);
+  ExpectOneLineError();
+  EXPECT_THAT(output_, HasSubstr("missing.npz"));
+  std::ofstream(Path("garbage.npz")) << "not a zip";
+  EXPECT_EQ(Run("convert " + Path("garbage.npz") + " " + Path("out.bvh")), 1);
+  ExpectOneLineError();
+  std::ofstream(Path("garbage.bvh")) << "HIERARCHY\nROOT Hips\n{\n";
+  EXPECT_EQ(Run("convert " + Path("garbage.bvh") + " " + Path("out.npz")), 1);
+  ExpectOneLineError();
+  EXPECT_THAT(output_, HasSubstr("Hips"));
+  const Motion m = WavyMotion(10, 30);
+  ASSERT_TRUE(motion::WriteAmassNpz(Path("in.npz"), m, Skeleton::Default()).ok());
+  EXPECT_EQ(Run("convert " + Path("in.npz") + " " + Path("out.bvh") + " --skeleton " +
+                Path("nope.json")),
+            1);
+  ExpectOneLineError();
+  EXPECT_EQ(Run("convert " + Path("in.npz") + " /nonexistent/dir/out.bvh"), 1);
+  ExpectOneLineError();
+}
+
+TEST_F(CliTest, NpzToBvhToNpzRoundTrip) {
+  const Motion m = WavyMotion(40, 30, /*seed=*/3);
+  ASSERT_TRUE(motion::WriteAmassNpz(Path("in.npz"), m, Skeleton::Default()).ok());
+  ASSERT_EQ(Run("convert " + Path("in.npz") + " " + Path("mid.bvh")), 0) << output_;
+  ASSERT_EQ(Run("convert " + Path("mid.bvh") + " " + Path("out.npz")), 0) << output_;
+  auto back = motion::ReadAmassNpz(Path("out.npz"));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->num_frames, 40);
+  EXPECT_DOUBLE_EQ(back->fps, 30);
+  EXPECT_LT(MaxRotationDiff(m, *back), 1e-5);
+  EXPECT_LT(MaxTranslationDiff(m, *back), 1e-5);
+  auto npz = motion::NpzReader::Open(Path("out.npz"));
+  ASSERT_TRUE(npz.ok());
+  auto joints = npz->Read("joints");
+  ASSERT_TRUE(joints.ok()) << joints.status();
+  EXPECT_THAT(joints->shape, ::testing::ElementsAre(40, 22, 3));
+}
+
+TEST_F(CliTest, NpzToNpyToNpzRoundTrip) {
+  const Motion m = WavyMotion(30, 30, /*seed=*/5, /*amplitude=*/0.8);
+  ASSERT_TRUE(motion::WriteAmassNpz(Path("in.npz"), m, Skeleton::Default()).ok());
+  ASSERT_EQ(Run("convert " + Path("in.npz") + " " + Path("feat.npy")), 0) << output_;
+  ASSERT_EQ(Run("convert " + Path("feat.npy") + " " + Path("out.npz")), 0) << output_;
+  auto back = motion::ReadAmassNpz(Path("out.npz"));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->num_frames, 30);
+  EXPECT_DOUBLE_EQ(back->fps, 30);
+  // Features are float32 and WavyMotion starts at the default placement.
+  EXPECT_LT(MaxRotationDiff(m, *back), 1e-3);
+  EXPECT_LT(MaxTranslationDiff(m, *back), 1e-3);
+}
+
+TEST_F(CliTest, FpsResamplesAndNpzCarriesJoints) {
+  const Motion m = WavyMotion(61, 60);
+  ASSERT_TRUE(motion::WriteAmassNpz(Path("in.npz"), m, Skeleton::Default()).ok());
+  ASSERT_EQ(Run("convert " + Path("in.npz") + " " + Path("out.npz") + " --fps 30"), 0) << output_;
+  EXPECT_THAT(output_, HasSubstr("31 frames"));
+  auto back = motion::ReadAmassNpz(Path("out.npz"));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->num_frames, 31);
+  EXPECT_DOUBLE_EQ(back->fps, 30);
+  ASSERT_EQ(Run("convert " + Path("in.npz") + " " + Path("out.bvh") + " --fps=120"), 0) << output_;
+  EXPECT_THAT(output_, HasSubstr("121 frames"));
+}
+
+TEST_F(CliTest, SkeletonFlagChangesJoints) {
+  const Motion m = WavyMotion(5, 30);
+  ASSERT_TRUE(motion::WriteAmassNpz(Path("in.npz"), m, Skeleton::Default()).ok());
+  std::array<motion::Vec3, motion::kNumJoints> offsets = Skeleton::Default().offsets();
+  for (auto& o : offsets) o = o * 1.1;
+  auto tall = Skeleton::FromOffsets(offsets, "tall");
+  ASSERT_TRUE(tall.ok());
+  std::ofstream(Path("tall.json")) << tall->ToJson();
+  ASSERT_EQ(Run("convert " + Path("in.npz") + " " + Path("out.npz") + " --skeleton " +
+                Path("tall.json")),
+            0)
+      << output_;
+  auto npz = motion::NpzReader::Open(Path("out.npz"));
+  ASSERT_TRUE(npz.ok());
+  auto joints = npz->Read("joints");
+  ASSERT_TRUE(joints.ok());
+  auto want = motion::ForwardKinematics(*tall, m);
+  ASSERT_TRUE(want.ok());
+  ASSERT_EQ(joints->data.size(), want->size());
+  for (size_t i = 0; i < want->size(); ++i) EXPECT_NEAR(joints->data[i], (*want)[i], 1e-9);
+}
+
+}  // namespace
+}  // namespace motionedit
