@@ -4,9 +4,6 @@ include(GoogleTest)
 # motionedit_test(NAME LIBS...): one gtest binary per module, from NAME.cc
 # (plus any NAME_*.cc beside it), registered with ctest.
 function(motionedit_test name)
-  if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cc)  # TEMP during bring-up
-    return()
-  endif()
   file(GLOB extra CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}_*.cc)
   add_executable(${name} ${name}.cc ${extra} test_util.cc)
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
