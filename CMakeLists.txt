@@ -39,7 +39,6 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 if(MOTIONEDIT_WITH_TORCH)
   # At the top level so that its imported targets are visible to every directory.
   find_package(Torch REQUIRED)

@@ -30,10 +30,14 @@ add_subdirectory(tools)
 
 # --- The LibTorch model library (precompiled header; few torch translation units). ---
 if(MOTIONEDIT_WITH_TORCH)
-  add_library(motionedit_model STATIC
-    data/tensor_batch.cc
-  )
-  target_link_libraries(motionedit_model PUBLIC motionedit_data ${TORCH_LIBRARIES})
-  target_precompile_headers(motionedit_model PUBLIC torch_pch.h)
+  # One folder per concept; every .cc of these folders belongs to the library.
+  file(GLOB MOTIONEDIT_MODEL_SOURCES CONFIGURE_DEPENDS
+    data/tensor_batch.cc text/*.cc nn/*.cc diffusion/*.cc engine/*.cc train/*.cc eval/*.cc)
+  add_library(motionedit_model STATIC ${MOTIONEDIT_MODEL_SOURCES})
+  target_link_libraries(motionedit_model
+    PUBLIC motionedit_data ${TORCH_LIBRARIES} absl::status absl::statusor
+    PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format absl::synchronization)
+  # Test and tool targets that use LibTorch reuse this PCH (REUSE_FROM).
+  target_precompile_headers(motionedit_model PRIVATE torch_pch.h)
   set_target_properties(motionedit_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()

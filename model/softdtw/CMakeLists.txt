@@ -31,7 +31,7 @@ endif()
 
 add_library(motionedit_softdtw STATIC ${MOTIONEDIT_SOFTDTW_SOURCES})
 target_link_libraries(motionedit_softdtw
-  PUBLIC absl::status absl::statusor absl::str_format Threads::Threads Eigen3::Eigen)
+  PUBLIC absl::status absl::statusor absl::str_format Threads::Threads)
 if(MOTIONEDIT_SOFTDTW_X86)
   target_compile_definitions(motionedit_softdtw PRIVATE MOTIONEDIT_SOFTDTW_HAVE_AVX2=1)
 endif()
