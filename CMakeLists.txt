@@ -4,7 +4,7 @@ project(motionedit VERSION 0.1.0 LANGUAGES CXX)
 # One build for the whole project. Targets:
 #   motionedit_motion   plain C++ motion representation and file formats (no LibTorch;
 #                       the thin client links it)
-#   motionedit_softdtw  Soft-DTW targets (plain C++ + Eigen, SIMD variants)
+#   motionedit_softdtw  Soft-DTW targets (plain C++, SIMD variants)
 #   motionedit_data     synthetic edit dataset and dataset files (plain C++)
 #   motionedit_model    the LibTorch model library (precompiled header)
 #   motionedit-train    model-side tool;  motionedit  user-facing CLI

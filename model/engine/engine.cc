@@ -1,0 +1,295 @@
+#include "model/engine/engine.h"
+
+#include <cmath>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_format.h"
+#include "model/diffusion/guidance.h"
+#include "model/motion/kinematics.h"
+
+namespace motionedit::engine {
+namespace {
+
+absl::Status Invalid(const std::string& msg) { return absl::InvalidArgumentError(msg); }
+
+// Channels of a locked joint: the root's [0:15] (path, tilt, heading) or the
+// joint's 6D local rotation. Joint positions [141:207] follow from these.
+void MarkJoint(torch::Tensor& mask, int joint) {
+  if (joint == 0) mask.narrow(1, 0, motion::kLocalRotOffset).fill_(true);
+  else mask.narrow(1, motion::RotationChannel(joint, 0), 6).fill_(true);
+}
+
+}  // namespace
+
+struct Engine::Slot {
+  int64_t id = 0;
+  EditRequest request;
+  nn::Condition cond;     // rows: 0 = m (no text, source), 1 = tm (text, source)
+  torch::Tensor source;   // [Ns, 207] normalised
+  torch::Tensor x;        // [Nt, 207] current state
+  torch::Tensor lock;     // [Nt, 207] bool, or undefined
+  std::unique_ptr<diffusion::Sampler> sampler;
+  at::Generator gen;
+  diffusion::GuidanceScales scales;
+};
+
+Engine::Engine(nn::Checkpoint checkpoint, const EngineOptions& options, torch::Device device,
+               std::shared_ptr<const diffusion::Schedule> schedule)
+    : checkpoint_(std::move(checkpoint)), options_(options), device_(device), schedule_(std::move(schedule)) {
+  max_frames_ = options.max_frames > 0 ? std::min(options.max_frames, checkpoint_.config.max_frames)
+                                       : checkpoint_.config.max_frames;
+  auto opts = torch::TensorOptions().dtype(torch::kFloat);
+  mean_ = torch::tensor(std::vector<double>(checkpoint_.stats.mean.begin(), checkpoint_.stats.mean.end()), opts.dtype(torch::kDouble))
+              .to(device_, torch::kFloat);
+  std_ = torch::tensor(std::vector<double>(checkpoint_.stats.std.begin(), checkpoint_.stats.std.end()), opts.dtype(torch::kDouble))
+             .to(device_, torch::kFloat);
+  torch::NoGradGuard no_grad;
+  null_ = checkpoint_.model->NullCondition(1, 1);
+}
+
+Engine::~Engine() = default;
+
+absl::StatusOr<std::unique_ptr<Engine>> Engine::Create(nn::Checkpoint checkpoint, const EngineOptions& options) {
+  torch::Device device(torch::kCPU);
+  if (options.device == "cuda") {
+    if (!torch::cuda::is_available()) return absl::FailedPreconditionError("--device cuda: no CUDA device is available");
+    device = torch::Device(torch::kCUDA);
+  } else if (options.device != "cpu") {
+    return Invalid(absl::StrFormat("unknown device '%s' (cpu or cuda)", options.device));
+  }
+  if (!checkpoint.model) return Invalid("Engine::Create needs a loaded model");
+  auto schedule = diffusion::Schedule::Create({"squaredcos_cap_v2", checkpoint.config.timesteps});
+  if (!schedule.ok()) return schedule.status();
+  checkpoint.model->to(device);
+  checkpoint.model->eval();
+  return std::unique_ptr<Engine>(new Engine(std::move(checkpoint), options, device, *schedule));
+}
+
+int Engine::DefaultSteps(const std::string& sampler) {
+  if (sampler == "ddim") return 50;
+  if (sampler == "dpmpp2m") return 20;
+  return diffusion::kDefaultNumTimesteps;
+}
+
+absl::Status Engine::Validate(const EditRequest& r) const {
+  if (absl::Status s = motion::ValidateFeatures(r.source); !s.ok()) return Invalid(absl::StrFormat("source: %s", s.message()));
+  if (std::abs(r.source.fps - kModelFps) > 1e-6)
+    return Invalid(absl::StrFormat("source is at %g fps; the engine takes features at %g fps (resample first)", r.source.fps, kModelFps));
+  if (r.source.num_frames > max_frames_)
+    return Invalid(absl::StrFormat("source has %d frames; at most %d are allowed", r.source.num_frames, max_frames_));
+  if (r.target_frames < 0 || r.target_frames > max_frames_)
+    return Invalid(absl::StrFormat("target_frames %d is out of range [0, %d]", r.target_frames, max_frames_));
+  const std::string text(absl::StripAsciiWhitespace(r.instruction));
+  if (text.empty()) return Invalid("instruction is empty");
+  if (static_cast<int>(r.instruction.size()) > options_.max_instruction_bytes)
+    return Invalid(absl::StrFormat("instruction is %d bytes; at most %d are allowed", r.instruction.size(), options_.max_instruction_bytes));
+  auto name = diffusion::CanonicalSamplerName(r.sampler.empty() ? "ddpm" : r.sampler);
+  if (!name.ok()) return Invalid(absl::StrFormat("sampler: %s", name.status().message()));
+  const int max_steps = std::min(options_.max_steps, schedule_->num_timesteps());
+  if (r.steps < 0 || r.steps > max_steps)
+    return Invalid(absl::StrFormat("steps %d is out of range [1, %d] (0 = default)", r.steps, max_steps));
+  if (!std::isfinite(r.eta) || r.eta < 0) return Invalid("eta must be finite and >= 0");
+  for (double g : {r.guidance_text, r.guidance_motion})
+    if (!std::isfinite(g) || g > 100) return Invalid(absl::StrFormat("guidance scale %g is out of range (< 0 = default, at most 100)", g));
+  if (!(r.strength > 0 && r.strength <= 1)) return Invalid(absl::StrFormat("strength %g must be in (0, 1]", r.strength));
+  if (r.preview_every < 0) return Invalid("preview_every must be >= 0");
+  const bool aligned = r.strength < 1 || !r.locked_joints.empty() || !r.locked_frames.empty();
+  if (aligned && r.target_frames != 0 && r.target_frames != r.source.num_frames)
+    return Invalid("strength < 1 and locks need target_frames equal to the source's frames");
+  for (int j : r.locked_joints)
+    if (j < 0 || j >= motion::kNumJoints) return Invalid(absl::StrFormat("locked joint %d is out of range [0, 21]", j));
+  for (int f : r.locked_frames)
+    if (f < 0 || f >= r.source.num_frames)
+      return Invalid(absl::StrFormat("locked frame %d is out of range [0, %d)", f, r.source.num_frames));
+  return absl::OkStatus();
+}
+
+absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
+  if (absl::Status s = Validate(r); !s.ok()) return s;
+  torch::NoGradGuard no_grad;
+  auto slot = std::make_unique<Slot>();
+  slot->id = next_id_++;
+  slot->request = r;
+  const int64_t ns = r.source.num_frames, nt = r.target_frames > 0 ? r.target_frames : ns;
+  auto raw = torch::from_blob(const_cast<float*>(r.source.data.data()), {ns, motion::kFeatureDims}, torch::kFloat)
+                 .to(device_);
+  slot->source = (raw - mean_) / std_;
+  auto& model = checkpoint_.model;
+  absl::StatusOr<torch::Tensor> text;
+  try {
+    text = model->EncodeText({r.instruction});
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrFormat("text encoder failed: %s", e.what()));
+  }
+  if (!text.ok()) return Invalid(absl::StrFormat("instruction: %s", text.status().message()));
+  // The m and tm branches in one encoder call; the condition is computed once.
+  auto src2 = slot->source.unsqueeze(0).expand({2, ns, motion::kFeatureDims});
+  auto mask2 = torch::ones({2, ns}, torch::TensorOptions().dtype(torch::kBool).device(device_));
+  auto drop_text = torch::tensor({true, false}, torch::TensorOptions().dtype(torch::kBool)).to(device_);
+  slot->cond = model->EncodeCondition(src2, mask2, text->expand({2, -1}), drop_text, {});
+
+  diffusion::SamplerOptions so;
+  so.name = *diffusion::CanonicalSamplerName(r.sampler.empty() ? "ddpm" : r.sampler);
+  so.eta = r.eta;
+  so.prediction = checkpoint_.config.prediction == "x0" ? diffusion::Prediction::kX0 : diffusion::Prediction::kEpsilon;
+  const int full_steps = r.steps > 0 ? r.steps : DefaultSteps(so.name);
+  const int t_max = schedule_->num_timesteps();
+  if (r.strength < 1) {
+    so.start_timestep = std::max(1, static_cast<int>(std::lround(r.strength * t_max)));
+    so.steps = std::clamp(static_cast<int>(std::lround(full_steps * r.strength)), 1, so.start_timestep);
+  } else {
+    so.steps = std::min(full_steps, t_max);
+  }
+  auto sampler = diffusion::MakeSampler(so, schedule_);
+  if (!sampler.ok()) return Invalid(absl::StrFormat("sampler: %s", sampler.status().message()));
+  slot->sampler = *std::move(sampler);
+  slot->gen = diffusion::MakeGenerator(r.seed, device_);
+  slot->scales.text = r.guidance_text >= 0 ? r.guidance_text : checkpoint_.config.guidance_text;
+  slot->scales.source = r.guidance_motion >= 0 ? r.guidance_motion : checkpoint_.config.guidance_motion;
+
+  const int64_t t0 = slot->sampler->Timestep(0);
+  auto noise = diffusion::Noise({nt, motion::kFeatureDims}, slot->gen).to(device_);
+  slot->x = r.strength < 1 ? schedule_->QSample(slot->source, t0, noise) : noise;
+  if (!r.locked_joints.empty() || !r.locked_frames.empty()) {
+    slot->lock = torch::zeros({nt, motion::kFeatureDims}, torch::TensorOptions().dtype(torch::kBool).device(device_));
+    for (int j : r.locked_joints) MarkJoint(slot->lock, j);
+    for (int f : r.locked_frames) slot->lock[f].fill_(true);
+    auto held = schedule_->QSample(slot->source, t0, diffusion::Noise({nt, motion::kFeatureDims}, slot->gen).to(device_));
+    slot->x = torch::where(slot->lock, held, slot->x);
+  }
+  const int64_t id = slot->id;
+  slots_[id] = std::move(slot);
+  return id;
+}
+
+bool Engine::Cancel(int64_t slot) { return slots_.erase(slot) > 0; }
+
+motion::Features Engine::ToFeatures(const torch::Tensor& normalised, double fps) const {
+  auto raw = (normalised * std_ + mean_).to(torch::kCPU, torch::kFloat).contiguous();
+  motion::Features f;
+  f.fps = fps;
+  f.num_frames = static_cast<int>(raw.size(0));
+  f.data.assign(raw.data_ptr<float>(), raw.data_ptr<float>() + raw.numel());
+  return f;
+}
+
+std::vector<SlotEvent> Engine::Step() {
+  std::vector<SlotEvent> events;
+  if (slots_.empty()) return events;
+  torch::NoGradGuard no_grad;
+  std::vector<Slot*> active;
+  int64_t nt_max = 0;
+  for (auto& [id, s] : slots_) active.push_back(s.get()), nt_max = std::max(nt_max, s->x.size(0));
+  const int64_t n = static_cast<int64_t>(active.size());
+  // Batch layout (docs/diffusion.md): rows [0, n) = u, [n, 2n) = m, [2n, 3n) = tm.
+  auto x = torch::zeros({3 * n, nt_max, motion::kFeatureDims}, torch::TensorOptions().device(device_));
+  auto mask = torch::zeros({3 * n, nt_max}, torch::TensorOptions().dtype(torch::kBool).device(device_));
+  std::vector<int64_t> t(3 * n);
+  std::vector<nn::Condition> conds;
+  conds.push_back(null_.Select(torch::zeros({n}, torch::TensorOptions().dtype(torch::kLong).device(device_))));
+  std::vector<nn::Condition> m_rows, tm_rows;
+  auto row0 = torch::zeros({1}, torch::TensorOptions().dtype(torch::kLong).device(device_));
+  for (int64_t i = 0; i < n; ++i) {
+    Slot& s = *active[i];
+    const int64_t len = s.x.size(0);
+    const int64_t ts = s.sampler->Timestep(s.sampler->next_step());
+    for (int k = 0; k < 3; ++k) {
+      x[k * n + i].narrow(0, 0, len).copy_(s.x);
+      mask[k * n + i].narrow(0, 0, len).fill_(true);
+      t[k * n + i] = ts;
+    }
+    m_rows.push_back(s.cond.Select(row0));
+    tm_rows.push_back(s.cond.Select(row0 + 1));
+  }
+  conds.push_back(nn::Condition::Cat(m_rows));
+  conds.push_back(nn::Condition::Cat(tm_rows));
+  torch::Tensor out;
+  try {
+    out = checkpoint_.model->Denoise(x, mask, torch::tensor(t).to(device_), nn::Condition::Cat(conds));
+  } catch (const std::exception& e) {
+    // Out of memory or a kernel failure fails this batch's requests, not the process.
+    const std::string what = e.what();
+    const bool oom = what.find("out of memory") != std::string::npos || dynamic_cast<const std::bad_alloc*>(&e);
+    for (Slot* s : active) {
+      SlotEvent ev;
+      ev.slot = s->id;
+      ev.id = s->request.id;
+      ev.error = oom ? absl::ResourceExhaustedError("out of memory in the denoiser batch")
+                     : absl::InternalError(absl::StrFormat("denoiser failed: %s", what.substr(0, 300)));
+      events.push_back(std::move(ev));
+      slots_.erase(s->id);
+    }
+    return events;
+  }
+  for (int64_t i = 0; i < n; ++i) {
+    Slot& s = *active[i];
+    const int64_t len = s.x.size(0);
+    const int step = s.sampler->next_step();
+    auto guided = diffusion::CombineGuidance(out[i].narrow(0, 0, len), out[n + i].narrow(0, 0, len),
+                                             out[2 * n + i].narrow(0, 0, len), s.scales.text, s.scales.source);
+    SlotEvent ev;
+    ev.slot = s.id;
+    ev.id = s.request.id;
+    auto next = s.sampler->Step(step, s.x, guided, s.gen);
+    if (!next.ok()) {
+      ev.error = absl::InternalError(absl::StrFormat("sampler step failed: %s", next.status().message()));
+      events.push_back(std::move(ev));
+      slots_.erase(s.id);
+      continue;
+    }
+    s.x = *next;
+    if (s.lock.defined()) {
+      const int64_t t_next = s.sampler->NextTimestep(step);
+      auto held = t_next > 0 ? schedule_->QSample(s.source, t_next, diffusion::Noise(s.x.sizes(), s.gen).to(device_))
+                             : s.source;
+      s.x = torch::where(s.lock, held, s.x);
+    }
+    ev.step = s.sampler->next_step();
+    ev.total_steps = s.sampler->num_steps();
+    if (s.request.preview_every > 0 && ev.step % s.request.preview_every == 0 && !s.sampler->done())
+      ev.preview = ToFeatures(s.sampler->LastX0(), kModelFps);
+    if (s.sampler->done()) {
+      EditResult result = Finish(s);
+      if (result.motion.num_frames == 0) {
+        ev.error = absl::InternalError("the edited motion could not be decoded");
+      } else {
+        ev.result = std::move(result);
+      }
+      slots_.erase(s.id);
+    }
+    events.push_back(std::move(ev));
+  }
+  return events;
+}
+
+EditResult Engine::Finish(Slot& s) {
+  EditResult r;
+  r.id = s.request.id;
+  r.steps = s.sampler->num_steps();
+  r.features = ToFeatures(s.x, kModelFps);
+  auto m = motion::DecodeFeatures(r.features, s.request.placement);
+  if (!m.ok()) return r;
+  r.motion = *m;
+  auto joints = motion::ForwardKinematics(motion::Skeleton::Default(), r.motion);
+  if (joints.ok()) r.joints = *joints;
+  const auto& tm = s.cond;
+  if (tm.joint_change.defined()) {
+    auto pred = tm.joint_change[1].to(torch::kCPU, torch::kDouble).contiguous();
+    const double* p = pred.data_ptr<double>();
+    r.joint_change.assign(motion::kNumBodyJoints, 0.0f);
+    for (int c = 0; c < motion::kNumRotationChannels; ++c) {
+      double v = p[c];
+      if (checkpoint_.target_stats) v = v * checkpoint_.target_stats->std[c] + checkpoint_.target_stats->mean[c];
+      r.joint_change[c / 6] += static_cast<float>(v);
+    }
+  }
+  if (tm.similarity_logits.defined()) {
+    auto probs = torch::softmax(tm.similarity_logits[1], -1).to(torch::kCPU, torch::kFloat).contiguous();
+    const int64_t ns = s.source.size(0);
+    auto acc = probs.accessor<float, 2>();
+    for (int64_t i = 0; i < ns; ++i) r.frame_similarity.push_back(acc[i][0] + 0.5f * acc[i][1]);
+  }
+  return r;
+}
+
+}  // namespace motionedit::engine

@@ -1,0 +1,97 @@
+// The inference engine: the narrow API the server drives, and the heart of
+// performance. A request becomes a *slot* — its conditions encoded once (the
+// m and tm branches; the unconditional u branch is one cached null condition),
+// its noisy state x_t, its own timestep, sampler state and random generator.
+// Step() runs ONE denoiser forward over all active slots x 3 branches (padded
+// to the longest, with masks; slots at different steps share it through
+// per-sample timesteps), then each slot's guided sampler update. Slots join
+// (Add) and leave (finish, Cancel) between steps: continuous batching.
+//
+// Ownership and threads: one Engine per model, owned by the thread that runs
+// it (the server's engine thread); no method is thread-safe. Results of a
+// request do not depend on what else is batched with it (per-slot generators,
+// masks), up to float rounding.
+#ifndef MOTIONEDIT_MODEL_ENGINE_ENGINE_H_
+#define MOTIONEDIT_MODEL_ENGINE_ENGINE_H_
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "model/diffusion/sampler.h"
+#include "model/diffusion/schedule.h"
+#include "model/engine/edit_request.h"
+#include "model/nn/checkpoint.h"
+
+namespace motionedit::engine {
+
+// The frame rate the model works at (MotionFix): sources arrive resampled.
+inline constexpr double kModelFps = 30.0;
+
+struct EngineOptions {
+  std::string device = "cpu";  // "cpu" or "cuda"
+  int max_frames = 0;          // 0 = the model's max_frames
+  int max_steps = 1000;        // upper bound on a request's steps
+  int max_instruction_bytes = 512;
+};
+
+// What one Step produced for one slot.
+struct SlotEvent {
+  int64_t slot = 0;
+  std::string id;
+  int step = 0;         // steps done
+  int total_steps = 0;
+  std::optional<motion::Features> preview;  // x0 estimate (raw features)
+  std::optional<EditResult> result;         // set when the slot finished (and left)
+  absl::Status error;                       // a failed slot (it left)
+};
+
+class Engine {
+ public:
+  // Takes ownership of the loaded checkpoint (model moved to the device).
+  static absl::StatusOr<std::unique_ptr<Engine>> Create(nn::Checkpoint checkpoint, const EngineOptions& options);
+
+  // Validates the request (InvalidArgument naming the field) and admits it:
+  // encodes its conditions and draws its start noise. Returns the slot id.
+  absl::StatusOr<int64_t> Add(const EditRequest& request);
+  // One batched denoising step of every active slot; finished slots leave.
+  std::vector<SlotEvent> Step();
+  // Removes a slot (client cancel, deadline); false if it is not active.
+  bool Cancel(int64_t slot);
+
+  int active() const { return static_cast<int>(slots_.size()); }
+  const nn::ModelConfig& config() const { return checkpoint_.config; }
+  const EngineOptions& options() const { return options_; }
+  torch::Device device() const { return device_; }
+  int max_frames() const { return max_frames_; }
+  // Default step count of a sampler.
+  static int DefaultSteps(const std::string& sampler);
+  // Validation alone (what Add checks first), for the server's edge.
+  absl::Status Validate(const EditRequest& request) const;
+
+  ~Engine();
+
+ private:
+  struct Slot;
+  Engine(nn::Checkpoint checkpoint, const EngineOptions& options, torch::Device device,
+         std::shared_ptr<const diffusion::Schedule> schedule);
+  EditResult Finish(Slot& slot);
+  motion::Features ToFeatures(const torch::Tensor& normalised, double fps) const;
+
+  nn::Checkpoint checkpoint_;
+  EngineOptions options_;
+  torch::Device device_;
+  int max_frames_;
+  std::shared_ptr<const diffusion::Schedule> schedule_;
+  torch::Tensor mean_, std_;  // [207] on device
+  nn::Condition null_;        // cached unconditional branch (one row)
+  std::map<int64_t, std::unique_ptr<Slot>> slots_;
+  int64_t next_id_ = 1;
+};
+
+}  // namespace motionedit::engine
+
+#endif  // MOTIONEDIT_MODEL_ENGINE_ENGINE_H_

@@ -1,0 +1,135 @@
+#include "model/nn/checkpoint.h"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "model/motion/safetensors.h"
+
+namespace motionedit::nn {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Frozen text-encoder weights come from the encoder's own files.
+bool IsExternal(const std::string& name, const torch::Tensor& t) {
+  return name.rfind("text_encoder.", 0) == 0 && !t.requires_grad();
+}
+
+absl::Status WriteStats(const std::string& path, const data::FeatureStats& stats, const data::TargetStats* ts) {
+  motion::TensorMap t;
+  auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };
+  t["mean"] = motion::TensorData::FromDoubles({motion::kFeatureDims}, vec(stats.mean));
+  t["std"] = motion::TensorData::FromDoubles({motion::kFeatureDims}, vec(stats.std));
+  t["raw_std"] = motion::TensorData::FromDoubles({motion::kFeatureDims}, vec(stats.raw_std));
+  std::map<std::string, std::string> meta = {{"frames", std::to_string(stats.frames)}};
+  if (ts) {
+    t["sdtw_mean"] = motion::TensorData::FromDoubles({motion::kNumRotationChannels}, vec(ts->mean));
+    t["sdtw_std"] = motion::TensorData::FromDoubles({motion::kNumRotationChannels}, vec(ts->std));
+    meta["sdtw_mode"] = ts->mode;
+  }
+  return motion::WriteSafeTensors(path, t, meta);
+}
+
+}  // namespace
+
+std::map<std::string, torch::Tensor> CheckpointTensors(EditModel& model) {
+  std::map<std::string, torch::Tensor> out;
+  for (const auto& p : model->named_parameters())
+    if (!IsExternal(p.key(), p.value())) out[p.key()] = p.value();
+  for (const auto& b : model->named_buffers())
+    if (b.key().rfind("text_encoder.", 0) != 0) out[b.key()] = b.value();
+  return out;
+}
+
+absl::Status SaveCheckpoint(const std::string& dir, EditModel& model, const data::FeatureStats& stats,
+                            const data::TargetStats* target_stats,
+                            const std::map<std::string, std::string>& metadata) {
+  const fs::path final_dir(dir);
+  const fs::path tmp = final_dir.string() + ".tmp-" + std::to_string(::getpid());
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp, ec);
+  if (ec) return absl::InternalError(absl::StrFormat("cannot create '%s': %s", tmp.string(), ec.message()));
+  motion::TensorMap tensors;
+  for (const auto& [name, t] : CheckpointTensors(model)) {
+    auto cpu = t.detach().to(torch::kCPU, torch::kFloat).contiguous();
+    std::vector<int64_t> shape(cpu.sizes().begin(), cpu.sizes().end());
+    std::vector<float> values(cpu.data_ptr<float>(), cpu.data_ptr<float>() + cpu.numel());
+    tensors[name] = motion::TensorData::FromFloats(shape, values);
+  }
+  std::map<std::string, std::string> meta = metadata;
+  meta["format"] = "motionedit-checkpoint";
+  meta["model"] = model->config().name;
+  if (absl::Status s = motion::WriteSafeTensors((tmp / "model.safetensors").string(), tensors, meta); !s.ok()) return s;
+  if (absl::Status s = WriteStats((tmp / "stats.safetensors").string(), stats, target_stats); !s.ok()) return s;
+  std::ofstream(tmp / "config.json") << ModelConfigToJson(model->config()) << "\n";
+  fs::remove_all(final_dir, ec);
+  fs::rename(tmp, final_dir, ec);
+  if (ec) return absl::InternalError(absl::StrFormat("cannot move checkpoint into '%s': %s", dir, ec.message()));
+  return absl::OkStatus();
+}
+
+absl::StatusOr<Checkpoint> LoadCheckpoint(const std::string& dir, std::shared_ptr<text::TextEncoderImpl> text,
+                                          const torch::Device& device) {
+  auto config = LoadModelConfig((fs::path(dir) / "config.json").string());
+  if (!config.ok()) return config.status();
+  absl::StatusOr<EditModel> model = text ? MakeEditModel(*config, text) : MakeEditModel(*config);
+  if (!model.ok()) return model.status();
+  auto file = motion::SafeTensorsFile::Load((fs::path(dir) / "model.safetensors").string());
+  if (!file.ok()) return file.status();
+  auto expected = CheckpointTensors(*model);
+  for (const auto& name : file->names())
+    if (!expected.count(name))
+      return absl::InvalidArgumentError(
+          absl::StrFormat("%s/model.safetensors: unexpected tensor '%s' (not part of a '%s' model)", dir, name,
+                          config->architecture));
+  {
+    torch::NoGradGuard no_grad;
+    for (auto& [name, param] : expected) {
+      auto t = file->Get(name);
+      if (!t.ok())
+        return absl::InvalidArgumentError(absl::StrFormat("%s/model.safetensors: missing tensor '%s'", dir, name));
+      const std::vector<int64_t> want(param.sizes().begin(), param.sizes().end());
+      if ((*t)->shape != want)
+        return absl::InvalidArgumentError(absl::StrFormat(
+            "%s/model.safetensors: tensor '%s' has shape [%s], the config needs [%s]", dir, name,
+            absl::StrJoin((*t)->shape, ", "), absl::StrJoin(want, ", ")));
+      auto values = (*t)->ToFloats();
+      if (!values.ok()) return values.status();
+      param.copy_(torch::from_blob(values->data(), param.sizes(), torch::kFloat).to(param.dtype()));
+    }
+  }
+  Checkpoint ck;
+  ck.config = *config;
+  ck.model = *std::move(model);
+  ck.model->to(device);
+  ck.model->eval();
+  ck.metadata = file->metadata();
+  auto stats = data::ReadFeatureStats((fs::path(dir) / "stats.safetensors").string());
+  if (!stats.ok()) return stats.status();
+  ck.stats = *stats;
+  auto sfile = motion::SafeTensorsFile::Load((fs::path(dir) / "stats.safetensors").string());
+  if (sfile.ok() && sfile->Contains("sdtw_mean")) {
+    data::TargetStats ts;
+    auto m = (*sfile->Get("sdtw_mean"))->ToDoubles();
+    auto s = (*sfile->Get("sdtw_std"))->ToDoubles();
+    if (!m.ok() || !s.ok() || m->size() != ts.mean.size() || s->size() != ts.std.size())
+      return absl::InvalidArgumentError(absl::StrFormat("%s/stats.safetensors: bad sdtw statistics", dir));
+    std::copy(m->begin(), m->end(), ts.mean.begin());
+    std::copy(s->begin(), s->end(), ts.std.begin());
+    auto it = sfile->metadata().find("sdtw_mode");
+    ts.mode = it == sfile->metadata().end() ? config->sdtw_mode : it->second;
+    ck.target_stats = ts;
+  }
+  return ck;
+}
+
+absl::StatusOr<Checkpoint> LoadCheckpoint(const std::string& dir, const torch::Device& device) {
+  return LoadCheckpoint(dir, nullptr, device);
+}
+
+}  // namespace motionedit::nn

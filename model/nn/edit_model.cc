@@ -1,0 +1,170 @@
+#include "model/nn/edit_model.h"
+
+#include "absl/strings/str_format.h"
+#include "model/motion/features.h"
+
+namespace motionedit::nn {
+namespace {
+
+torch::Tensor Param(torch::nn::Module* m, const char* name, int64_t dim) {
+  return m->register_parameter(name, torch::randn({dim}) * 0.02);
+}
+
+// Pads dim 1 of a tensor to `len` with zeros (false for bool masks).
+torch::Tensor PadTo(const torch::Tensor& x, int64_t len) {
+  if (!x.defined() || x.size(1) == len) return x;
+  // constant_pad_nd pads the last dimensions first: pad only dim 1.
+  const std::vector<int64_t> pad = x.dim() == 3 ? std::vector<int64_t>{0, 0, 0, len - x.size(1)}
+                                                : std::vector<int64_t>{0, len - x.size(1)};
+  if (x.scalar_type() == torch::kBool) return torch::constant_pad_nd(x.to(torch::kByte), pad, 0).to(torch::kBool);
+  return torch::constant_pad_nd(x, pad, 0);
+}
+
+}  // namespace
+
+Condition Condition::Select(const torch::Tensor& index) const {
+  auto pick = [&](const torch::Tensor& x) { return x.defined() ? x.index_select(0, index) : x; };
+  return {pick(tokens), pick(mask), pick(text), pick(similarity_logits), pick(joint_change)};
+}
+
+Condition Condition::Cat(const std::vector<Condition>& parts) {
+  int64_t lc = 0, ns = 0;
+  for (const auto& p : parts) {
+    lc = std::max(lc, p.tokens.size(1));
+    if (p.similarity_logits.defined()) ns = std::max(ns, p.similarity_logits.size(1));
+  }
+  std::vector<torch::Tensor> tok, mask, text, sim, joint;
+  bool has_sim = true, has_joint = true;
+  for (const auto& p : parts) {
+    tok.push_back(PadTo(p.tokens, lc));
+    mask.push_back(PadTo(p.mask, lc));
+    text.push_back(p.text);
+    has_sim = has_sim && p.similarity_logits.defined();
+    has_joint = has_joint && p.joint_change.defined();
+    if (p.similarity_logits.defined()) sim.push_back(PadTo(p.similarity_logits, ns));
+    if (p.joint_change.defined()) joint.push_back(p.joint_change);
+  }
+  Condition c{torch::cat(tok), torch::cat(mask), torch::cat(text), {}, {}};
+  if (has_sim && !sim.empty()) c.similarity_logits = torch::cat(sim);
+  if (has_joint && !joint.empty()) c.joint_change = torch::cat(joint);
+  return c;
+}
+
+EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::TextEncoderImpl> text_encoder)
+    : config_(config), text_encoder_(std::move(text_encoder)) {
+  const int64_t d = config.d_model, ff = static_cast<int64_t>(config.ff_mult) * d;
+  register_module("text_encoder", text_encoder_);
+  null_text_ = Param(this, "null_text", text_encoder_->output_dim());
+  null_source_ = Param(this, "null_source", d);
+  sep_ = Param(this, "sep", d);
+  cond_type_ = Param(this, "cond_type", d);
+  target_type_ = Param(this, "target_type", d);
+  text_proj_ = register_module("text_proj", torch::nn::Linear(text_encoder_->output_dim(), d));
+  sep_text_ = register_module("sep_text", torch::nn::Linear(d, d));
+  if (config.architecture == "fusion") {
+    time_ = register_module("time_anchored", TimeAnchored(config));
+    joint_ = register_module("joint_anchored", JointAnchored(config));
+    fusion_ = register_module("fusion", CrossAxisFusion(config));
+    if (config.joint_head)
+      joint_head_ = register_module("joint_head", torch::nn::Sequential(torch::nn::Linear(d, d), torch::nn::GELU(),
+                                                                         torch::nn::Linear(d, 1)));
+  } else if (config.architecture == "simmotionedit") {
+    cond_tf_ = register_module("condition_transformer", ConditionTransformer(config));
+  } else {
+    source_proj_ = register_module("source_proj", FrameEmbedding(d));
+  }
+  if (config.similarity_head) sim_head_ = register_module("similarity_head", torch::nn::Linear(d, 3));
+  target_embed_ = register_module("target_embed", FrameEmbedding(d));
+  t_embed_ = register_module("t_embed", TimestepEmbedding(d));
+  blocks_ = register_module("blocks", torch::nn::ModuleList());
+  for (int i = 0; i < config.dit_layers; ++i) blocks_->push_back(DiTBlock(d, config.heads, ff, config.dropout));
+  final_norm_ = register_module("final_norm",
+                                torch::nn::LayerNorm(torch::nn::LayerNormOptions({d}).elementwise_affine(false).eps(1e-6)));
+  final_ada_ = register_module("final_ada", torch::nn::Linear(d, 2 * d));
+  out_ = register_module("out", torch::nn::Linear(d, motion::kFeatureDims));
+  torch::NoGradGuard no_grad;
+  for (auto* lin : {&final_ada_, &out_}) {
+    (*lin)->weight.zero_();
+    (*lin)->bias.zero_();
+  }
+}
+
+absl::StatusOr<torch::Tensor> EditModelImpl::EncodeText(const std::vector<std::string>& texts) {
+  return text_encoder_->Encode(texts, null_text_.device());
+}
+
+Condition EditModelImpl::EncodeCondition(const torch::Tensor& source, const torch::Tensor& source_mask,
+                                         const torch::Tensor& text, const torch::Tensor& drop_text,
+                                         const torch::Tensor& drop_source) {
+  const int64_t b = source.size(0);
+  torch::Tensor text_vec = text;
+  if (drop_text.defined()) text_vec = torch::where(drop_text.view({b, 1}), null_text_.unsqueeze(0), text);
+  const torch::Tensor tp = text_proj_(text_vec);
+  Condition c;
+  torch::Tensor mask = source_mask;
+  if (config_.architecture == "fusion") {
+    auto h_time = time_(source, source_mask, tp);
+    auto h_joint = joint_(source, source_mask, tp);
+    c.tokens = fusion_(h_time, source_mask, h_joint);
+    if (sim_head_) c.similarity_logits = sim_head_(config_.similarity_on == "time" ? h_time : c.tokens);
+    if (joint_head_)
+      c.joint_change =
+          joint_head_->forward(h_joint.narrow(1, motion::kLocalRotOffset, motion::kNumRotationChannels)).squeeze(-1);
+  } else if (config_.architecture == "simmotionedit") {
+    c.tokens = cond_tf_(source, source_mask, tp);
+    if (sim_head_) c.similarity_logits = sim_head_(c.tokens);
+  } else {
+    c.tokens = torch::cat({tp.unsqueeze(1), source_proj_(source)}, 1);
+    mask = torch::cat({torch::ones({b, 1}, source_mask.options()), source_mask}, 1);
+  }
+  if (drop_source.defined()) {
+    // A dropped source leaves one valid token: the learned null source.
+    auto null_tokens = torch::zeros_like(c.tokens);
+    null_tokens.select(1, 0).copy_(null_source_.unsqueeze(0).expand({b, -1}));
+    auto null_mask = torch::zeros_like(mask);
+    null_mask.select(1, 0).fill_(true);
+    c.tokens = torch::where(drop_source.view({b, 1, 1}), null_tokens, c.tokens);
+    mask = torch::where(drop_source.view({b, 1}), null_mask, mask);
+  }
+  c.tokens = c.tokens + cond_type_;
+  c.mask = mask;
+  c.text = tp;
+  return c;
+}
+
+Condition EditModelImpl::NullCondition(int64_t batch, int64_t source_frames) {
+  Condition c;
+  c.tokens = (null_source_ + cond_type_).view({1, 1, -1}).expand({batch, 1, -1}).contiguous();
+  c.mask = torch::ones({batch, 1}, torch::TensorOptions().dtype(torch::kBool).device(null_source_.device()));
+  c.text = text_proj_(null_text_.unsqueeze(0)).expand({batch, -1}).contiguous();
+  return c;
+}
+
+torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tensor& target_mask,
+                                     const torch::Tensor& t, const Condition& cond) {
+  const int64_t b = x_t.size(0), lc = cond.tokens.size(1), nt = x_t.size(1);
+  auto c = t_embed_(t);
+  auto target = target_embed_(x_t) + target_type_;
+  auto sep = (sep_ + sep_text_(cond.text)).unsqueeze(1);
+  auto seq = torch::cat({cond.tokens, sep, target}, 1);
+  auto mask = torch::cat({cond.mask, torch::ones({b, 1}, target_mask.options()), target_mask}, 1);
+  for (const auto& block : *blocks_) seq = block->as<DiTBlock>()->forward(seq, c, mask);
+  auto out = seq.narrow(1, lc + 1, nt);
+  auto mod = final_ada_(torch::silu(c)).unsqueeze(1).chunk(2, -1);
+  return out_(final_norm_(out) * (1 + mod[1]) + mod[0]);
+}
+
+absl::StatusOr<EditModel> MakeEditModel(const ModelConfig& config, std::shared_ptr<text::TextEncoderImpl> text) {
+  if (absl::Status s = ValidateModelConfig(config); !s.ok()) return s;
+  if (!text) return absl::InvalidArgumentError("MakeEditModel needs a text encoder");
+  return EditModel(config, std::move(text));
+}
+
+absl::StatusOr<EditModel> MakeEditModel(const ModelConfig& config) {
+  if (absl::Status s = ValidateModelConfig(config); !s.ok()) return s;
+  auto text = text::MakeTextEncoder(config.text);
+  if (!text.ok()) return text.status();
+  return EditModel(config, *std::move(text));
+}
+
+}  // namespace motionedit::nn

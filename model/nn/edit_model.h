@@ -1,0 +1,98 @@
+// The text-based motion editing model: a condition encoder f(S, c) (fusion,
+// simmotionedit or tmed, per config), the DiT denoiser g(M_t; f(S, c), t) and
+// the auxiliary heads (frame-wise similarity; joint-wise Soft-DTW regression).
+//
+// The condition is computed once per request (EncodeCondition) and reused by
+// every denoising step (Denoise), which takes a timestep per sample so that
+// requests at different steps share one forward. Condition dropout for
+// classifier-free guidance uses learned null embeddings: a dropped text is the
+// null text vector; a dropped source is a single learned null-source token.
+//
+// Ownership: EditModel (a torch ModuleHolder) shares its Impl; the engine
+// thread owns the instance it runs. Not thread-safe: one forward at a time.
+#ifndef MOTIONEDIT_MODEL_NN_EDIT_MODEL_H_
+#define MOTIONEDIT_MODEL_NN_EDIT_MODEL_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "absl/status/statusor.h"
+#include "model/nn/encoders.h"
+#include "model/nn/layers.h"
+#include "model/nn/model_config.h"
+#include "model/text/text_encoder.h"
+
+namespace motionedit::nn {
+
+// The encoded condition of a batch of requests.
+struct Condition {
+  torch::Tensor tokens;             // [B, Lc, D] condition tokens for the DiT
+  torch::Tensor mask;               // [B, Lc] bool, true = valid
+  torch::Tensor text;               // [B, D] projected text (or null text)
+  torch::Tensor similarity_logits;  // [B, Ns, 3] or undefined (no head)
+  torch::Tensor joint_change;       // [B, 126] standardised Soft-DTW predictions, or undefined
+
+  // Rows `index` of every tensor (used to slice and to batch conditions).
+  Condition Select(const torch::Tensor& index) const;
+  // Concatenates conditions along the batch, padding tokens to the longest.
+  static Condition Cat(const std::vector<Condition>& parts);
+};
+
+class EditModelImpl : public torch::nn::Module {
+ public:
+  EditModelImpl(const ModelConfig& config, std::shared_ptr<text::TextEncoderImpl> text_encoder);
+
+  const ModelConfig& config() const { return config_; }
+  text::TextEncoderImpl& text_encoder() { return *text_encoder_; }
+
+  // Pooled text vectors [B, text_dim] of the instructions.
+  absl::StatusOr<torch::Tensor> EncodeText(const std::vector<std::string>& texts);
+
+  // source [B, Ns, 207] normalised features, source_mask [B, Ns];
+  // text [B, text_dim] from EncodeText; drop_text / drop_source [B] bool
+  // (true = replace by the null condition; undefined = keep all).
+  Condition EncodeCondition(const torch::Tensor& source, const torch::Tensor& source_mask,
+                            const torch::Tensor& text, const torch::Tensor& drop_text = {},
+                            const torch::Tensor& drop_source = {});
+
+  // The fully unconditional condition (no text, no source) for `batch` rows
+  // and a given source length; independent of any request (cacheable).
+  Condition NullCondition(int64_t batch, int64_t source_frames);
+
+  // x_t [B, Nt, 207], target_mask [B, Nt], t [B] int64 (the diffusion timestep
+  // of each sample), cond with B rows -> prediction [B, Nt, 207] (epsilon or
+  // x0 per config.prediction).
+  torch::Tensor Denoise(const torch::Tensor& x_t, const torch::Tensor& target_mask, const torch::Tensor& t,
+                        const Condition& cond);
+
+ private:
+  ModelConfig config_;
+  std::shared_ptr<text::TextEncoderImpl> text_encoder_;
+  torch::Tensor null_text_, null_source_, sep_, cond_type_, target_type_;
+  torch::nn::Linear text_proj_{nullptr}, sep_text_{nullptr};
+  TimeAnchored time_{nullptr};
+  JointAnchored joint_{nullptr};
+  CrossAxisFusion fusion_{nullptr};
+  ConditionTransformer cond_tf_{nullptr};
+  FrameEmbedding source_proj_{nullptr};  // tmed
+  torch::nn::Linear sim_head_{nullptr};
+  torch::nn::Sequential joint_head_{nullptr};
+  FrameEmbedding target_embed_{nullptr};
+  TimestepEmbedding t_embed_{nullptr};
+  torch::nn::ModuleList blocks_;
+  torch::nn::LayerNorm final_norm_{nullptr};
+  torch::nn::Linear final_ada_{nullptr}, out_{nullptr};
+};
+TORCH_MODULE(EditModel);
+
+// Builds the model (and its text encoder) from a config.
+absl::StatusOr<EditModel> MakeEditModel(const ModelConfig& config);
+// As above with a given text encoder (tests, tools).
+absl::StatusOr<EditModel> MakeEditModel(const ModelConfig& config, std::shared_ptr<text::TextEncoderImpl> text);
+
+}  // namespace motionedit::nn
+
+#endif  // MOTIONEDIT_MODEL_NN_EDIT_MODEL_H_

@@ -1,0 +1,112 @@
+// Transformer building blocks shared by the encoders and the DiT: multi-head
+// attention with key-padding masks, pre-LN encoder layers, adaLN-Zero DiT
+// blocks, sinusoidal encodings and the timestep embedding.
+//
+// Modules are owned by their parent module (registered submodules). Forward
+// passes are not thread-safe on one instance (the engine thread owns them).
+// Masks: bool [B, L], true = a real token (attended to).
+#ifndef MOTIONEDIT_MODEL_NN_LAYERS_H_
+#define MOTIONEDIT_MODEL_NN_LAYERS_H_
+
+#include <torch/torch.h>
+
+namespace motionedit::nn {
+
+// Sinusoidal encoding of positions or timesteps: [..] -> [.., dim].
+torch::Tensor Sinusoidal(const torch::Tensor& positions, int64_t dim);
+
+class AttentionImpl : public torch::nn::Module {
+ public:
+  AttentionImpl(int64_t dim, int64_t heads);
+  // query [B, Lq, D], key_value [B, Lk, D], key_mask [B, Lk] (true = valid;
+  // undefined = all valid). Every row must have at least one valid key.
+  torch::Tensor forward(const torch::Tensor& query, const torch::Tensor& key_value,
+                        const torch::Tensor& key_mask = {});
+
+ private:
+  int64_t heads_;
+  torch::nn::Linear q_{nullptr}, k_{nullptr}, v_{nullptr}, out_{nullptr};
+};
+TORCH_MODULE(Attention);
+
+class FeedForwardImpl : public torch::nn::Module {
+ public:
+  FeedForwardImpl(int64_t dim, int64_t hidden, double dropout);
+  torch::Tensor forward(const torch::Tensor& x);
+
+ private:
+  torch::nn::Linear fc1_{nullptr}, fc2_{nullptr};
+  torch::nn::Dropout drop_{nullptr};
+};
+TORCH_MODULE(FeedForward);
+
+// Pre-LN transformer encoder layer (self-attention + feed-forward).
+class EncoderLayerImpl : public torch::nn::Module {
+ public:
+  EncoderLayerImpl(int64_t dim, int64_t heads, int64_t ff, double dropout);
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& mask);
+
+ private:
+  torch::nn::LayerNorm ln1_{nullptr}, ln2_{nullptr};
+  Attention attn_{nullptr};
+  FeedForward ff_{nullptr};
+  torch::nn::Dropout drop_{nullptr};
+};
+TORCH_MODULE(EncoderLayer);
+
+// A stack of encoder layers with a final LayerNorm.
+class EncoderStackImpl : public torch::nn::Module {
+ public:
+  EncoderStackImpl(int64_t layers, int64_t dim, int64_t heads, int64_t ff, double dropout);
+  torch::Tensor forward(torch::Tensor x, const torch::Tensor& mask);
+
+ private:
+  torch::nn::ModuleList layers_;
+  torch::nn::LayerNorm norm_{nullptr};
+};
+TORCH_MODULE(EncoderStack);
+
+// Pre-LN cross-attention block: x + Attn(LN(x), kv) [+ FF], then optional norm.
+class CrossAttentionBlockImpl : public torch::nn::Module {
+ public:
+  CrossAttentionBlockImpl(int64_t dim, int64_t heads, int64_t ff, double dropout);
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& kv, const torch::Tensor& kv_mask);
+
+ private:
+  torch::nn::LayerNorm ln_q_{nullptr}, ln_kv_{nullptr}, ln_out_{nullptr};
+  Attention attn_{nullptr};
+  torch::nn::Dropout drop_{nullptr};
+};
+TORCH_MODULE(CrossAttentionBlock);
+
+// DiT block with adaLN-Zero: the timestep embedding c [B, D] regresses shift,
+// scale and gate of both sub-layers; the regression is zero-initialised so each
+// block starts as the identity.
+class DiTBlockImpl : public torch::nn::Module {
+ public:
+  DiTBlockImpl(int64_t dim, int64_t heads, int64_t ff, double dropout);
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& c, const torch::Tensor& mask);
+
+ private:
+  torch::nn::LayerNorm ln1_{nullptr}, ln2_{nullptr};
+  Attention attn_{nullptr};
+  FeedForward ff_{nullptr};
+  torch::nn::Linear ada_{nullptr};
+};
+TORCH_MODULE(DiTBlock);
+
+// Timestep -> [B, D]: sinusoidal then a 2-layer MLP with SiLU.
+class TimestepEmbeddingImpl : public torch::nn::Module {
+ public:
+  explicit TimestepEmbeddingImpl(int64_t dim);
+  torch::Tensor forward(const torch::Tensor& t);
+
+ private:
+  int64_t dim_;
+  torch::nn::Linear fc1_{nullptr}, fc2_{nullptr};
+};
+TORCH_MODULE(TimestepEmbedding);
+
+}  // namespace motionedit::nn
+
+#endif  // MOTIONEDIT_MODEL_NN_LAYERS_H_

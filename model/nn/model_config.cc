@@ -1,0 +1,172 @@
+#include "model/nn/model_config.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "nlohmann/json.hpp"
+
+namespace motionedit::nn {
+namespace {
+
+using nlohmann::json;
+
+bool OneOf(const std::string& v, std::initializer_list<const char*> options) {
+  for (const char* o : options)
+    if (v == o) return true;
+  return false;
+}
+
+}  // namespace
+
+std::vector<std::string> PresetNames() {
+  return {"paper", "small", "tiny", "tmed-small", "simmotionedit-small", "tmed-paper", "simmotionedit-paper"};
+}
+
+absl::StatusOr<ModelConfig> PresetConfig(const std::string& name) {
+  ModelConfig c;
+  if (name == "paper" || name == "tmed-paper" || name == "simmotionedit-paper") {
+    c.d_model = 512;
+    c.heads = 8;
+    c.time_layers = 4;
+    c.joint_layers = 4;
+    c.cond_layers = 4;
+    c.dit_layers = 8;
+    c.text.kind = "clip";
+    c.text.max_tokens = 77;
+  } else if (name == "small" || name == "tmed-small" || name == "simmotionedit-small") {
+    c.d_model = 128;
+    c.heads = 4;
+    c.time_layers = 2;
+    c.joint_layers = 2;
+    c.cond_layers = 2;
+    c.dit_layers = 4;
+    c.text.width = 128;
+  } else if (name == "tiny") {
+    c.d_model = 32;
+    c.heads = 2;
+    c.time_layers = 1;
+    c.joint_layers = 1;
+    c.cond_layers = 1;
+    c.dit_layers = 2;
+    c.max_frames = 120;
+    c.dropout = 0.0;
+    c.text.width = 32;
+    c.text.layers = 1;
+    c.text.heads = 2;
+  } else {
+    return absl::NotFoundError(absl::StrFormat("unknown model preset '%s' (known: %s)", name,
+                                               absl::StrJoin(PresetNames(), ", ")));
+  }
+  c.name = name == "paper" ? "fusion-paper" : name == "small" ? "fusion-small" : name;
+  if (name.rfind("tmed", 0) == 0) c.architecture = "tmed";
+  if (name.rfind("simmotionedit", 0) == 0) c.architecture = "simmotionedit";
+  if (c.architecture != "fusion") c.joint_head = false;
+  if (c.architecture == "tmed") c.similarity_head = false;
+  return c;
+}
+
+absl::Status ValidateModelConfig(const ModelConfig& c) {
+  auto bad = [](const std::string& m) { return absl::InvalidArgumentError("model config: " + m); };
+  if (!OneOf(c.architecture, {"fusion", "simmotionedit", "tmed"}))
+    return bad(absl::StrFormat("architecture '%s' is not fusion, simmotionedit or tmed", c.architecture));
+  if (c.d_model <= 0 || c.heads <= 0 || c.d_model % c.heads != 0)
+    return bad(absl::StrFormat("d_model %d must be a positive multiple of heads %d", c.d_model, c.heads));
+  if (c.ff_mult <= 0) return bad("ff_mult must be > 0");
+  if (c.dropout < 0 || c.dropout >= 1) return bad("dropout must be in [0, 1)");
+  if (c.time_layers < 0 || c.joint_layers < 0 || c.cond_layers < 0 || c.dit_layers <= 0 || c.fusion_layers <= 0)
+    return bad("layer counts must be >= 0 (dit_layers and fusion_layers >= 1)");
+  if (c.max_frames < 2 || c.max_frames > 4096) return bad("max_frames must be in [2, 4096]");
+  if (!OneOf(c.prediction, {"epsilon", "x0"})) return bad(absl::StrFormat("prediction '%s' is not epsilon or x0", c.prediction));
+  if (c.timesteps < 2 || c.timesteps > 10000) return bad("timesteps must be in [2, 10000]");
+  if (!OneOf(c.similarity_on, {"fusion", "time"})) return bad("similarity_on must be fusion or time");
+  if (!OneOf(c.joint_target, {"softdtw", "l2"})) return bad("joint_target must be softdtw or l2");
+  if (!OneOf(c.sdtw_mode, {"raw", "divergence", "debiased"})) return bad("sdtw_mode must be raw, divergence or debiased");
+  if (c.joint_head && c.architecture != "fusion") return bad("joint_head needs the fusion architecture");
+  if (!OneOf(c.text.kind, {"learned", "clip"})) return bad(absl::StrFormat("text.kind '%s' is not learned or clip", c.text.kind));
+  return absl::OkStatus();
+}
+
+std::string ModelConfigToJson(const ModelConfig& c) {
+  json j = {{"name", c.name}, {"architecture", c.architecture}, {"d_model", c.d_model}, {"heads", c.heads},
+            {"ff_mult", c.ff_mult}, {"dropout", c.dropout}, {"time_layers", c.time_layers},
+            {"joint_layers", c.joint_layers}, {"cond_layers", c.cond_layers}, {"fusion_layers", c.fusion_layers},
+            {"dit_layers", c.dit_layers}, {"max_frames", c.max_frames},
+            {"text", {{"kind", c.text.kind}, {"path", c.text.path}, {"max_tokens", c.text.max_tokens},
+                      {"width", c.text.width}, {"layers", c.text.layers}, {"heads", c.text.heads}}},
+            {"prediction", c.prediction}, {"timesteps", c.timesteps}, {"similarity_head", c.similarity_head},
+            {"similarity_on", c.similarity_on}, {"joint_head", c.joint_head}, {"joint_target", c.joint_target},
+            {"sdtw_mode", c.sdtw_mode}, {"lambda_sim", c.lambda_sim}, {"lambda_aux", c.lambda_aux},
+            {"guidance_text", c.guidance_text}, {"guidance_motion", c.guidance_motion}};
+  return j.dump(2);
+}
+
+absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return absl::InvalidArgumentError("model config is not a JSON object");
+  ModelConfig c;
+  if (j.contains("preset")) {
+    auto p = PresetConfig(j["preset"].get<std::string>());
+    if (!p.ok()) return p.status();
+    c = *p;
+  }
+  try {
+    static const std::vector<std::string> kKnown = {
+        "preset", "name", "architecture", "d_model", "heads", "ff_mult", "dropout", "time_layers", "joint_layers",
+        "cond_layers", "fusion_layers", "dit_layers", "max_frames", "text", "prediction", "timesteps",
+        "similarity_head", "similarity_on", "joint_head", "joint_target", "sdtw_mode", "lambda_sim", "lambda_aux",
+        "guidance_text", "guidance_motion"};
+    for (const auto& [key, value] : j.items())
+      if (std::find(kKnown.begin(), kKnown.end(), key) == kKnown.end())
+        return absl::InvalidArgumentError(absl::StrFormat("model config: unknown key '%s'", key));
+    c.name = j.value("name", c.name);
+    c.architecture = j.value("architecture", c.architecture);
+    c.d_model = j.value("d_model", c.d_model);
+    c.heads = j.value("heads", c.heads);
+    c.ff_mult = j.value("ff_mult", c.ff_mult);
+    c.dropout = j.value("dropout", c.dropout);
+    c.time_layers = j.value("time_layers", c.time_layers);
+    c.joint_layers = j.value("joint_layers", c.joint_layers);
+    c.cond_layers = j.value("cond_layers", c.cond_layers);
+    c.fusion_layers = j.value("fusion_layers", c.fusion_layers);
+    c.dit_layers = j.value("dit_layers", c.dit_layers);
+    c.max_frames = j.value("max_frames", c.max_frames);
+    if (j.contains("text")) {
+      const auto& t = j["text"];
+      c.text.kind = t.value("kind", c.text.kind);
+      c.text.path = t.value("path", c.text.path);
+      c.text.max_tokens = t.value("max_tokens", c.text.max_tokens);
+      c.text.width = t.value("width", c.text.width);
+      c.text.layers = t.value("layers", c.text.layers);
+      c.text.heads = t.value("heads", c.text.heads);
+    }
+    c.prediction = j.value("prediction", c.prediction);
+    c.timesteps = j.value("timesteps", c.timesteps);
+    c.similarity_head = j.value("similarity_head", c.similarity_head);
+    c.similarity_on = j.value("similarity_on", c.similarity_on);
+    c.joint_head = j.value("joint_head", c.joint_head);
+    c.joint_target = j.value("joint_target", c.joint_target);
+    c.sdtw_mode = j.value("sdtw_mode", c.sdtw_mode);
+    c.lambda_sim = j.value("lambda_sim", c.lambda_sim);
+    c.lambda_aux = j.value("lambda_aux", c.lambda_aux);
+    c.guidance_text = j.value("guidance_text", c.guidance_text);
+    c.guidance_motion = j.value("guidance_motion", c.guidance_motion);
+  } catch (const json::exception& e) {
+    return absl::InvalidArgumentError(absl::StrFormat("model config: %s", e.what()));
+  }
+  if (absl::Status s = ValidateModelConfig(c); !s.ok()) return s;
+  return c;
+}
+
+absl::StatusOr<ModelConfig> LoadModelConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return absl::NotFoundError(absl::StrFormat("cannot open model config '%s'", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  auto c = ParseModelConfig(ss.str());
+  if (!c.ok()) return absl::Status(c.status().code(), absl::StrFormat("%s: %s", path, c.status().message()));
+  return c;
+}
+
+}  // namespace motionedit::nn

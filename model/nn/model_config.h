@@ -1,0 +1,64 @@
+// The model's configuration: architecture (the paper's `fusion`, and the
+// baselines `simmotionedit` and `tmed` as configurations of the same code),
+// sizes, text encoder, diffusion settings and ablation switches. Stored as JSON
+// beside the weights. Plain value type; thread-safe to copy and read.
+#ifndef MOTIONEDIT_MODEL_NN_MODEL_CONFIG_H_
+#define MOTIONEDIT_MODEL_NN_MODEL_CONFIG_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "model/text/text_encoder.h"
+
+namespace motionedit::nn {
+
+struct ModelConfig {
+  std::string name = "fusion-small";
+  // "fusion" (the paper: joint- and time-anchored transformers + cross-axis
+  // fusion), "simmotionedit" (condition transformer + frame similarity),
+  // "tmed" (text + linear source projection as DiT tokens).
+  std::string architecture = "fusion";
+  int d_model = 128;
+  int heads = 4;
+  int ff_mult = 4;          // feed-forward width = ff_mult * d_model
+  double dropout = 0.1;
+  int time_layers = 2;      // time-anchored transformer (fusion)
+  int joint_layers = 2;     // joint-anchored transformer (fusion)
+  int cond_layers = 2;      // condition transformer (simmotionedit)
+  int fusion_layers = 1;    // 1 = one cross-attention (the paper); >1 = the larger
+                            // ablation block: alternating self- and cross-attention
+  int dit_layers = 4;
+  int max_frames = 300;     // longest sequence (joint-anchored projection length)
+  text::TextEncoderConfig text;
+  // Diffusion.
+  std::string prediction = "epsilon";  // "epsilon" (the paper) or "x0" (reference code)
+  int timesteps = 300;
+  // Auxiliary tasks and ablations.
+  bool similarity_head = true;          // frame-wise similarity (3 classes)
+  std::string similarity_on = "fusion"; // "fusion" (the paper) or "time" (ablation B.1)
+  bool joint_head = true;               // joint-wise Soft-DTW regression (fusion only)
+  std::string joint_target = "softdtw"; // "softdtw" or "l2" (ablation: plain distance)
+  std::string sdtw_mode = "divergence"; // raw | divergence | debiased
+  double lambda_sim = 0.05;
+  double lambda_aux = 0.1;
+  // Guidance defaults.
+  double guidance_text = 2.0;
+  double guidance_motion = 2.0;
+};
+
+// Named presets: "paper" (fusion; 4 + 4 encoder layers, 8 DiT layers, D = 512,
+// 8 heads, CLIP ViT-B/32 text), "small" (fusion sized for the CPU), "tiny"
+// (tests), and "tmed-small" / "simmotionedit-small" baselines at the small size.
+absl::StatusOr<ModelConfig> PresetConfig(const std::string& name);
+std::vector<std::string> PresetNames();
+
+absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& json_text);
+absl::StatusOr<ModelConfig> LoadModelConfig(const std::string& path);
+std::string ModelConfigToJson(const ModelConfig& config);
+// Checks ranges and combinations (heads divide d_model, known names, ...).
+absl::Status ValidateModelConfig(const ModelConfig& config);
+
+}  // namespace motionedit::nn
+
+#endif  // MOTIONEDIT_MODEL_NN_MODEL_CONFIG_H_

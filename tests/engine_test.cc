@@ -1,0 +1,281 @@
+// Tests of the inference engine: end-to-end edits with random-weight models of
+// the three architectures, continuous batching determinism, locks, edit
+// strength, previews, cancellation and input validation.
+#include <torch/torch.h>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "model/data/synth.h"
+#include "model/engine/engine.h"
+#include "tests/nn_test_fake_text.h"
+
+namespace motionedit::engine {
+namespace {
+
+using ::testing::HasSubstr;
+
+nn::Checkpoint TinyCheckpoint(const std::string& arch, uint64_t seed = 3, const std::string& prediction = "epsilon") {
+  nn::ModelConfig c = *nn::PresetConfig("tiny");
+  c.prediction = prediction;
+  c.architecture = arch;
+  c.joint_head = arch == "fusion";
+  c.similarity_head = arch != "tmed";
+  c.max_frames = 64;
+  c.timesteps = 50;
+  torch::manual_seed(seed);
+  auto model = nn::MakeEditModel(c, std::make_shared<testing::FakeTextEncoder>());
+  EXPECT_TRUE(model.ok());
+  torch::NoGradGuard g;
+  for (auto& p : (*model)->named_parameters())
+    if (p.key().find("ada") != std::string::npos || p.key().rfind("out.", 0) == 0) p.value().normal_(0, 0.02);
+  nn::Checkpoint ck;
+  ck.config = c;
+  ck.model = *model;
+  for (int d = 0; d < motion::kFeatureDims; ++d) ck.stats.mean[d] = 0, ck.stats.std[d] = 0.5, ck.stats.raw_std[d] = 0.5;
+  return ck;
+}
+
+motion::Features Source(int index, int max_frames = 60) {
+  data::SynthOptions opt;
+  opt.compute_softdtw = false;
+  auto t = data::GenerateTriplet(opt, index);
+  EXPECT_TRUE(t.ok());
+  motion::Features f = t->source;
+  if (f.num_frames > max_frames) {
+    f.num_frames = max_frames;
+    f.data.resize(static_cast<size_t>(max_frames) * motion::kFeatureDims);
+  }
+  return f;
+}
+
+EditRequest Request(int index, const std::string& sampler = "ddim", int steps = 8, uint64_t seed = 7) {
+  EditRequest r;
+  r.id = "r" + std::to_string(index);
+  r.source = Source(index, 30 + 5 * index);
+  r.instruction = "raise your left arm higher";
+  r.sampler = sampler;
+  r.steps = steps;
+  r.seed = seed;
+  return r;
+}
+
+std::unique_ptr<Engine> MakeEngine(const std::string& arch = "fusion", const std::string& prediction = "epsilon") {
+  auto e = Engine::Create(TinyCheckpoint(arch, 3, prediction), {});
+  EXPECT_TRUE(e.ok()) << e.status();
+  return *std::move(e);
+}
+
+// Runs until every slot has finished; returns results by request id.
+std::map<std::string, EditResult> Drain(Engine& e, std::map<std::string, int>* progress = nullptr) {
+  std::map<std::string, EditResult> done;
+  for (int guard = 0; e.active() > 0 && guard < 10000; ++guard)
+    for (auto& ev : e.Step()) {
+      EXPECT_TRUE(ev.error.ok()) << ev.error;
+      if (progress) (*progress)[ev.id] = std::max((*progress)[ev.id], ev.step);
+      if (ev.result) done[ev.id] = *ev.result;
+    }
+  return done;
+}
+
+class EngineArchTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EngineArchTest, EditsAMotionEndToEnd) {
+  auto e = MakeEngine(GetParam());
+  EditRequest r = Request(1, "ddpm", 0);
+  r.target_frames = 40;
+  ASSERT_TRUE(e->Add(r).ok());
+  std::map<std::string, int> progress;
+  auto done = Drain(*e, &progress);
+  ASSERT_EQ(done.count("r1"), 1u);
+  const EditResult& res = done["r1"];
+  EXPECT_EQ(progress["r1"], 50);  // DDPM default: all T = 50 steps of this tiny schedule
+  EXPECT_EQ(res.features.num_frames, 40);
+  EXPECT_EQ(res.motion.num_frames, 40);
+  EXPECT_EQ(res.joints.size(), 40u * 22 * 3);
+  for (float v : res.features.data) ASSERT_TRUE(std::isfinite(v));
+  if (GetParam() == "fusion") EXPECT_EQ(res.joint_change.size(), 21u);
+  else EXPECT_TRUE(res.joint_change.empty());
+  if (GetParam() != "tmed") {
+    ASSERT_EQ(res.frame_similarity.size(), static_cast<size_t>(r.source.num_frames));
+    for (float s : res.frame_similarity) EXPECT_TRUE(s >= 0 && s <= 1);
+  }
+  EXPECT_EQ(e->active(), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(All, EngineArchTest, ::testing::Values("fusion", "simmotionedit", "tmed"));
+
+// A random-weight epsilon model's x0 estimates blow up (values in the
+// thousands), so the comparison uses an x0-predicting model, whose outputs stay
+// at the scale of real features; the epsilon path is compared relatively.
+class BatchingTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(BatchingTest, SameResultAloneOrBatchedWithOthers) {
+  const std::string prediction = GetParam();
+  auto MakeEngine = [&] { return ::motionedit::engine::MakeEngine("fusion", prediction); };
+  const EditRequest a = Request(2, "dpmpp2m", 10, 42);
+  std::map<std::string, EditResult> alone;
+  {
+    auto e = MakeEngine();
+    ASSERT_TRUE(e->Add(a).ok());
+    alone = Drain(*e);
+  }
+  auto e = MakeEngine();
+  // Another request starts first with another sampler and length; a third joins later.
+  EditRequest b = Request(5, "ddpm", 12, 1);
+  b.target_frames = 50;
+  ASSERT_TRUE(e->Add(b).ok());
+  for (int i = 0; i < 3; ++i) e->Step();
+  ASSERT_TRUE(e->Add(a).ok());
+  std::map<std::string, EditResult> batched;
+  for (int i = 0; e->active() > 0; ++i) {
+    if (i == 2) {
+      EditRequest c = Request(3, "ddim", 6, 9);
+      c.strength = 0.5;
+      ASSERT_TRUE(e->Add(c).ok());
+    }
+    for (auto& ev : e->Step())
+      if (ev.result) batched[ev.id] = *ev.result;
+  }
+  ASSERT_TRUE(batched.count("r2") && alone.count("r2"));
+  const auto& x = alone["r2"].features.data;
+  const auto& y = batched["r2"].features.data;
+  ASSERT_EQ(x.size(), y.size());
+  double worst = 0, peak = 0;
+  for (size_t i = 0; i < x.size(); ++i) worst = std::max(worst, double(std::abs(x[i] - y[i])));
+  for (float v : x) peak = std::max(peak, double(std::abs(v)));
+  if (prediction == "x0") {
+    EXPECT_LT(peak, 50.0);
+    EXPECT_LT(worst, 1e-4) << "largest value " << peak;
+  } else {
+    EXPECT_LT(worst, 1e-4 * std::max(1.0, peak)) << "largest value " << peak;
+  }
+  // The seed matters.
+  auto e2 = MakeEngine();
+  EditRequest other = a;
+  other.seed = 43;
+  ASSERT_TRUE(e2->Add(other).ok());
+  auto diff = Drain(*e2);
+  double d = 0;
+  for (size_t i = 0; i < x.size(); ++i) d = std::max(d, double(std::abs(x[i] - diff["r2"].features.data[i])));
+  EXPECT_GT(d, 1e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(Predictions, BatchingTest, ::testing::Values("x0", "epsilon"));
+
+TEST(EngineTest, LocksKeepJointsAndFramesEqualToTheSource) {
+  auto e = MakeEngine();
+  EditRequest r = Request(4, "ddim", 6);
+  const int elbow = *motion::JointIndex("left_elbow");
+  r.locked_joints = {elbow, 0};
+  r.locked_frames = {0, 1, 2};
+  ASSERT_TRUE(e->Add(r).ok());
+  auto res = Drain(*e)["r4"];
+  const auto& src = r.source;
+  ASSERT_EQ(res.features.num_frames, src.num_frames);
+  double locked = 0, free = 0;
+  for (int f = 0; f < src.num_frames; ++f) {
+    for (int k = 0; k < 6; ++k) {
+      const int c = motion::RotationChannel(elbow, k);
+      locked = std::max(locked, double(std::abs(res.features.Frame(f)[c] - src.Frame(f)[c])));
+    }
+    for (int c = 0; c < 15; ++c) locked = std::max(locked, double(std::abs(res.features.Frame(f)[c] - src.Frame(f)[c])));
+    const int knee = motion::RotationChannel(*motion::JointIndex("right_knee"), 0);
+    if (f >= 3) free = std::max(free, double(std::abs(res.features.Frame(f)[knee] - src.Frame(f)[knee])));
+  }
+  for (int f = 0; f < 3; ++f)
+    for (int c = 0; c < motion::kFeatureDims; ++c)
+      locked = std::max(locked, double(std::abs(res.features.Frame(f)[c] - src.Frame(f)[c])));
+  EXPECT_LT(locked, 1e-5);
+  EXPECT_GT(free, 1e-3);
+}
+
+TEST(EngineTest, LowStrengthStaysNearTheSource) {
+  auto distance = [](double strength) {
+    auto e = MakeEngine();
+    EditRequest r = Request(6, "ddim", 20);
+    r.strength = strength;
+    EXPECT_TRUE(e->Add(r).ok());
+    std::map<std::string, int> progress;
+    auto res = Drain(*e, &progress)["r6"];
+    double s = 0;
+    for (size_t i = 0; i < res.features.data.size(); ++i) s += std::abs(res.features.data[i] - r.source.data[i]);
+    return std::make_pair(s / res.features.data.size(), progress["r6"]);
+  };
+  auto [low, low_steps] = distance(0.1);
+  auto [full, full_steps] = distance(1.0);
+  EXPECT_EQ(full_steps, 20);
+  EXPECT_EQ(low_steps, 2);  // proportionally fewer steps
+  EXPECT_LT(low, 0.5 * full);
+}
+
+TEST(EngineTest, PreviewsCancelAndValidation) {
+  auto e = MakeEngine();
+  EditRequest r = Request(1, "ddim", 9);
+  r.preview_every = 3;
+  auto id = e->Add(r);
+  ASSERT_TRUE(id.ok());
+  int previews = 0;
+  while (e->active() > 0)
+    for (auto& ev : e->Step())
+      if (ev.preview) {
+        ++previews;
+        EXPECT_EQ(ev.preview->num_frames, r.source.num_frames);
+      }
+  EXPECT_EQ(previews, 2);  // after steps 3 and 6 (step 9 is the result)
+  auto id2 = e->Add(r);
+  ASSERT_TRUE(id2.ok());
+  EXPECT_EQ(e->active(), 1);
+  EXPECT_TRUE(e->Cancel(*id2));
+  EXPECT_FALSE(e->Cancel(*id2));
+  EXPECT_EQ(e->active(), 0);
+
+  auto expect_error = [&](EditRequest bad, const std::string& text) {
+    auto s = e->Add(bad);
+    ASSERT_FALSE(s.ok()) << text;
+    EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(std::string(s.status().message()), HasSubstr(text));
+  };
+  EditRequest bad = r;
+  bad.source.data.pop_back();
+  expect_error(bad, "expected");
+  bad = r;
+  bad.source.data[17] = NAN;
+  expect_error(bad, "non-finite");
+  bad = r;
+  bad.source.num_frames = 0;
+  bad.source.data.clear();
+  expect_error(bad, "0 frames");
+  bad = r;
+  bad.source = Source(7, 200);
+  expect_error(bad, "at most 64");
+  bad = r;
+  bad.instruction = "   ";
+  expect_error(bad, "instruction is empty");
+  bad = r;
+  bad.sampler = "euler";
+  expect_error(bad, "euler");
+  bad = r;
+  bad.steps = 51;
+  expect_error(bad, "steps 51");
+  bad = r;
+  bad.source.fps = 60;
+  expect_error(bad, "resample");
+  bad = r;
+  bad.locked_joints = {22};
+  expect_error(bad, "locked joint 22");
+  bad = r;
+  bad.locked_frames = {1000};
+  expect_error(bad, "locked frame 1000");
+  bad = r;
+  bad.strength = 0;
+  expect_error(bad, "strength");
+  bad = r;
+  bad.strength = 0.5;
+  bad.target_frames = 10;
+  expect_error(bad, "target_frames equal");
+  EXPECT_EQ(e->active(), 0);
+  EXPECT_FALSE(Engine::Create(TinyCheckpoint("fusion"), {.device = "tpu"}).ok());
+}
+
+}  // namespace
+}  // namespace motionedit::engine
