@@ -26,7 +26,6 @@ set_target_properties(motionedit_motion PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_subdirectory(softdtw)
 add_subdirectory(data)
-add_subdirectory(tools)
 
 # --- The LibTorch model library (precompiled header; few torch translation units). ---
 if(MOTIONEDIT_WITH_TORCH)
@@ -41,3 +40,5 @@ if(MOTIONEDIT_WITH_TORCH)
   target_precompile_headers(motionedit_model PRIVATE torch_pch.h)
   set_target_properties(motionedit_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
+
+add_subdirectory(tools)

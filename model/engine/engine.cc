@@ -1,6 +1,7 @@
 #include "model/engine/engine.h"
 
 #include <cmath>
+#include <thread>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_format.h"
@@ -60,6 +61,9 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Create(nn::Checkpoint checkpoint
   if (!checkpoint.model) return Invalid("Engine::Create needs a loaded model");
   auto schedule = diffusion::Schedule::Create({"squaredcos_cap_v2", checkpoint.config.timesteps});
   if (!schedule.ok()) return schedule.status();
+  if (options.threads < 0) return Invalid("threads must be >= 0");
+  at::set_num_threads(options.threads > 0 ? options.threads
+                                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   checkpoint.model->to(device);
   checkpoint.model->eval();
   return std::unique_ptr<Engine>(new Engine(std::move(checkpoint), options, device, *schedule));

@@ -36,6 +36,9 @@ struct EngineOptions {
   int max_frames = 0;          // 0 = the model's max_frames
   int max_steps = 1000;        // upper bound on a request's steps
   int max_instruction_bytes = 512;
+  // Intra-op threads for LibTorch (process-wide); 0 = one per core. LibTorch
+  // defaults to 1 here, so the engine always sets it.
+  int threads = 0;
 };
 
 // What one Step produced for one slot.

@@ -55,6 +55,7 @@ absl::StatusOr<ModelConfig> PresetConfig(const std::string& name) {
     c.text.width = 32;
     c.text.layers = 1;
     c.text.heads = 2;
+    c.text.dropout = 0.0;
   } else {
     return absl::NotFoundError(absl::StrFormat("unknown model preset '%s' (known: %s)", name,
                                                absl::StrJoin(PresetNames(), ", ")));
@@ -93,8 +94,9 @@ std::string ModelConfigToJson(const ModelConfig& c) {
             {"ff_mult", c.ff_mult}, {"dropout", c.dropout}, {"time_layers", c.time_layers},
             {"joint_layers", c.joint_layers}, {"cond_layers", c.cond_layers}, {"fusion_layers", c.fusion_layers},
             {"dit_layers", c.dit_layers}, {"max_frames", c.max_frames},
-            {"text", {{"kind", c.text.kind}, {"path", c.text.path}, {"max_tokens", c.text.max_tokens},
-                      {"width", c.text.width}, {"layers", c.text.layers}, {"heads", c.text.heads}}},
+            {"text", {{"kind", c.text.kind}, {"path", c.text.path}, {"hash", c.text.hash},
+                      {"max_tokens", c.text.max_tokens}, {"width", c.text.width}, {"layers", c.text.layers},
+                      {"heads", c.text.heads}, {"dropout", c.text.dropout}}},
             {"prediction", c.prediction}, {"timesteps", c.timesteps}, {"similarity_head", c.similarity_head},
             {"similarity_on", c.similarity_on}, {"joint_head", c.joint_head}, {"joint_target", c.joint_target},
             {"sdtw_mode", c.sdtw_mode}, {"lambda_sim", c.lambda_sim}, {"lambda_aux", c.lambda_aux},
@@ -136,6 +138,8 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
       const auto& t = j["text"];
       c.text.kind = t.value("kind", c.text.kind);
       c.text.path = t.value("path", c.text.path);
+      c.text.hash = t.value("hash", c.text.hash);
+      c.text.dropout = t.value("dropout", c.text.dropout);
       c.text.max_tokens = t.value("max_tokens", c.text.max_tokens);
       c.text.width = t.value("width", c.text.width);
       c.text.layers = t.value("layers", c.text.layers);

@@ -1,5 +1,6 @@
 #include "model/text/clip_tokenizer.h"
 
+#include <algorithm>
 #include <climits>
 #include <fstream>
 #include <sstream>

@@ -1,8 +1,8 @@
 #include "model/text/word_vectors.h"
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
-#include <unordered_set>
 
 #include "absl/strings/str_cat.h"
 #include "model/motion/safetensors.h"

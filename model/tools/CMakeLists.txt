@@ -4,3 +4,10 @@ target_link_libraries(motionedit_tools_util PUBLIC absl::str_format)
 add_executable(motionedit-train train_main.cc data_command.cc)
 target_link_libraries(motionedit-train PRIVATE motionedit_data motionedit_tools_util
   absl::flags absl::flags_parse absl::flags_usage nlohmann_json::nlohmann_json)
+
+if(MOTIONEDIT_WITH_TORCH AND MOTIONEDIT_BUILD_BENCHES)
+  add_executable(engine_bench engine_bench.cc)
+  target_link_libraries(engine_bench PRIVATE motionedit_model absl::strings)
+  target_precompile_headers(engine_bench REUSE_FROM motionedit_model)
+  set_target_properties(engine_bench PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
