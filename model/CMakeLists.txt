@@ -36,9 +36,9 @@ if(MOTIONEDIT_WITH_TORCH)
   target_link_libraries(motionedit_model
     PUBLIC motionedit_data ${TORCH_LIBRARIES} absl::status absl::statusor
     PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format absl::synchronization)
-  # Test and tool targets that use LibTorch reuse this PCH (REUSE_FROM).
+  # Test and tool targets that use LibTorch reuse this PCH (REUSE_FROM); the
+  # library is not position-independent so that executables can share it.
   target_precompile_headers(motionedit_model PRIVATE torch_pch.h)
-  set_target_properties(motionedit_model PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endif()
 
 add_subdirectory(tools)

@@ -25,8 +25,6 @@ target_link_libraries(data_test PRIVATE nlohmann_json::nlohmann_json)
 function(motionedit_torch_test name)
   motionedit_test(${name} motionedit_model ${ARGN})
   target_precompile_headers(${name} REUSE_FROM motionedit_model)
-  # The PCH was built position-independent; the test must match to reuse it.
-  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
 if(MOTIONEDIT_WITH_TORCH)
   motionedit_torch_test(model_data_test)

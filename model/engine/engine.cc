@@ -189,10 +189,8 @@ std::vector<SlotEvent> Engine::Step() {
   auto x = torch::zeros({3 * n, nt_max, motion::kFeatureDims}, torch::TensorOptions().device(device_));
   auto mask = torch::zeros({3 * n, nt_max}, torch::TensorOptions().dtype(torch::kBool).device(device_));
   std::vector<int64_t> t(3 * n);
-  std::vector<nn::Condition> conds;
-  conds.push_back(null_.Select(torch::zeros({n}, torch::TensorOptions().dtype(torch::kLong).device(device_))));
-  std::vector<nn::Condition> m_rows, tm_rows;
-  auto row0 = torch::zeros({1}, torch::TensorOptions().dtype(torch::kLong).device(device_));
+  std::vector<int64_t> ids;
+  for (Slot* s : active) ids.push_back(s->id);
   for (int64_t i = 0; i < n; ++i) {
     Slot& s = *active[i];
     const int64_t len = s.x.size(0);
@@ -202,14 +200,23 @@ std::vector<SlotEvent> Engine::Step() {
       mask[k * n + i].narrow(0, 0, len).fill_(true);
       t[k * n + i] = ts;
     }
-    m_rows.push_back(s.cond.Select(row0));
-    tm_rows.push_back(s.cond.Select(row0 + 1));
   }
-  conds.push_back(nn::Condition::Cat(m_rows));
-  conds.push_back(nn::Condition::Cat(tm_rows));
+  if (ids != batch_ids_) {
+    // Membership changed: rebuild the batched condition once.
+    auto row0 = torch::zeros({1}, torch::TensorOptions().dtype(torch::kLong).device(device_));
+    std::vector<nn::Condition> m_rows, tm_rows;
+    for (Slot* s : active) {
+      m_rows.push_back(s->cond.Select(row0));
+      tm_rows.push_back(s->cond.Select(row0 + 1));
+    }
+    batch_cond_ = nn::Condition::Cat(
+        {null_.Select(torch::zeros({n}, torch::TensorOptions().dtype(torch::kLong).device(device_))),
+         nn::Condition::Cat(m_rows), nn::Condition::Cat(tm_rows)});
+    batch_ids_ = ids;
+  }
   torch::Tensor out;
   try {
-    out = checkpoint_.model->Denoise(x, mask, torch::tensor(t).to(device_), nn::Condition::Cat(conds));
+    out = checkpoint_.model->Denoise(x, mask, torch::tensor(t).to(device_), batch_cond_);
   } catch (const std::exception& e) {
     // Out of memory or a kernel failure fails this batch's requests, not the process.
     const std::string what = e.what();

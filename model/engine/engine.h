@@ -91,6 +91,10 @@ class Engine {
   std::shared_ptr<const diffusion::Schedule> schedule_;
   torch::Tensor mean_, std_;  // [207] on device
   nn::Condition null_;        // cached unconditional branch (one row)
+  // The batched [u | m | tm] condition of the last Step, reused while the set
+  // of active slots is unchanged (conditions never change during a request).
+  std::vector<int64_t> batch_ids_;
+  nn::Condition batch_cond_;
   std::map<int64_t, std::unique_ptr<Slot>> slots_;
   int64_t next_id_ = 1;
 };
