@@ -42,6 +42,10 @@ pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 if(MOTIONEDIT_WITH_TORCH)
   # At the top level so that its imported targets are visible to every directory.
   find_package(Torch REQUIRED)
+  if(MOTIONEDIT_CUDA AND NOT TORCH_CUDA_LIBRARIES)
+    message(FATAL_ERROR "MOTIONEDIT_CUDA=ON needs a CUDA build of LibTorch: point CMAKE_PREFIX_PATH at it, e.g. "
+                        "-DCMAKE_PREFIX_PATH=$(python3 -c 'import torch; print(torch.utils.cmake_prefix_path)')")
+  endif()
 endif()
 
 include_directories(${PROJECT_SOURCE_DIR})

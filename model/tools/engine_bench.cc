@@ -105,7 +105,7 @@ void BenchConfig(const std::string& preset, int frames, const torch::Device& dev
     auto mask = torch::ones({rows, frames}, opts.dtype(torch::kBool));
     auto t = torch::randint(1, c.timesteps, {rows}, opts.dtype(torch::kLong));
     auto cond = cond1.Select(torch::zeros({rows}, opts.dtype(torch::kLong)));
-    const int reps = slots >= 16 ? 3 : 7;
+    const int reps = slots >= 16 ? 1 : 5;
     const double sec = Time(device, reps, [&] { model->Denoise(x, mask, t, cond); });
     const double flops = DenoiserFlops(c, rows, frames, frames);
     std::printf("%-8d %12.2f %14.2f %12.2f %10.1f %7.0f%%\n", slots, sec * 1e3, sec * 1e3 / slots, flops / 1e9,
