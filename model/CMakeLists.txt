@@ -17,6 +17,7 @@ add_library(motionedit_motion STATIC
   motion/safetensors.cc
   motion/bvh.cc
   motion/motion_file.cc
+  motion/atomic_dir.cc
 )
 target_link_libraries(motionedit_motion
   PUBLIC absl::status absl::statusor absl::strings absl::str_format

@@ -1,12 +1,12 @@
 #include "model/data/dataset.h"
 
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "absl/strings/str_format.h"
+#include "model/motion/atomic_dir.h"
 #include "nlohmann/json.hpp"
 
 namespace motionedit::data {
@@ -124,21 +124,15 @@ absl::Status WriteDataset(const std::string& dir, const std::vector<Triplet>& tr
                        : json(nullptr)},
       {"num_samples", p}, {"samples", samples}};
 
-  const fs::path final_dir(dir);
-  const fs::path tmp = final_dir.string() + ".tmp-" + std::to_string(::getpid());
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
-  fs::create_directories(tmp, ec);
-  if (ec) return absl::InternalError(absl::StrFormat("cannot create '%s': %s", tmp.string(), ec.message()));
+  auto staging = motion::CreateStagingDirectory(dir);
+  if (!staging.ok()) return staging.status();
+  const fs::path tmp(*staging);
   if (absl::Status s = motion::WriteSafeTensors((tmp / "data.safetensors").string(), tensors,
                                                 {{"format", kDatasetFormat}});
       !s.ok())
     return s;
   if (absl::Status s = WriteText(tmp / "manifest.json", manifest.dump(1)); !s.ok()) return s;
-  fs::remove_all(final_dir, ec);
-  fs::rename(tmp, final_dir, ec);
-  if (ec) return absl::InternalError(absl::StrFormat("cannot move dataset into '%s': %s", dir, ec.message()));
-  return absl::OkStatus();
+  return motion::CommitStagingDirectory(*staging, dir);
 }
 
 absl::StatusOr<Dataset> Dataset::Load(const std::string& dir) {

@@ -1,12 +1,12 @@
 #include "model/nn/checkpoint.h"
 
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "model/motion/atomic_dir.h"
 #include "model/motion/safetensors.h"
 
 namespace motionedit::nn {
@@ -48,12 +48,9 @@ std::map<std::string, torch::Tensor> CheckpointTensors(EditModel& model) {
 absl::Status SaveCheckpoint(const std::string& dir, EditModel& model, const data::FeatureStats& stats,
                             const data::TargetStats* target_stats,
                             const std::map<std::string, std::string>& metadata) {
-  const fs::path final_dir(dir);
-  const fs::path tmp = final_dir.string() + ".tmp-" + std::to_string(::getpid());
-  std::error_code ec;
-  fs::remove_all(tmp, ec);
-  fs::create_directories(tmp, ec);
-  if (ec) return absl::InternalError(absl::StrFormat("cannot create '%s': %s", tmp.string(), ec.message()));
+  auto staging = motion::CreateStagingDirectory(dir);
+  if (!staging.ok()) return staging.status();
+  const fs::path tmp(*staging);
   motion::TensorMap tensors;
   for (const auto& [name, t] : CheckpointTensors(model)) {
     auto cpu = t.detach().to(torch::kCPU, torch::kFloat).contiguous();
@@ -66,11 +63,11 @@ absl::Status SaveCheckpoint(const std::string& dir, EditModel& model, const data
   meta["model"] = model->config().name;
   if (absl::Status s = motion::WriteSafeTensors((tmp / "model.safetensors").string(), tensors, meta); !s.ok()) return s;
   if (absl::Status s = WriteStats((tmp / "stats.safetensors").string(), stats, target_stats); !s.ok()) return s;
-  std::ofstream(tmp / "config.json") << ModelConfigToJson(model->config()) << "\n";
-  fs::remove_all(final_dir, ec);
-  fs::rename(tmp, final_dir, ec);
-  if (ec) return absl::InternalError(absl::StrFormat("cannot move checkpoint into '%s': %s", dir, ec.message()));
-  return absl::OkStatus();
+  std::ofstream config(tmp / "config.json");
+  config << ModelConfigToJson(model->config()) << "\n";
+  config.close();
+  if (!config) return absl::InternalError(absl::StrFormat("cannot write %s/config.json", tmp.string()));
+  return motion::CommitStagingDirectory(*staging, dir);
 }
 
 absl::StatusOr<Checkpoint> LoadCheckpoint(const std::string& dir, std::shared_ptr<text::TextEncoderImpl> text,
