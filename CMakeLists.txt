@@ -39,6 +39,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # PNG plots (training curves, renders)
 if(MOTIONEDIT_WITH_TORCH)
   # At the top level so that its imported targets are visible to every directory.
   find_package(Torch REQUIRED)

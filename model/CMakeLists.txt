@@ -36,7 +36,7 @@ if(MOTIONEDIT_WITH_TORCH)
   add_library(motionedit_model STATIC ${MOTIONEDIT_MODEL_SOURCES})
   target_link_libraries(motionedit_model
     PUBLIC motionedit_data ${TORCH_LIBRARIES} absl::status absl::statusor
-    PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format absl::synchronization)
+    PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format absl::synchronization PkgConfig::CAIRO)
   # Test and tool targets that use LibTorch reuse this PCH (REUSE_FROM); the
   # library is not position-independent so that executables can share it.
   target_precompile_headers(motionedit_model PRIVATE torch_pch.h)
