@@ -135,6 +135,10 @@ TEST(SynthTest, SplitsAndHeldOutPhrasings) {
   EXPECT_GT(splits["train"], 240);
   EXPECT_GT(splits["val"], 15);
   EXPECT_GT(splits["test"], 40);
+  for (const auto& t : *all) {
+    EXPECT_LE(t.source.num_frames, opt.max_frames);
+    EXPECT_LE(t.target.num_frames, opt.max_frames);
+  }
   EXPECT_FALSE(held_text.empty());
   for (const auto& h : held_text) EXPECT_FALSE(train_text.count(h)) << h;
 }

@@ -26,12 +26,22 @@ absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) 
   // Families in turn, so every family is equally represented.
   const int family = index % static_cast<int>(families.size());
   const bool held_out = rng.Chance(options.held_out_share);
-  EditInstance edit = MakeEdit(family, held_out, rng);
-  const Style style = Style::Random(rng);
-  auto source = Synthesize(edit.source, style, skeleton, options.fps);
-  if (!source.ok()) return source.status();
-  auto target = Synthesize(edit.target, style, skeleton, options.fps);
-  if (!target.ok()) return target.status();
+  // Redraw (deterministically) until both motions fit in max_frames, as
+  // MotionFix clips do (at most 10 s).
+  EditInstance edit;
+  absl::StatusOr<motion::Motion> source, target;
+  for (int attempt = 0;; ++attempt) {
+    edit = MakeEdit(family, held_out, rng);
+    const Style style = Style::Random(rng);
+    source = Synthesize(edit.source, style, skeleton, options.fps);
+    if (!source.ok()) return source.status();
+    target = Synthesize(edit.target, style, skeleton, options.fps);
+    if (!target.ok()) return target.status();
+    if (source->num_frames <= options.max_frames && target->num_frames <= options.max_frames) break;
+    if (attempt == 50)
+      return absl::InternalError(absl::StrFormat("sample %d: no motion of at most %d frames in 50 draws", index,
+                                                 options.max_frames));
+  }
 
   Triplet t;
   t.info.id = absl::StrFormat("synth-%06d", index);
@@ -84,6 +94,7 @@ absl::StatusOr<std::vector<Triplet>> GenerateTriplets(const SynthOptions& option
   if (options.pairs <= 0)
     return absl::InvalidArgumentError(absl::StrFormat("--pairs must be > 0, got %d", options.pairs));
   if (!(options.fps > 0)) return absl::InvalidArgumentError("fps must be > 0");
+  if (options.max_frames < 30) return absl::InvalidArgumentError("max_frames must be at least 30");
   std::vector<Triplet> out(options.pairs);
   std::vector<absl::Status> errors(options.pairs);
   std::atomic<int> next{0}, done{0};

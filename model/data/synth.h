@@ -19,6 +19,7 @@ struct SynthOptions {
   int pairs = 1000;
   uint64_t seed = 1;
   double fps = 30.0;
+  int max_frames = 300;         // longest source or target (10 s at 30 fps, as MotionFix)
   double softdtw_gamma = 10.0;
   bool compute_softdtw = true;
   double held_out_share = 0.1;  // share of samples worded with held-out phrasings (test split)
