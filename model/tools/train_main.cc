@@ -1,5 +1,5 @@
-// motionedit-train: the model-side tool. Today: `data` (synthetic dataset,
-// inspection, statistics, targets). `train` and `eval` come with the model.
+// motionedit-train: the model-side tool: `data` (synthetic dataset,
+// inspection, statistics, targets) and, when built with LibTorch, `train`.
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -7,6 +7,9 @@
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
 #include "model/tools/data_command.h"
+#ifdef MOTIONEDIT_WITH_TORCH
+#include "model/tools/train_command.h"
+#endif
 
 namespace {
 
@@ -14,12 +17,20 @@ constexpr char kUsage[] =
     "usage: motionedit-train <command> [args] [--flags]\n"
     "commands:\n";
 
-void PrintUsage() { std::fprintf(stderr, "%s%s", kUsage, motionedit::tools::kDataUsage); }
+std::string UsageText() {
+  std::string u = std::string(kUsage) + motionedit::tools::kDataUsage;
+#ifdef MOTIONEDIT_WITH_TORCH
+  u += motionedit::tools::kTrainUsage;
+#endif
+  return u;
+}
+
+void PrintUsage() { std::fprintf(stderr, "%s", UsageText().c_str()); }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage(std::string(kUsage) + motionedit::tools::kDataUsage);
+  absl::SetProgramUsageMessage(UsageText());
   std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
   std::vector<std::string> args(positional.begin() + 1, positional.end());
   if (args.empty() || args[0] == "help") {
@@ -27,6 +38,9 @@ int main(int argc, char** argv) {
     return args.empty() ? 2 : 0;
   }
   if (args[0] == "data") return motionedit::tools::RunDataCommand({args.begin() + 1, args.end()});
+#ifdef MOTIONEDIT_WITH_TORCH
+  if (args[0] == "train") return motionedit::tools::RunTrainCommand({args.begin() + 1, args.end()});
+#endif
   std::fprintf(stderr, "motionedit-train: error: unknown command '%s'\n", args[0].c_str());
   PrintUsage();
   return 2;

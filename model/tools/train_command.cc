@@ -1,0 +1,96 @@
+#include "model/tools/train_command.h"
+
+#include <cstdio>
+#include <string>
+
+#include "absl/flags/declare.h"
+#include "absl/flags/flag.h"
+#include "absl/strings/str_format.h"
+#include "model/tools/progress_bar.h"
+#include "model/train/trainer.h"
+
+ABSL_DECLARE_FLAG(std::string, out);
+ABSL_DECLARE_FLAG(int, threads);
+ABSL_DECLARE_FLAG(bool, progress);
+
+ABSL_FLAG(std::string, config, "", "train: the training config (JSON)");
+ABSL_FLAG(bool, resume, false, "train: continue the run in --out from its last checkpoint");
+ABSL_FLAG(int64_t, steps, -1, "train: total optimizer steps (overrides the config; -1 = config)");
+ABSL_FLAG(int, batch_size, 0, "train: batch size (overrides the config; 0 = config)");
+ABSL_FLAG(std::string, device, "", "train: cpu or cuda (overrides the config)");
+ABSL_FLAG(double, lr, 0.0, "train: AdamW learning rate (overrides the config; 0 = config)");
+ABSL_FLAG(int64_t, checkpoint_every, 0, "train: checkpoint every N steps (overrides the config; 0 = config)");
+ABSL_FLAG(int64_t, log_every, 0, "train: log every N steps (overrides the config; 0 = config)");
+ABSL_FLAG(std::string, dataset, "", "train: dataset directory (overrides the config)");
+
+namespace motionedit::tools {
+
+const char kTrainUsage[] =
+    "  train --config train.json --out DIR [--resume] [--steps N] [--batch_size B] [--device cpu|cuda]\n"
+    "        [--lr X] [--checkpoint_every K] [--log_every K] [--dataset DIR] [--threads N]\n"
+    "      train the edit model; --resume continues the run in DIR (docs/training.md)\n";
+
+int RunTrainCommand(const std::vector<std::string>& args) {
+  if (!args.empty()) {
+    std::fprintf(stderr, "motionedit-train train: error: unexpected argument '%s'\n", args[0].c_str());
+    return 2;
+  }
+  const std::string config_path = absl::GetFlag(FLAGS_config), out = absl::GetFlag(FLAGS_out);
+  if (config_path.empty() || out.empty()) {
+    std::fprintf(stderr, "motionedit-train train: error: --config and --out are required\n");
+    return 2;
+  }
+  auto config = train::LoadTrainConfig(config_path);
+  if (!config.ok()) {
+    std::fprintf(stderr, "motionedit-train train: error: %s\n", std::string(config.status().message()).c_str());
+    return 1;
+  }
+  if (absl::GetFlag(FLAGS_steps) >= 0) config->steps = absl::GetFlag(FLAGS_steps);
+  if (absl::GetFlag(FLAGS_batch_size) > 0) config->batch_size = absl::GetFlag(FLAGS_batch_size);
+  if (!absl::GetFlag(FLAGS_device).empty()) config->device = absl::GetFlag(FLAGS_device);
+  if (absl::GetFlag(FLAGS_lr) > 0) config->lr = absl::GetFlag(FLAGS_lr);
+  if (absl::GetFlag(FLAGS_checkpoint_every) > 0) config->checkpoint_every = absl::GetFlag(FLAGS_checkpoint_every);
+  if (absl::GetFlag(FLAGS_log_every) > 0) config->log_every = absl::GetFlag(FLAGS_log_every);
+  if (!absl::GetFlag(FLAGS_dataset).empty()) config->dataset = absl::GetFlag(FLAGS_dataset);
+  if (absl::GetFlag(FLAGS_threads) > 0) config->threads = absl::GetFlag(FLAGS_threads);
+  if (config->device != "cpu" && config->device != "cuda") {
+    std::fprintf(stderr, "motionedit-train train: error: unknown device '%s' (cpu or cuda)\n", config->device.c_str());
+    return 2;
+  }
+  if (config->dataset.empty()) {
+    std::fprintf(stderr, "motionedit-train train: error: no dataset (config key 'dataset' or --dataset)\n");
+    return 2;
+  }
+
+  ProgressBar bar("train", absl::GetFlag(FLAGS_progress));
+  const int64_t total = config->steps;
+  train::TrainerOptions opt;
+  opt.out_dir = out;
+  opt.resume = absl::GetFlag(FLAGS_resume);
+  opt.on_step = [&](const train::StepLog& l) {
+    std::string extra = absl::StrFormat("loss %.4f diff %.4f", l.loss, l.diffusion);
+    if (l.similarity >= 0) extra += absl::StrFormat(" sim %.4f", l.similarity);
+    if (l.aux >= 0) extra += absl::StrFormat(" aux %.4f", l.aux);
+    extra += absl::StrFormat(" %.1f samples/s", l.samples_per_s);
+    bar.Update(l.step, total, extra);
+  };
+  auto trainer = train::Trainer::Create(*config, opt);
+  if (!trainer.ok()) {
+    std::fprintf(stderr, "motionedit-train train: error: %s\n", std::string(trainer.status().message()).c_str());
+    return 1;
+  }
+  if ((*trainer)->step() > 0)
+    std::fprintf(stderr, "motionedit-train train: resuming at step %lld\n",
+                 static_cast<long long>((*trainer)->step()));
+  absl::Status s = (*trainer)->Run();
+  bar.Finish();
+  if (!s.ok()) {
+    std::fprintf(stderr, "motionedit-train train: error: %s\n", std::string(s.message()).c_str());
+    return 1;
+  }
+  std::fprintf(stderr, "motionedit-train train: %lld steps; checkpoint %s/checkpoint\n",
+               static_cast<long long>((*trainer)->step()), out.c_str());
+  return 0;
+}
+
+}  // namespace motionedit::tools

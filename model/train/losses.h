@@ -1,0 +1,49 @@
+// Training losses of the edit model (docs/training.md, "Loss"): the masked
+// diffusion loss, the frame-similarity cross-entropy, the joint-wise Soft-DTW
+// regression (Eq. 8) or its plain-distance ablation, and the per-sample
+// condition dropout for classifier-free guidance.
+//
+// Pure functions of their inputs (randomness only from the given generator);
+// thread-safe. Returned tensors are owned by the caller.
+#ifndef MOTIONEDIT_MODEL_TRAIN_LOSSES_H_
+#define MOTIONEDIT_MODEL_TRAIN_LOSSES_H_
+
+#include <cstdint>
+
+#include <torch/torch.h>
+
+namespace motionedit::train {
+
+// MSE of pred vs target over the valid frames only: pred/target [B, N, D],
+// mask [B, N] bool (true = real frame). Mean over valid frames x D.
+torch::Tensor MaskedMse(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask);
+
+// Cross-entropy of logits [B, Ns, C] vs labels [B, Ns] int64 (-1 = ignore),
+// counting only rows with keep[b] (undefined = all rows). 0 (with a graph to
+// the logits) when nothing is counted.
+torch::Tensor SimilarityLoss(const torch::Tensor& logits, const torch::Tensor& labels, const torch::Tensor& keep);
+
+// Eq. 8: mean over the kept rows and the 126 channels of (pred - target)^2.
+// pred/target [B, 126]; keep [B] bool (undefined = all). 0 when none kept.
+torch::Tensor JointRegressionLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& keep);
+
+// The `joint_target = "l2"` ablation target [B, 126]: for each rotation
+// channel c, the mean over source frames of (x_c - y_c)^2, where y_c is the
+// target channel linearly resampled to the source length (no time warping).
+// Computed on the (normalised) batch features, not standardised.
+torch::Tensor PlainDistanceTargets(const torch::Tensor& source, const torch::Tensor& source_mask,
+                                   const torch::Tensor& target, const torch::Tensor& target_mask);
+
+// Per-sample condition dropout: with probability p_source only the source is
+// dropped, p_text only the text, p_both both (disjoint events, drawn from one
+// uniform per sample). Tensors [batch] bool on the CPU.
+struct DropMasks {
+  torch::Tensor drop_text, drop_source;
+};
+inline constexpr double kDropSource = 0.05, kDropText = 0.05, kDropBoth = 0.15;
+DropMasks SampleConditionDropout(int64_t batch, at::Generator& gen, double p_source = kDropSource,
+                                 double p_text = kDropText, double p_both = kDropBoth);
+
+}  // namespace motionedit::train
+
+#endif  // MOTIONEDIT_MODEL_TRAIN_LOSSES_H_

@@ -1,0 +1,595 @@
+#include "model/train/trainer.h"
+
+#include "model/train/loss_plot.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <thread>
+
+#include <nlohmann/json.hpp>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "model/diffusion/sampler.h"
+#include "model/nn/checkpoint.h"
+#include "model/train/losses.h"
+
+namespace motionedit::train {
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::json;
+
+constexpr const char* kStateFormat = "motionedit-trainer-state";
+constexpr size_t kHistoryTail = 100;
+
+absl::StatusOr<std::string> ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrFormat("cannot read %s", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+absl::Status WriteFileAtomic(const std::string& path, const std::string& text) {
+  const std::string tmp = absl::StrCat(path, ".tmp-", getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) return absl::InternalError(absl::StrFormat("cannot write %s", tmp));
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) return absl::InternalError(absl::StrFormat("cannot rename %s: %s", tmp, ec.message()));
+  return absl::OkStatus();
+}
+
+nlohmann::ordered_json LogToJsonObject(const StepLog& l) {
+  nlohmann::ordered_json j;
+  j["step"] = l.step;
+  j["epoch"] = l.epoch;
+  j["loss"] = l.loss;
+  j["diffusion"] = l.diffusion;
+  if (l.similarity >= 0) j["similarity"] = l.similarity;
+  if (l.aux >= 0) j["aux"] = l.aux;
+  j["lr"] = l.lr;
+  j["samples_per_s"] = l.samples_per_s;
+  j["elapsed_s"] = l.elapsed_s;
+  return j;
+}
+
+StepLog LogFromJson(const json& j) {
+  StepLog l;
+  l.step = j.value("step", int64_t{0});
+  l.epoch = j.value("epoch", int64_t{0});
+  l.loss = j.value("loss", 0.0);
+  l.diffusion = j.value("diffusion", 0.0);
+  l.similarity = j.value("similarity", -1.0);
+  l.aux = j.value("aux", -1.0);
+  l.lr = j.value("lr", 0.0);
+  l.samples_per_s = j.value("samples_per_s", 0.0);
+  l.elapsed_s = j.value("elapsed_s", 0.0);
+  return l;
+}
+
+}  // namespace
+
+std::string StepLogToJson(const StepLog& log) { return LogToJsonObject(log).dump(); }
+
+absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const std::string& base_dir) {
+  json j;
+  try {
+    j = json::parse(json_text);
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("training config: invalid JSON: ", e.what()));
+  }
+  if (!j.is_object()) return absl::InvalidArgumentError("training config: expected a JSON object");
+  TrainConfig c;
+  auto resolve = [&](const std::string& p) {
+    if (p.empty() || base_dir.empty() || fs::path(p).is_absolute()) return p;
+    return (fs::path(base_dir) / p).string();
+  };
+  bool have_model = false;
+  try {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      const std::string& k = it.key();
+      const json& v = it.value();
+      if (k == "model") {
+        absl::StatusOr<nn::ModelConfig> m;
+        if (v.is_object()) {
+          m = nn::ParseModelConfig(v.dump());
+        } else if (v.is_string()) {
+          m = nn::PresetConfig(v.get<std::string>());
+          if (!m.ok()) m = nn::LoadModelConfig(resolve(v.get<std::string>()));
+        } else {
+          return absl::InvalidArgumentError("training config: 'model' must be an object, a preset or a path");
+        }
+        if (!m.ok()) return absl::InvalidArgumentError(absl::StrCat("training config: model: ", m.status().message()));
+        c.model = *m;
+        have_model = true;
+      } else if (k == "dataset") {
+        c.dataset = resolve(v.get<std::string>());
+      } else if (k == "batch_size") {
+        c.batch_size = v.get<int>();
+      } else if (k == "steps") {
+        c.steps = v.get<int64_t>();
+      } else if (k == "epochs") {
+        c.epochs = v.get<int64_t>();
+      } else if (k == "lr") {
+        c.lr = v.get<double>();
+      } else if (k == "weight_decay") {
+        c.weight_decay = v.get<double>();
+      } else if (k == "grad_clip") {
+        c.grad_clip = v.get<double>();
+      } else if (k == "ema") {
+        c.ema = v.get<double>();
+      } else if (k == "checkpoint_every") {
+        c.checkpoint_every = v.get<int64_t>();
+      } else if (k == "log_every") {
+        c.log_every = v.get<int64_t>();
+      } else if (k == "seed") {
+        c.seed = v.get<uint64_t>();
+      } else if (k == "threads") {
+        c.threads = v.get<int>();
+      } else if (k == "device") {
+        c.device = v.get<std::string>();
+      } else if (k == "drop_source") {
+        c.drop_source = v.get<double>();
+      } else if (k == "drop_text") {
+        c.drop_text = v.get<double>();
+      } else if (k == "drop_both") {
+        c.drop_both = v.get<double>();
+      } else {
+        return absl::InvalidArgumentError(absl::StrFormat("training config: unknown key '%s'", k));
+      }
+    }
+  } catch (const json::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("training config: wrong value type: ", e.what()));
+  }
+  if (!have_model) {
+    auto m = nn::PresetConfig("small");
+    if (!m.ok()) return m.status();
+    c.model = *m;
+  }
+  if (c.batch_size < 1) return absl::InvalidArgumentError("training config: batch_size must be >= 1");
+  if (c.steps < 0) return absl::InvalidArgumentError("training config: steps must be >= 0");
+  if (c.lr <= 0) return absl::InvalidArgumentError("training config: lr must be > 0");
+  if (c.ema < 0 || c.ema >= 1) return absl::InvalidArgumentError("training config: ema must be in [0, 1)");
+  if (c.checkpoint_every < 1 || c.log_every < 1)
+    return absl::InvalidArgumentError("training config: checkpoint_every and log_every must be >= 1");
+  if (c.device != "cpu" && c.device != "cuda")
+    return absl::InvalidArgumentError(absl::StrFormat("training config: unknown device '%s'", c.device));
+  if (c.drop_source < 0 || c.drop_text < 0 || c.drop_both < 0 || c.drop_source + c.drop_text + c.drop_both > 1)
+    return absl::InvalidArgumentError("training config: dropout rates must be >= 0 and sum to <= 1");
+  return c;
+}
+
+absl::StatusOr<TrainConfig> LoadTrainConfig(const std::string& path) {
+  auto text = ReadFile(path);
+  if (!text.ok()) return text.status();
+  return ParseTrainConfig(*text, fs::path(path).parent_path().string());
+}
+
+std::string TrainConfigToJson(const TrainConfig& c) {
+  json j;
+  j["model"] = json::parse(nn::ModelConfigToJson(c.model));
+  j["dataset"] = c.dataset;
+  j["batch_size"] = c.batch_size;
+  j["steps"] = c.steps;
+  j["epochs"] = c.epochs;
+  j["lr"] = c.lr;
+  j["weight_decay"] = c.weight_decay;
+  j["grad_clip"] = c.grad_clip;
+  j["ema"] = c.ema;
+  j["checkpoint_every"] = c.checkpoint_every;
+  j["log_every"] = c.log_every;
+  j["seed"] = c.seed;
+  j["threads"] = c.threads;
+  j["device"] = c.device;
+  j["drop_source"] = c.drop_source;
+  j["drop_text"] = c.drop_text;
+  j["drop_both"] = c.drop_both;
+  return j.dump(2);
+}
+
+Trainer::~Trainer() = default;
+
+absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& config, const TrainerOptions& options) {
+  if (options.out_dir.empty()) return absl::InvalidArgumentError("trainer: no output directory");
+  if (absl::Status s = nn::ValidateModelConfig(config.model); !s.ok()) return s;
+  std::unique_ptr<Trainer> t(new Trainer());
+  t->config_ = config;
+  t->options_ = options;
+  if (config.device == "cuda") {
+    if (!torch::cuda::is_available()) return absl::FailedPreconditionError("--device cuda: CUDA is not available");
+    t->device_ = torch::Device(torch::kCUDA);
+  }
+  const int threads = config.threads > 0 ? config.threads : std::max(1u, std::thread::hardware_concurrency());
+  at::set_num_threads(threads);
+
+  auto ds = data::Dataset::Load(config.dataset);
+  if (!ds.ok()) return ds.status();
+  t->dataset_ = std::make_unique<data::Dataset>(std::move(*ds));
+  t->train_ = t->dataset_->Split("train");
+  if (t->train_.empty()) return absl::FailedPreconditionError(absl::StrFormat("dataset %s has no train split", config.dataset));
+  for (size_t i : t->train_) {
+    const auto& info = t->dataset_->info(i);
+    if (info.source_frames > config.model.max_frames || info.target_frames > config.model.max_frames)
+      return absl::FailedPreconditionError(absl::StrFormat(
+          "sample '%s' has %d/%d frames, more than the model's max_frames %d", info.id, info.source_frames,
+          info.target_frames, config.model.max_frames));
+  }
+  auto stats = data::ComputeFeatureStats(*t->dataset_, "train");
+  if (!stats.ok()) return stats.status();
+  t->stats_ = *stats;
+  auto mode = softdtw::ParseTargetMode(config.model.sdtw_mode);
+  if (!mode.ok()) return mode.status();
+  t->mode_ = *mode;
+  const bool joint = config.model.architecture == "fusion" && config.model.joint_head;
+  if (joint && config.model.joint_target != "l2") {
+    if (!t->dataset_->has_softdtw())
+      return absl::FailedPreconditionError(absl::StrFormat(
+          "dataset %s has no Soft-DTW targets (needed by the joint head; run `motionedit-train data targets`)",
+          config.dataset));
+    auto ts = data::ComputeTargetStats(*t->dataset_, config.model.sdtw_mode, "train");
+    if (!ts.ok()) return ts.status();
+    t->target_stats_ = std::make_unique<data::TargetStats>(*ts);
+  }
+  if (config.model.similarity_head && config.model.architecture != "tmed" && !t->dataset_->has_labels())
+    return absl::FailedPreconditionError(
+        absl::StrFormat("dataset %s has no frame labels (needed by the similarity head)", config.dataset));
+  auto pred = diffusion::ParsePrediction(config.model.prediction);
+  if (!pred.ok()) return pred.status();
+  t->prediction_ = *pred;
+  diffusion::ScheduleOptions so;
+  so.num_timesteps = config.model.timesteps;
+  auto sched = diffusion::Schedule::Create(so);
+  if (!sched.ok()) return sched.status();
+  t->schedule_ = *sched;
+
+  torch::manual_seed(MixSeed(config.seed, 0xC0FFEE));
+  auto model = options.text_encoder ? nn::MakeEditModel(config.model, options.text_encoder)
+                                    : nn::MakeEditModel(config.model);
+  if (!model.ok()) return model.status();
+  t->model_ = *model;
+  t->model_->to(t->device_);
+  for (const auto& item : t->model_->named_parameters(/*recurse=*/true)) {
+    if (!item.value().requires_grad()) continue;
+    t->param_names_.push_back(item.key());
+    t->params_.push_back(item.value());
+  }
+  torch::optim::AdamWOptions opt(config.lr);
+  opt.weight_decay(config.weight_decay);
+  t->optimizer_ = std::make_unique<torch::optim::AdamW>(t->params_, opt);
+  if (config.ema > 0) {
+    torch::NoGradGuard ng;
+    for (const auto& p : t->params_) t->ema_.push_back(p.detach().clone());
+  }
+  t->order_ = t->EpochOrder(0);
+
+  std::error_code ec;
+  fs::create_directories(options.out_dir, ec);
+  if (ec) return absl::InternalError(absl::StrFormat("cannot create %s: %s", options.out_dir, ec.message()));
+  const bool has_state = fs::exists(fs::path(options.out_dir) / "latest");
+  if (has_state && !options.resume)
+    return absl::AlreadyExistsError(
+        absl::StrFormat("%s already holds a training run; pass --resume to continue it", options.out_dir));
+  if (has_state) {
+    if (absl::Status s = t->Restore(); !s.ok()) return s;
+  } else {
+    std::ofstream(fs::path(options.out_dir) / "train_log.jsonl", std::ios::trunc);
+  }
+  if (absl::Status s = WriteFileAtomic((fs::path(options.out_dir) / "train_config.json").string(),
+                                       TrainConfigToJson(config) + "\n");
+      !s.ok())
+    return s;
+  t->start_ = std::chrono::steady_clock::now();
+  return t;
+}
+
+std::vector<size_t> Trainer::EpochOrder(int64_t epoch) const {
+  std::vector<size_t> order = train_;
+  std::mt19937_64 rng(MixSeed(config_.seed ^ 0x5eedda7aULL, static_cast<uint64_t>(epoch)));
+  for (size_t i = order.size(); i > 1; --i) {
+    const size_t j = static_cast<size_t>(rng() % i);
+    std::swap(order[i - 1], order[j]);
+  }
+  return order;
+}
+
+absl::StatusOr<data::Batch> Trainer::NextBatch() {
+  std::vector<data::Triplet> items;
+  items.reserve(config_.batch_size);
+  while (static_cast<int>(items.size()) < config_.batch_size) {
+    if (position_ >= static_cast<int64_t>(order_.size())) {
+      ++epoch_;
+      position_ = 0;
+      order_ = EpochOrder(epoch_);
+    }
+    items.push_back(dataset_->Get(order_[position_++]));
+  }
+  if (position_ >= static_cast<int64_t>(order_.size())) {  // roll over: the epoch is complete
+    ++epoch_;
+    position_ = 0;
+    order_ = EpochOrder(epoch_);
+  }
+  std::vector<const data::Triplet*> ptrs;
+  for (const auto& it : items) ptrs.push_back(&it);
+  data::BatchOptions bo;
+  bo.feature_stats = &stats_;
+  bo.target_stats = target_stats_.get();
+  bo.mode = mode_;
+  return data::Collate(ptrs, bo);
+}
+
+absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_t step_seed) {
+  at::Generator gen = diffusion::MakeGenerator(step_seed);
+  const int64_t b = batch.source.size(0);
+  const DropMasks drops = SampleConditionDropout(b, gen, config_.drop_source, config_.drop_text, config_.drop_both);
+  const torch::Tensor t = schedule_->SampleTimesteps(b, gen).to(device_);
+  const torch::Tensor eps =
+      torch::randn(batch.target.sizes(), gen, torch::TensorOptions().dtype(torch::kFloat32)).to(device_);
+  const torch::Tensor src = batch.source.to(device_), smask = batch.source_mask.to(device_);
+  const torch::Tensor x0 = batch.target.to(device_), tmask = batch.target_mask.to(device_);
+  auto text = model_->EncodeText(batch.instructions);
+  if (!text.ok()) return text.status();
+  const torch::Tensor drop_text = drops.drop_text.to(device_), drop_source = drops.drop_source.to(device_);
+  const nn::Condition cond = model_->EncodeCondition(src, smask, *text, drop_text, drop_source);
+  const torch::Tensor xt = schedule_->QSample(x0, t, eps);
+  const torch::Tensor pred = model_->Denoise(xt, tmask, t, cond);
+  LossTerms out;
+  out.diffusion = MaskedMse(pred, diffusion::TrainingTarget(prediction_, x0, eps), tmask);
+  out.total = out.diffusion;
+  const torch::Tensor keep = ~drop_source;
+  if (cond.similarity_logits.defined() && batch.similarity.defined() && batch.similarity.numel() > 0) {
+    out.similarity = SimilarityLoss(cond.similarity_logits, batch.similarity, keep);
+    out.total = out.total + config_.model.lambda_sim * out.similarity;
+  }
+  if (cond.joint_change.defined()) {
+    torch::Tensor target;
+    if (config_.model.joint_target == "l2") {
+      target = PlainDistanceTargets(src, smask, x0, tmask);
+    } else {
+      if (!batch.sdtw.defined() || batch.sdtw.numel() == 0)
+        return absl::FailedPreconditionError("batch has no Soft-DTW targets for the joint head");
+      target = batch.sdtw;
+    }
+    out.aux = JointRegressionLoss(cond.joint_change, target, keep);
+    out.total = out.total + config_.model.lambda_aux * out.aux;
+  }
+  return out;
+}
+
+void Trainer::UpdateEma() {
+  if (ema_.empty()) return;
+  torch::NoGradGuard ng;
+  const double d = config_.ema;
+  for (size_t i = 0; i < params_.size(); ++i) ema_[i].mul_(d).add_(params_[i].detach(), 1.0 - d);
+}
+
+absl::StatusOr<StepLog> Trainer::Step() {
+  auto batch = NextBatch();
+  if (!batch.ok()) return batch.status();
+  const int64_t s = step_ + 1;
+  const uint64_t seed = MixSeed(config_.seed, static_cast<uint64_t>(s));
+  torch::manual_seed(seed);
+  model_->train();
+  optimizer_->zero_grad();
+  auto loss = ComputeLoss(*batch, seed);
+  if (!loss.ok()) return loss.status();
+  if (!std::isfinite(loss->total.item<double>()))
+    return absl::InternalError(absl::StrFormat("step %d: the loss is not finite", s));
+  loss->total.backward();
+  if (config_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(params_, config_.grad_clip);
+  optimizer_->step();
+  UpdateEma();
+  step_ = s;
+  StepLog l;
+  l.step = s;
+  l.epoch = epoch_;
+  l.loss = loss->total.item<double>();
+  l.diffusion = loss->diffusion.item<double>();
+  if (loss->similarity.defined()) l.similarity = loss->similarity.item<double>();
+  if (loss->aux.defined()) l.aux = loss->aux.item<double>();
+  l.lr = config_.lr;
+  const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  l.elapsed_s = elapsed_before_ + run_s;
+  ++steps_this_run_;
+  l.samples_per_s = run_s > 0 ? steps_this_run_ * config_.batch_size / run_s : 0;
+  history_.push_back(l);
+  if (s % config_.log_every == 0 || s == config_.steps) {
+    std::ofstream log(fs::path(options_.out_dir) / "train_log.jsonl", std::ios::app);
+    log << StepLogToJson(l) << "\n";
+  }
+  if (options_.on_step) options_.on_step(l);
+  return l;
+}
+
+absl::Status Trainer::RunUntil(int64_t until_step) {
+  until_step = std::min(until_step, config_.steps);
+  while (step_ < until_step && !(config_.epochs > 0 && epoch_ >= config_.epochs)) {
+    auto l = Step();
+    if (!l.ok()) return l.status();
+    if (step_ % config_.checkpoint_every == 0) {
+      if (absl::Status s = Save(); !s.ok()) return s;
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status Trainer::Run() {
+  if (absl::Status s = RunUntil(config_.steps); !s.ok()) return s;
+  if (!(saved_step_ == step_ && step_ > 0)) {  // else: just checkpointed
+    if (absl::Status s = Save(); !s.ok()) return s;
+  }
+  return PlotHistory();
+}
+
+absl::Status Trainer::PlotHistory() const {
+  // OUT/loss.png: every logged loss term against the step.
+  CurveSeries total{"total", {}}, diffusion{"diffusion", {}}, similarity{"similarity", {}}, aux{"aux", {}};
+  for (const StepLog& l : history_) {
+    total.points.push_back({double(l.step), l.loss});
+    diffusion.points.push_back({double(l.step), l.diffusion});
+    if (l.similarity >= 0) similarity.points.push_back({double(l.step), l.similarity});
+    if (l.aux >= 0) aux.points.push_back({double(l.step), l.aux});
+  }
+  if (total.points.empty()) return absl::OkStatus();
+  std::vector<CurveSeries> series = {total, diffusion};
+  if (!similarity.points.empty()) series.push_back(similarity);
+  if (!aux.points.empty()) series.push_back(aux);
+  PlotOptions po;
+  po.title = "training loss (" + config_.model.name + ")";
+  return PlotCurves((fs::path(options_.out_dir) / "loss.png").string(), series, po);
+}
+
+absl::Status Trainer::Save() {
+  const fs::path out(options_.out_dir);
+  // 1. The model checkpoint (EMA weights when enabled).
+  std::map<std::string, std::string> meta = {{"step", std::to_string(step_)},
+                                             {"epoch", std::to_string(epoch_)},
+                                             {"position", std::to_string(position_)},
+                                             {"dataset", config_.dataset},
+                                             {"weights", ema_.empty() ? "raw" : "ema"}};
+  absl::Status saved;
+  if (ema_.empty()) {
+    saved = nn::SaveCheckpoint((out / "checkpoint").string(), model_, stats_, target_stats_.get(), meta);
+  } else {
+    torch::NoGradGuard ng;
+    std::vector<torch::Tensor> raw;
+    for (size_t i = 0; i < params_.size(); ++i) {
+      raw.push_back(params_[i].detach().clone());
+      params_[i].copy_(ema_[i]);
+    }
+    saved = nn::SaveCheckpoint((out / "checkpoint").string(), model_, stats_, target_stats_.get(), meta);
+    for (size_t i = 0; i < params_.size(); ++i) params_[i].copy_(raw[i]);
+  }
+  if (!saved.ok()) return saved;
+
+  // 2. The trainer state in a fresh directory, then the `latest` pointer.
+  const std::string name = absl::StrCat("state-", step_);
+  const fs::path tmp = out / absl::StrCat(name, ".tmp-", getpid());
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp, ec);
+  if (ec) return absl::InternalError(absl::StrFormat("cannot create %s: %s", tmp.string(), ec.message()));
+  try {
+    torch::serialize::OutputArchive params;
+    for (size_t i = 0; i < params_.size(); ++i) {
+      params.write(absl::StrCat("p", i), params_[i].detach().cpu());
+      if (!ema_.empty()) params.write(absl::StrCat("e", i), ema_[i].cpu());
+    }
+    params.save_to((tmp / "params.pt").string());
+    torch::save(*optimizer_, (tmp / "optimizer.pt").string());
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrCat("cannot save the trainer state: ", e.what()));
+  }
+  json st;
+  st["format"] = kStateFormat;
+  st["version"] = 1;
+  st["step"] = step_;
+  st["epoch"] = epoch_;
+  st["position"] = position_;
+  st["seed"] = config_.seed;
+  st["rng"] = "per-step generator and torch::manual_seed from Mix(seed, step); epoch order from Mix(seed, epoch)";
+  st["batch_size"] = config_.batch_size;
+  st["num_params"] = params_.size();
+  st["ema"] = config_.ema;
+  st["elapsed_s"] = elapsed_before_ + std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  json tail = json::array();
+  for (size_t i = history_.size() > kHistoryTail ? history_.size() - kHistoryTail : 0; i < history_.size(); ++i)
+    tail.push_back(json::parse(StepLogToJson(history_[i])));
+  st["history_tail"] = tail;
+  {
+    std::ofstream f(tmp / "trainer_state.json");
+    f << st.dump(2) << "\n";
+    if (!f) return absl::InternalError(absl::StrFormat("cannot write %s/trainer_state.json", tmp.string()));
+  }
+  fs::remove_all(out / name, ec);
+  fs::rename(tmp, out / name, ec);
+  if (ec) return absl::InternalError(absl::StrFormat("cannot rename %s: %s", tmp.string(), ec.message()));
+  if (absl::Status s = WriteFileAtomic((out / "latest").string(), name + "\n"); !s.ok()) return s;
+  for (const auto& entry : fs::directory_iterator(out, ec)) {
+    const std::string n = entry.path().filename().string();
+    if (n.rfind("state-", 0) == 0 && n != name) fs::remove_all(entry.path(), ec);
+  }
+  saved_step_ = step_;
+  return absl::OkStatus();
+}
+
+absl::Status Trainer::Restore() {
+  const fs::path out(options_.out_dir);
+  auto latest = ReadFile((out / "latest").string());
+  if (!latest.ok()) return latest.status();
+  std::string name = *latest;
+  while (!name.empty() && (name.back() == '\n' || name.back() == ' ')) name.pop_back();
+  const fs::path dir = out / name;
+  auto text = ReadFile((dir / "trainer_state.json").string());
+  if (!text.ok()) return text.status();
+  try {
+    const json st = json::parse(*text);
+    if (st.value("format", "") != kStateFormat)
+      return absl::InvalidArgumentError(absl::StrFormat("%s: not a trainer state", dir.string()));
+    if (st.at("seed").get<uint64_t>() != config_.seed || st.at("batch_size").get<int>() != config_.batch_size)
+      return absl::FailedPreconditionError(
+          "resume: seed and batch_size must match the saved run (they define the data order)");
+    if (st.at("num_params").get<size_t>() != params_.size())
+      return absl::FailedPreconditionError("resume: the model does not match the saved run");
+    const bool had_ema = st.value("ema", 0.0) > 0;
+    step_ = st.at("step").get<int64_t>();
+    epoch_ = st.at("epoch").get<int64_t>();
+    position_ = st.at("position").get<int64_t>();
+    elapsed_before_ = st.value("elapsed_s", 0.0);
+    order_ = EpochOrder(epoch_);
+    saved_step_ = step_;
+    torch::serialize::InputArchive params;
+    params.load_from((dir / "params.pt").string());
+    torch::NoGradGuard ng;
+    for (size_t i = 0; i < params_.size(); ++i) {
+      torch::Tensor p;
+      params.read(absl::StrCat("p", i), p);
+      if (!p.sizes().equals(params_[i].sizes()))
+        return absl::FailedPreconditionError(absl::StrFormat("resume: parameter '%s' has another shape", param_names_[i]));
+      params_[i].copy_(p);
+      if (!ema_.empty()) {
+        if (had_ema) {
+          torch::Tensor e;
+          params.read(absl::StrCat("e", i), e);
+          ema_[i].copy_(e);
+        } else {
+          ema_[i].copy_(params_[i]);
+        }
+      }
+    }
+    torch::load(*optimizer_, (dir / "optimizer.pt").string());
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(absl::StrFormat("resume from %s: %s", dir.string(), e.what()));
+  }
+  // The log keeps the lines up to the restored step (later ones are redone).
+  const std::string log_path = (out / "train_log.jsonl").string();
+  std::string kept;
+  {
+    std::ifstream in(log_path);
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty()) continue;
+      try {
+        StepLog l = LogFromJson(json::parse(line));
+        if (l.step > step_) continue;
+        history_.push_back(l);
+      } catch (const std::exception&) {
+        continue;  // a torn last line
+      }
+      kept += line + "\n";
+    }
+  }
+  return WriteFileAtomic(log_path, kept);
+}
+
+}  // namespace motionedit::train

@@ -1,0 +1,150 @@
+// Training of the edit model (docs/training.md): a JSON training config, the
+// deterministic data order and per-step randomness, AdamW with gradient
+// clipping and optional EMA, JSON-lines logging, atomic checkpoints with the
+// optimizer and trainer state, and resume.
+//
+// Determinism: epoch e visits a permutation of the train split derived from
+// (seed, e); step s draws its timesteps, noise and condition dropout from a
+// generator seeded with Mix(seed, s) and seeds torch's global generator (layer
+// dropout) with the same value, so a resumed run repeats the uninterrupted
+// one. A Trainer is not thread-safe; it owns its model and optimizer.
+#ifndef MOTIONEDIT_MODEL_TRAIN_TRAINER_H_
+#define MOTIONEDIT_MODEL_TRAIN_TRAINER_H_
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <torch/torch.h>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "model/data/dataset.h"
+#include "model/data/stats.h"
+#include "model/data/tensor_batch.h"
+#include "model/diffusion/schedule.h"
+#include "model/nn/edit_model.h"
+#include "model/nn/model_config.h"
+
+namespace motionedit::train {
+
+struct TrainConfig {
+  nn::ModelConfig model;      // "model": a model config object or a preset name
+  std::string dataset;        // dataset directory
+  int batch_size = 32;
+  int64_t steps = 1000;       // optimizer steps in total
+  int64_t epochs = 0;         // > 0: also stop after this many epochs
+  double lr = 1e-4;
+  double weight_decay = 0.0;
+  double grad_clip = 1.0;     // max global grad norm; <= 0 = off
+  double ema = 0.0;           // EMA decay (e.g. 0.999); 0 = off
+  int64_t checkpoint_every = 100;
+  int64_t log_every = 10;
+  uint64_t seed = 1;
+  int threads = 0;            // 0 = all cores
+  std::string device = "cpu"; // "cpu" or "cuda"
+  double drop_source = 0.05, drop_text = 0.05, drop_both = 0.15;
+};
+
+// Parses the JSON text; relative "dataset" paths are resolved against base_dir
+// (when not empty). Unknown keys are an error naming the key.
+absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const std::string& base_dir = "");
+absl::StatusOr<TrainConfig> LoadTrainConfig(const std::string& path);
+std::string TrainConfigToJson(const TrainConfig& config);
+
+// The loss of one batch, with each term (undefined tensors for absent terms).
+struct LossTerms {
+  torch::Tensor total, diffusion, similarity, aux;
+};
+
+// What one logged step reports (also one JSON line of train_log.jsonl).
+struct StepLog {
+  int64_t step = 0, epoch = 0;
+  double loss = 0, diffusion = 0, similarity = -1, aux = -1;  // -1: term absent
+  double lr = 0, samples_per_s = 0, elapsed_s = 0;
+};
+std::string StepLogToJson(const StepLog& log);
+
+struct TrainerOptions {
+  std::string out_dir;   // required: checkpoints, state and logs
+  bool resume = false;   // continue from OUT/latest when present
+  // Text encoder to use instead of the config's (tests); null = from config.
+  std::shared_ptr<text::TextEncoderImpl> text_encoder;
+  // Called after every step with that step's values (tests, tools).
+  std::function<void(const StepLog&)> on_step;
+};
+
+inline uint64_t MixSeed(uint64_t seed, uint64_t index) {
+  uint64_t x = seed ^ (index * 0x9e3779b97f4a7c15ULL + 0x632be59bd9b4e019ULL);
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+class Trainer {
+ public:
+  // Loads the dataset, computes the statistics, builds the model and
+  // optimizer; with options.resume restores the last saved state.
+  static absl::StatusOr<std::unique_ptr<Trainer>> Create(const TrainConfig& config, const TrainerOptions& options);
+  ~Trainer();
+
+  // Trains until config.steps (or epochs), checkpointing every
+  // checkpoint_every steps and at the end.
+  absl::Status Run();
+  // Writes OUT/loss.png (the loss terms of every logged step); Run calls it at the end.
+  absl::Status PlotHistory() const;
+  // Trains until `until_step` (<= config.steps) without the final checkpoint
+  // (only the periodic ones): a run that stops there behaves like one killed.
+  absl::Status RunUntil(int64_t until_step);
+  // One optimizer step on the next batch.
+  absl::StatusOr<StepLog> Step();
+  // Writes OUT/checkpoint and a new trainer state; atomic.
+  absl::Status Save();
+
+  // The loss of a batch with the randomness of `step_seed` (training mode).
+  absl::StatusOr<LossTerms> ComputeLoss(const data::Batch& batch, uint64_t step_seed);
+  // The next batch in data order (advances the position).
+  absl::StatusOr<data::Batch> NextBatch();
+
+  int64_t step() const { return step_; }
+  int64_t epoch() const { return epoch_; }
+  nn::EditModel& model() { return model_; }
+  const TrainConfig& config() const { return config_; }
+  const data::FeatureStats& feature_stats() const { return stats_; }
+  const std::vector<StepLog>& history() const { return history_; }
+
+ private:
+  Trainer() = default;
+  absl::Status Restore();
+  std::vector<size_t> EpochOrder(int64_t epoch) const;
+  void UpdateEma();
+
+  TrainConfig config_;
+  TrainerOptions options_;
+  torch::Device device_{torch::kCPU};
+  std::unique_ptr<data::Dataset> dataset_;
+  std::vector<size_t> train_;
+  data::FeatureStats stats_;
+  std::unique_ptr<data::TargetStats> target_stats_;
+  softdtw::TargetMode mode_ = softdtw::TargetMode::kDivergence;
+  diffusion::Prediction prediction_ = diffusion::Prediction::kEpsilon;
+  std::shared_ptr<const diffusion::Schedule> schedule_;
+  nn::EditModel model_{nullptr};
+  std::vector<torch::Tensor> params_;  // trainable parameters (optimizer order)
+  std::vector<std::string> param_names_;
+  std::vector<torch::Tensor> ema_;     // EMA copies (when config.ema > 0)
+  std::unique_ptr<torch::optim::AdamW> optimizer_;
+  int64_t step_ = 0, epoch_ = 0, position_ = 0;
+  std::vector<size_t> order_;          // the current epoch's permutation
+  std::vector<StepLog> history_;
+  int64_t steps_this_run_ = 0, saved_step_ = -1;
+  double elapsed_before_ = 0;          // seconds trained before this process
+  std::chrono::steady_clock::time_point start_;
+};
+
+}  // namespace motionedit::train
+
+#endif  // MOTIONEDIT_MODEL_TRAIN_TRAINER_H_

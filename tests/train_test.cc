@@ -1,0 +1,335 @@
+// Training: loss terms, condition dropout, overfitting, checkpoints and
+// kill-and-resume determinism (tiny preset, synthetic data, fake text).
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include "model/data/dataset.h"
+#include "model/data/synth.h"
+#include "model/diffusion/sampler.h"
+#include "model/nn/checkpoint.h"
+#include "model/train/losses.h"
+#include "model/train/trainer.h"
+#include "tests/nn_test_fake_text.h"
+#include "tests/test_util.h"
+
+namespace motionedit::train {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A 16-triplet synthetic dataset in a temp dir; returns its path and the
+// longest sequence.
+std::string MakeDataset(const std::string& name, int* max_frames) {
+  data::SynthOptions opt;
+  opt.pairs = 16;
+  opt.seed = 3;
+  opt.num_threads = 2;
+  auto all = data::GenerateTriplets(opt);
+  EXPECT_TRUE(all.ok()) << all.status();
+  int longest = 1;
+  for (const auto& t : *all) longest = std::max(longest, std::max(t.source.num_frames, t.target.num_frames));
+  *max_frames = longest;
+  const std::string dir = testing::MakeTempDir(name) + "/ds";
+  EXPECT_TRUE(data::WriteDataset(dir, *all, {}).ok());
+  return dir;
+}
+
+TrainConfig TinyConfig(const std::string& dataset, int max_frames) {
+  TrainConfig c;
+  c.model = *nn::PresetConfig("tiny");
+  c.model.max_frames = max_frames;
+  c.dataset = dataset;
+  c.batch_size = 4;
+  c.steps = 8;
+  c.lr = 1e-3;
+  c.checkpoint_every = 3;
+  c.log_every = 1;
+  c.seed = 5;
+  c.threads = 2;
+  return c;
+}
+
+std::shared_ptr<text::TextEncoderImpl> Text() {
+  torch::manual_seed(11);
+  return std::make_shared<testing::FakeTextEncoder>();
+}
+
+std::unique_ptr<Trainer> MakeTrainer(const TrainConfig& c, const std::string& out, bool resume = false,
+                                     std::vector<StepLog>* logs = nullptr) {
+  TrainerOptions o;
+  o.out_dir = out;
+  o.resume = resume;
+  o.text_encoder = Text();
+  if (logs) o.on_step = [logs](const StepLog& l) { logs->push_back(l); };
+  auto t = Trainer::Create(c, o);
+  EXPECT_TRUE(t.ok()) << t.status();
+  return t.ok() ? std::move(*t) : nullptr;
+}
+
+bool Finite(const torch::Tensor& t) { return t.defined() && std::isfinite(t.item<double>()); }
+
+TEST(TrainConfigTest, ParsesAndRejects) {
+  auto c = ParseTrainConfig(R"({"model": "tiny", "dataset": "ds", "batch_size": 3, "steps": 7, "ema": 0.99})", "/base");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->dataset, "/base/ds");
+  EXPECT_EQ(c->batch_size, 3);
+  EXPECT_EQ(c->steps, 7);
+  EXPECT_DOUBLE_EQ(c->ema, 0.99);
+  EXPECT_EQ(c->model.d_model, 32);
+  auto obj = ParseTrainConfig(R"({"model": {"preset": "tiny", "joint_head": false}})");
+  ASSERT_TRUE(obj.ok()) << obj.status();
+  EXPECT_FALSE(obj->model.joint_head);
+  auto bad = ParseTrainConfig(R"({"bogus": 1})");
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(std::string(bad.status().message()).find("bogus"), std::string::npos);
+  EXPECT_FALSE(ParseTrainConfig(R"({"batch_size": 0})").ok());
+  EXPECT_FALSE(ParseTrainConfig("{not json").ok());
+  auto round = ParseTrainConfig(TrainConfigToJson(*c));
+  ASSERT_TRUE(round.ok()) << round.status();
+  EXPECT_EQ(round->steps, 7);
+}
+
+TEST(LossesTest, ConditionDropoutRates) {
+  at::Generator gen = diffusion::MakeGenerator(42);
+  const int64_t n = 200000;
+  DropMasks d = SampleConditionDropout(n, gen);
+  const torch::Tensor s = d.drop_source, t = d.drop_text;
+  const double source_only = (s & ~t).sum().item<double>() / n;
+  const double text_only = (t & ~s).sum().item<double>() / n;
+  const double both = (s & t).sum().item<double>() / n;
+  EXPECT_NEAR(source_only, 0.05, 0.005);
+  EXPECT_NEAR(text_only, 0.05, 0.005);
+  EXPECT_NEAR(both, 0.15, 0.005);
+}
+
+TEST(LossesTest, MaskedMseIgnoresPadding) {
+  torch::Tensor pred = torch::zeros({1, 3, 2}), target = torch::zeros({1, 3, 2});
+  target[0][2] = 100.0;  // padding frame
+  target[0][0][0] = 2.0;
+  torch::Tensor mask = torch::tensor({true, true, false}).view({1, 3});
+  EXPECT_NEAR(MaskedMse(pred, target, mask).item<double>(), 4.0 / 4.0, 1e-6);
+  // Similarity: all rows dropped -> 0; labels -1 ignored.
+  torch::Tensor logits = torch::randn({2, 3, 3});
+  torch::Tensor labels = torch::tensor({0, 1, -1, 2, -1, -1}, torch::kInt64).view({2, 3});
+  EXPECT_EQ(SimilarityLoss(logits, labels, torch::tensor({false, false})).item<double>(), 0.0);
+  EXPECT_GT(SimilarityLoss(logits, labels, {}).item<double>(), 0.0);
+  // Joint regression: only kept rows count.
+  torch::Tensor p = torch::zeros({2, 126}), y = torch::ones({2, 126});
+  y[1] = 3.0;
+  EXPECT_NEAR(JointRegressionLoss(p, y, torch::tensor({true, false})).item<double>(), 1.0, 1e-6);
+  EXPECT_NEAR(JointRegressionLoss(p, y, {}).item<double>(), 5.0, 1e-6);
+}
+
+TEST(TrainerTest, LossTermsFollowTheHeads) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-terms", &frames);
+  const std::string root = testing::MakeTempDir("train-terms-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  {
+    auto t = MakeTrainer(c, root + "/a");
+    ASSERT_TRUE(t);
+    auto b = t->NextBatch();
+    ASSERT_TRUE(b.ok()) << b.status();
+    auto l = t->ComputeLoss(*b, 1);
+    ASSERT_TRUE(l.ok()) << l.status();
+    EXPECT_TRUE(Finite(l->total) && Finite(l->diffusion) && Finite(l->similarity) && Finite(l->aux));
+    EXPECT_GT(l->similarity.item<double>(), 0.0);
+    EXPECT_GT(l->aux.item<double>(), 0.0);
+    const double expect = l->diffusion.item<double>() + c.model.lambda_sim * l->similarity.item<double>() +
+                          c.model.lambda_aux * l->aux.item<double>();
+    EXPECT_NEAR(l->total.item<double>(), expect, 1e-5);
+  }
+  {
+    TrainConfig d = c;
+    d.model.joint_head = false;
+    d.model.similarity_head = false;
+    auto t = MakeTrainer(d, root + "/b");
+    ASSERT_TRUE(t);
+    auto l = t->ComputeLoss(*t->NextBatch(), 1);
+    ASSERT_TRUE(l.ok()) << l.status();
+    EXPECT_FALSE(l->aux.defined());
+    EXPECT_FALSE(l->similarity.defined());
+    EXPECT_NEAR(l->total.item<double>(), l->diffusion.item<double>(), 1e-7);
+  }
+  {
+    TrainConfig d = c;
+    d.model.joint_target = "l2";
+    d.model.prediction = "x0";
+    auto t = MakeTrainer(d, root + "/c");
+    ASSERT_TRUE(t);
+    auto l = t->ComputeLoss(*t->NextBatch(), 1);
+    ASSERT_TRUE(l.ok()) << l.status();
+    EXPECT_TRUE(Finite(l->aux) && Finite(l->total));
+  }
+}
+
+TEST(TrainerTest, LossDecreasesWhenOverfitting) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-overfit", &frames);
+  const std::string root = testing::MakeTempDir("train-overfit-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.batch_size = 2;
+  c.steps = 40;
+  c.lr = 3e-3;
+  c.checkpoint_every = 1000;
+  auto t = MakeTrainer(c, root + "/a");
+  ASSERT_TRUE(t);
+  // A fixed batch and fixed randomness, evaluated before and after training on it.
+  auto batch = t->NextBatch();
+  ASSERT_TRUE(batch.ok());
+  auto eval = [&]() {
+    double sum = 0;
+    for (uint64_t s = 100; s < 104; ++s) sum += t->ComputeLoss(*batch, s)->total.item<double>();
+    return sum / 4;
+  };
+  const double before = eval();
+  torch::optim::AdamW opt(t->model()->parameters(), torch::optim::AdamWOptions(3e-3));
+  t->model()->train();
+  for (int i = 0; i < 40; ++i) {
+    opt.zero_grad();
+    auto l = t->ComputeLoss(*batch, 1000 + i);
+    ASSERT_TRUE(l.ok());
+    l->total.backward();
+    opt.step();
+  }
+  const double after = eval();
+  EXPECT_LT(after, 0.8 * before) << "before " << before << " after " << after;
+}
+
+TEST(TrainerTest, CheckpointEveryKIsLoadable) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-ckpt", &frames);
+  const std::string out = testing::MakeTempDir("train-ckpt-out") + "/run";
+  TrainConfig c = TinyConfig(ds, frames);
+  c.ema = 0.9;
+  auto t = MakeTrainer(c, out);
+  ASSERT_TRUE(t);
+  ASSERT_TRUE(t->RunUntil(4).ok());
+  EXPECT_TRUE(fs::exists(out + "/latest"));
+  EXPECT_TRUE(fs::exists(out + "/state-3/optimizer.pt"));
+  EXPECT_TRUE(fs::exists(out + "/state-3/trainer_state.json"));
+  auto ck = nn::LoadCheckpoint(out + "/checkpoint", Text());
+  ASSERT_TRUE(ck.ok()) << ck.status();
+  EXPECT_EQ(ck->metadata["step"], "3");
+  EXPECT_EQ(ck->metadata["weights"], "ema");
+  EXPECT_TRUE(ck->target_stats.has_value());
+  // Starting over in a directory with a run needs --resume.
+  TrainerOptions o;
+  o.out_dir = out;
+  o.text_encoder = Text();
+  EXPECT_FALSE(Trainer::Create(c, o).ok());
+}
+
+std::vector<double> LogLosses(const std::string& path) {
+  std::vector<double> out;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) {
+    const size_t p = line.find("\"loss\":");
+    if (p != std::string::npos) out.push_back(std::stod(line.substr(p + 7)));
+  }
+  return out;
+}
+
+TEST(TrainerTest, KillAndResumeRepeatsTheRun) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-resume", &frames);
+  const std::string root = testing::MakeTempDir("train-resume-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.ema = 0.9;
+  c.batch_size = 3;  // batches span epochs
+  std::vector<StepLog> full, resumed;
+  auto a = MakeTrainer(c, root + "/a", false, &full);
+  ASSERT_TRUE(a);
+  ASSERT_TRUE(a->Run().ok());
+  ASSERT_EQ(full.size(), 8u);
+  EXPECT_GT(std::filesystem::file_size(root + "/a/loss.png"), 1000u) << "the run ends with a loss plot";
+  {
+    auto b = MakeTrainer(c, root + "/b");
+    ASSERT_TRUE(b);
+    ASSERT_TRUE(b->RunUntil(5).ok());  // checkpoint at 3; steps 4-5 are lost ("killed")
+  }
+  auto b = MakeTrainer(c, root + "/b", true, &resumed);
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->step(), 3);
+  ASSERT_TRUE(b->Run().ok());
+  ASSERT_EQ(resumed.size(), 5u);
+  for (size_t i = 0; i < resumed.size(); ++i) {
+    EXPECT_EQ(resumed[i].step, full[i + 3].step);
+    EXPECT_NEAR(resumed[i].loss, full[i + 3].loss, 1e-5) << "step " << resumed[i].step;
+    EXPECT_NEAR(resumed[i].aux, full[i + 3].aux, 1e-5);
+  }
+  const std::vector<double> la = LogLosses(root + "/a/train_log.jsonl"), lb = LogLosses(root + "/b/train_log.jsonl");
+  ASSERT_EQ(la.size(), 8u);
+  ASSERT_EQ(lb.size(), 8u);
+  for (size_t i = 0; i < la.size(); ++i) EXPECT_NEAR(la[i], lb[i], 1e-5) << i;
+  auto pa = a->model()->parameters(), pb = b->model()->parameters();
+  ASSERT_EQ(pa.size(), pb.size());
+  for (size_t i = 0; i < pa.size(); ++i) EXPECT_LT((pa[i] - pb[i]).abs().max().item<double>(), 1e-5);
+  auto ca = nn::LoadCheckpoint(root + "/a/checkpoint", Text()), cb = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
+  ASSERT_TRUE(ca.ok() && cb.ok());
+  auto ta = nn::CheckpointTensors(ca->model), tb = nn::CheckpointTensors(cb->model);
+  for (const auto& [name, tensor] : ta) EXPECT_LT((tensor - tb.at(name)).abs().max().item<double>(), 1e-5) << name;
+}
+
+// The real tool, killed with SIGKILL after its first checkpoint, then resumed:
+// the log and the final weights match an uninterrupted run.
+TEST(TrainToolTest, SigkillAndResumeMatchesUninterruptedRun) {
+  const std::string bin = testing::BinaryPath("motionedit-train");
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  int frames = 0;
+  const std::string ds = MakeDataset("train-kill", &frames);
+  const std::string root = testing::MakeTempDir("train-kill-out");
+  {
+    std::ofstream cfg(root + "/train.json");
+    cfg << "{\"model\": {\"preset\": \"tiny\", \"max_frames\": " << frames << "}, \"dataset\": \"" << ds
+        << "\", \"batch_size\": 3, \"steps\": 24, \"checkpoint_every\": 4, \"log_every\": 1,"
+           " \"seed\": 9, \"ema\": 0.9, \"lr\": 0.001}";
+  }
+  const std::string base = bin + " train --config " + root + "/train.json --threads 2 --progress=false --out ";
+  std::string output;
+  ASSERT_EQ(testing::RunCommand(base + root + "/a", &output), 0) << output;
+
+  const std::string out_b = root + "/b";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string cfg = root + "/train.json";
+    execl(bin.c_str(), bin.c_str(), "train", "--config", cfg.c_str(), "--threads", "2", "--progress=false", "--out",
+          out_b.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(out_b + "/latest") && std::chrono::steady_clock::now() < deadline) usleep(1000);
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  EXPECT_TRUE(WIFSIGNALED(status)) << "the run finished before it was killed";
+  ASSERT_TRUE(fs::exists(out_b + "/latest"));
+  ASSERT_EQ(testing::RunCommand(base + out_b + " --resume", &output), 0) << output;
+
+  const std::vector<double> la = LogLosses(root + "/a/train_log.jsonl"), lb = LogLosses(out_b + "/train_log.jsonl");
+  ASSERT_EQ(la.size(), 24u);
+  ASSERT_EQ(lb.size(), 24u);
+  for (size_t i = 0; i < la.size(); ++i) EXPECT_NEAR(la[i], lb[i], 1e-5) << "step " << i + 1;
+  auto ca = nn::LoadCheckpoint(root + "/a/checkpoint"), cb = nn::LoadCheckpoint(out_b + "/checkpoint");
+  ASSERT_TRUE(ca.ok()) << ca.status();
+  ASSERT_TRUE(cb.ok()) << cb.status();
+  EXPECT_EQ(cb->metadata["step"], "24");
+  auto ta = nn::CheckpointTensors(ca->model), tb = nn::CheckpointTensors(cb->model);
+  for (const auto& [name, tensor] : ta) EXPECT_LT((tensor - tb.at(name)).abs().max().item<double>(), 1e-5) << name;
+}
+
+}  // namespace
+}  // namespace motionedit::train
