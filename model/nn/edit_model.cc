@@ -62,14 +62,14 @@ EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::Te
   text_proj_ = register_module("text_proj", torch::nn::Linear(text_encoder_->output_dim(), d));
   sep_text_ = register_module("sep_text", torch::nn::Linear(d, d));
   if (config.architecture == "fusion") {
-    time_ = register_module("time_anchored", TimeAnchored(config));
+    time_ = register_module("time_anchored", TimeAnchored(config, config.time_layers));
     joint_ = register_module("joint_anchored", JointAnchored(config));
     fusion_ = register_module("fusion", CrossAxisFusion(config));
     if (config.joint_head)
       joint_head_ = register_module("joint_head", torch::nn::Sequential(torch::nn::Linear(d, d), torch::nn::GELU(),
                                                                          torch::nn::Linear(d, 1)));
   } else if (config.architecture == "simmotionedit") {
-    cond_tf_ = register_module("condition_transformer", ConditionTransformer(config));
+    cond_tf_ = register_module("condition_transformer", TimeAnchored(config, config.cond_layers));
   } else {
     source_proj_ = register_module("source_proj", FrameEmbedding(d));
   }

@@ -76,7 +76,7 @@ class EditModelImpl : public torch::nn::Module {
   TimeAnchored time_{nullptr};
   JointAnchored joint_{nullptr};
   CrossAxisFusion fusion_{nullptr};
-  ConditionTransformer cond_tf_{nullptr};
+  TimeAnchored cond_tf_{nullptr};  // simmotionedit's condition transformer
   FrameEmbedding source_proj_{nullptr};  // tmed
   torch::nn::Linear sim_head_{nullptr};
   torch::nn::Sequential joint_head_{nullptr};

@@ -30,10 +30,10 @@ torch::Tensor FrameEmbeddingImpl::forward(const torch::Tensor& frames) {
   return proj_(frames) + Sinusoidal(pos, dim_).unsqueeze(0);
 }
 
-TimeAnchoredImpl::TimeAnchoredImpl(const ModelConfig& c) {
+TimeAnchoredImpl::TimeAnchoredImpl(const ModelConfig& c, int layers) {
   embed_ = register_module("embed", FrameEmbedding(c.d_model));
   text_type_ = register_parameter("text_type", torch::randn({c.d_model}) * 0.02);
-  stack_ = register_module("stack", EncoderStack(c.time_layers, c.d_model, c.heads, Ff(c), c.dropout));
+  stack_ = register_module("stack", EncoderStack(layers, c.d_model, c.heads, Ff(c), c.dropout));
 }
 
 torch::Tensor TimeAnchoredImpl::forward(const torch::Tensor& source, const torch::Tensor& mask,
@@ -80,18 +80,6 @@ torch::Tensor CrossAxisFusionImpl::forward(torch::Tensor h_time, const torch::Te
     h_time = cross_[i]->as<CrossAttentionBlock>()->forward(h_time, h_joint, torch::Tensor());
   }
   return h_time;
-}
-
-ConditionTransformerImpl::ConditionTransformerImpl(const ModelConfig& c) {
-  embed_ = register_module("embed", FrameEmbedding(c.d_model));
-  text_type_ = register_parameter("text_type", torch::randn({c.d_model}) * 0.02);
-  stack_ = register_module("stack", EncoderStack(c.cond_layers, c.d_model, c.heads, Ff(c), c.dropout));
-}
-
-torch::Tensor ConditionTransformerImpl::forward(const torch::Tensor& source, const torch::Tensor& mask,
-                                                const torch::Tensor& text) {
-  auto [tokens, m] = WithText(embed_(source), mask, text, text_type_);
-  return stack_(tokens, m).narrow(1, 1, source.size(1));
 }
 
 }  // namespace motionedit::nn

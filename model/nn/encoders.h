@@ -2,7 +2,8 @@
 //   fusion (the paper): TimeAnchored (frames + text token) and JointAnchored
 //     (207 channel tokens + text token) transformers, fused by CrossAxisFusion
 //     (Q = h_time, K = V = h_joint);
-//   simmotionedit: ConditionTransformer over [text | source frames];
+//   simmotionedit: a condition transformer over [text | source frames]
+//     (TimeAnchored with cond_layers);
 //   tmed: a linear projection of the source frames (text joins in the DiT).
 // All take normalised source features [B, N, 207] with a frame mask [B, N] and
 // the text vector already projected to the model width [B, D].
@@ -29,9 +30,13 @@ class FrameEmbeddingImpl : public torch::nn::Module {
 };
 TORCH_MODULE(FrameEmbedding);
 
+// Frame tokens + a text token through `layers` encoder layers. The fusion
+// architecture's time-anchored transformer (layers = time_layers) and, with
+// layers = cond_layers, SimMotionEdit's condition transformer over
+// [text | source frames] — the same module.
 class TimeAnchoredImpl : public torch::nn::Module {
  public:
-  explicit TimeAnchoredImpl(const ModelConfig& c);
+  TimeAnchoredImpl(const ModelConfig& c, int layers);
   // -> h_time [B, N, D] (the text token's output is dropped).
   torch::Tensor forward(const torch::Tensor& source, const torch::Tensor& mask, const torch::Tensor& text);
 
@@ -74,18 +79,6 @@ class CrossAxisFusionImpl : public torch::nn::Module {
 };
 TORCH_MODULE(CrossAxisFusion);
 
-class ConditionTransformerImpl : public torch::nn::Module {
- public:
-  explicit ConditionTransformerImpl(const ModelConfig& c);
-  // -> per-frame condition [B, N, D].
-  torch::Tensor forward(const torch::Tensor& source, const torch::Tensor& mask, const torch::Tensor& text);
-
- private:
-  FrameEmbedding embed_{nullptr};
-  torch::Tensor text_type_;
-  EncoderStack stack_{nullptr};
-};
-TORCH_MODULE(ConditionTransformer);
 
 }  // namespace motionedit::nn
 
