@@ -1,7 +1,6 @@
 #include "model/text/learned_text_encoder.h"
 
 #include <algorithm>
-#include <limits>
 
 #include "absl/strings/str_cat.h"
 
@@ -23,11 +22,9 @@ LearnedTextEncoderImpl::LearnedTextEncoderImpl(const TextEncoderConfig& config,
   in_proj_ = register_module("in_proj", torch::nn::Linear(dim, width_));
   position_ = register_parameter("position", torch::randn({config.max_tokens, width_}) * 0.02);
   eot_ = register_parameter("eot", torch::randn({width_}) * 0.02);
-  encoder_ =
-      register_module("encoder", TransformerStack(config.layers, width_, config.heads, 4 * width_,
-                                                  Activation::kGelu, 1e-5, config.dropout));
-  final_norm_ = register_module(
-      "final_norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({width_}).eps(1e-5)));
+  // The model's own pre-LN encoder stack (GELU, final LayerNorm).
+  encoder_ = register_module("encoder",
+                             nn::EncoderStack(config.layers, width_, config.heads, 4 * width_, config.dropout));
 }
 
 absl::StatusOr<WordBatch> LearnedTextEncoderImpl::Gather(
@@ -73,11 +70,8 @@ torch::Tensor LearnedTextEncoderImpl::Forward(const WordBatch& batch) {
   const torch::Tensor pos = torch::arange(l, lengths.options()).unsqueeze(0);  // [1, L]
   const torch::Tensor is_eot = pos == lengths.unsqueeze(1);                    // [B, L]
   x = torch::where(is_eot.unsqueeze(-1), eot_, x) + position_.slice(0, 0, l);
-  const torch::Tensor padding = pos > lengths.unsqueeze(1);
-  const torch::Tensor bias =
-      torch::zeros({b, 1, 1, l}, x.options())
-          .masked_fill(padding.view({b, 1, 1, l}), -std::numeric_limits<float>::infinity());
-  const torch::Tensor h = final_norm_(encoder_(x, bias));
+  const torch::Tensor valid = pos <= lengths.unsqueeze(1);  // words and the EOT token
+  const torch::Tensor h = encoder_(x, valid);
   return h.index({torch::arange(b, lengths.options()), lengths});
 }
 

@@ -23,7 +23,7 @@
 
 #include "absl/status/statusor.h"
 #include "model/text/text_encoder.h"
-#include "model/text/text_transformer.h"
+#include "model/nn/layers.h"
 #include "model/text/word_vectors.h"
 
 namespace motionedit::text {
@@ -61,8 +61,7 @@ class LearnedTextEncoderImpl : public TextEncoderImpl {
   int width_;
   torch::Tensor unk_, position_, eot_;
   torch::nn::Linear in_proj_{nullptr};
-  TransformerStack encoder_{nullptr};
-  torch::nn::LayerNorm final_norm_{nullptr};
+  nn::EncoderStack encoder_{nullptr};
 };
 TORCH_MODULE(LearnedTextEncoder);
 
