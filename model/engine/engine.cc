@@ -62,8 +62,9 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Create(nn::Checkpoint checkpoint
   auto schedule = diffusion::Schedule::Create({"squaredcos_cap_v2", checkpoint.config.timesteps});
   if (!schedule.ok()) return schedule.status();
   if (options.threads < 0) return Invalid("threads must be >= 0");
-  at::set_num_threads(options.threads > 0 ? options.threads
-                                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  const int auto_threads =
+      device.is_cuda() ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : 1;
+  at::set_num_threads(options.threads > 0 ? options.threads : auto_threads);
   checkpoint.model->to(device);
   checkpoint.model->eval();
   return std::unique_ptr<Engine>(new Engine(std::move(checkpoint), options, device, *schedule));
@@ -209,14 +210,17 @@ std::vector<SlotEvent> Engine::Step() {
       m_rows.push_back(s->cond.Select(row0));
       tm_rows.push_back(s->cond.Select(row0 + 1));
     }
-    batch_cond_ = nn::Condition::Cat(
-        {null_.Select(torch::zeros({n}, torch::TensorOptions().dtype(torch::kLong).device(device_))),
-         nn::Condition::Cat(m_rows), nn::Condition::Cat(tm_rows)});
+    batch_u_cond_ = null_.Select(torch::zeros({n}, torch::TensorOptions().dtype(torch::kLong).device(device_)));
+    batch_mt_cond_ = nn::Condition::Cat({nn::Condition::Cat(m_rows), nn::Condition::Cat(tm_rows)});
     batch_ids_ = ids;
   }
   torch::Tensor out;
   try {
-    out = checkpoint_.model->Denoise(x, mask, torch::tensor(t).to(device_), batch_cond_);
+    auto tt = torch::tensor(t).to(device_);
+    auto out_u = checkpoint_.model->Denoise(x.narrow(0, 0, n), mask.narrow(0, 0, n), tt.narrow(0, 0, n), batch_u_cond_);
+    auto out_mt = checkpoint_.model->Denoise(x.narrow(0, n, 2 * n), mask.narrow(0, n, 2 * n), tt.narrow(0, n, 2 * n),
+                                             batch_mt_cond_);
+    out = torch::cat({out_u, out_mt});
   } catch (const std::exception& e) {
     // Out of memory or a kernel failure fails this batch's requests, not the process.
     const std::string what = e.what();

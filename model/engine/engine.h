@@ -36,8 +36,11 @@ struct EngineOptions {
   int max_frames = 0;          // 0 = the model's max_frames
   int max_steps = 1000;        // upper bound on a request's steps
   int max_instruction_bytes = 512;
-  // Intra-op threads for LibTorch (process-wide); 0 = one per core. LibTorch
-  // defaults to 1 here, so the engine always sets it.
+  // Intra-op threads of LibTorch's own pool (process-wide; the engine always
+  // sets it). 0 = automatic: 1 on the CPU, where the BLAS library (OpenBLAS)
+  // already runs one thread per core inside every matrix product and a second
+  // pool on the same cores contends with it (measured 5x slower at one slot,
+  // docs/performance.md); one per core on CUDA (host-side work only).
   int threads = 0;
 };
 
@@ -94,7 +97,9 @@ class Engine {
   // The batched [u | m | tm] condition of the last Step, reused while the set
   // of active slots is unchanged (conditions never change during a request).
   std::vector<int64_t> batch_ids_;
-  nn::Condition batch_cond_;
+  // The u rows (null condition: one token) and the m + tm rows (full source)
+  // run as two forwards so the short u rows are not padded to the source length.
+  nn::Condition batch_u_cond_, batch_mt_cond_;
   std::map<int64_t, std::unique_ptr<Slot>> slots_;
   int64_t next_id_ = 1;
 };

@@ -148,7 +148,8 @@ torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tens
   auto sep = (sep_ + sep_text_(cond.text)).unsqueeze(1);
   auto seq = torch::cat({cond.tokens, sep, target}, 1);
   auto mask = torch::cat({cond.mask, torch::ones({b, 1}, target_mask.options()), target_mask}, 1);
-  for (const auto& block : *blocks_) seq = block->as<DiTBlock>()->forward(seq, c, mask);
+  const torch::Tensor bias = AttentionBias(mask, config_.heads, seq.size(1));
+  for (const auto& block : *blocks_) seq = block->as<DiTBlock>()->forward(seq, c, bias);
   auto out = seq.narrow(1, lc + 1, nt);
   auto mod = final_ada_(torch::silu(c)).unsqueeze(1).chunk(2, -1);
   return out_(final_norm_(out) * (1 + mod[1]) + mod[0]);

@@ -75,8 +75,11 @@ CrossAxisFusionImpl::CrossAxisFusionImpl(const ModelConfig& c) {
 
 torch::Tensor CrossAxisFusionImpl::forward(torch::Tensor h_time, const torch::Tensor& time_mask,
                                            const torch::Tensor& h_joint) {
+  const torch::Tensor bias = self_->size() > 0 ? AttentionBias(time_mask, self_[0]->as<EncoderLayer>()->heads(),
+                                                                h_time.size(1))
+                                                : torch::Tensor();
   for (size_t i = 0; i < cross_->size(); ++i) {
-    if (i < self_->size()) h_time = self_[i]->as<EncoderLayer>()->forward(h_time, time_mask);
+    if (i < self_->size()) h_time = self_[i]->as<EncoderLayer>()->forward(h_time, bias);
     h_time = cross_[i]->as<CrossAttentionBlock>()->forward(h_time, h_joint, torch::Tensor());
   }
   return h_time;

@@ -14,6 +14,14 @@ torch::Tensor Sinusoidal(const torch::Tensor& positions, int64_t dim) {
   return emb;
 }
 
+torch::Tensor AttentionBias(const torch::Tensor& key_mask, int64_t heads, int64_t lq) {
+  if (!key_mask.defined()) return {};
+  const int64_t b = key_mask.size(0), lk = key_mask.size(1);
+  auto bias = torch::zeros({b, 1, 1, lk}, key_mask.options().dtype(torch::kFloat))
+                  .masked_fill(key_mask.logical_not().view({b, 1, 1, lk}), -1e9);
+  return bias.expand({b, heads, lq, lk}).reshape({b * heads, lq, lk});
+}
+
 AttentionImpl::AttentionImpl(int64_t dim, int64_t heads) : heads_(heads) {
   q_ = register_module("q", torch::nn::Linear(dim, dim));
   k_ = register_module("k", torch::nn::Linear(dim, dim));
@@ -23,15 +31,24 @@ AttentionImpl::AttentionImpl(int64_t dim, int64_t heads) : heads_(heads) {
 
 torch::Tensor AttentionImpl::forward(const torch::Tensor& query, const torch::Tensor& key_value,
                                      const torch::Tensor& key_mask) {
+  return Attend(query, key_value, AttentionBias(key_mask, heads_, query.size(1)));
+}
+
+torch::Tensor AttentionImpl::Attend(const torch::Tensor& query, const torch::Tensor& key_value,
+                                    const torch::Tensor& bias) {
   const int64_t b = query.size(0), lq = query.size(1), lk = key_value.size(1), d = query.size(2);
   const int64_t hd = d / heads_;
-  auto split = [&](const torch::Tensor& x, int64_t l) { return x.view({b, l, heads_, hd}).transpose(1, 2); };
+  // [B, L, D] -> [B * heads, L, hd]: batched matrix products over (batch, head).
+  auto split = [&](const torch::Tensor& x, int64_t l) {
+    return x.view({b, l, heads_, hd}).transpose(1, 2).reshape({b * heads_, l, hd});
+  };
   auto q = split(q_(query), lq), k = split(k_(key_value), lk), v = split(v_(key_value), lk);
-  auto scores = torch::matmul(q, k.transpose(-2, -1)) / std::sqrt(static_cast<double>(hd));
-  if (key_mask.defined())
-    scores = scores.masked_fill(key_mask.logical_not().view({b, 1, 1, lk}), -1e9);
-  auto out = torch::matmul(torch::softmax(scores, -1), v);
-  return out_(out.transpose(1, 2).reshape({b, lq, d}));
+  const double scale = 1.0 / std::sqrt(static_cast<double>(hd));
+  // One fused product: bias + scale * q k^T (no separate scaling or masking pass).
+  auto scores = bias.defined() ? torch::baddbmm(bias, q, k.transpose(1, 2), 1.0, scale)
+                               : torch::bmm(q * scale, k.transpose(1, 2));
+  auto out = torch::bmm(torch::softmax(scores, -1), v);
+  return out_(out.view({b, heads_, lq, hd}).transpose(1, 2).reshape({b, lq, d}));
 }
 
 FeedForwardImpl::FeedForwardImpl(int64_t dim, int64_t hidden, double dropout) {
@@ -52,20 +69,22 @@ EncoderLayerImpl::EncoderLayerImpl(int64_t dim, int64_t heads, int64_t ff, doubl
   drop_ = register_module("drop", torch::nn::Dropout(dropout));
 }
 
-torch::Tensor EncoderLayerImpl::forward(const torch::Tensor& x, const torch::Tensor& mask) {
+torch::Tensor EncoderLayerImpl::forward(const torch::Tensor& x, const torch::Tensor& bias) {
   auto h = ln1_(x);
-  auto y = x + drop_(attn_(h, h, mask));
+  auto y = x + drop_(attn_->Attend(h, h, bias));
   return y + drop_(ff_(ln2_(y)));
 }
 
-EncoderStackImpl::EncoderStackImpl(int64_t layers, int64_t dim, int64_t heads, int64_t ff, double dropout) {
+EncoderStackImpl::EncoderStackImpl(int64_t layers, int64_t dim, int64_t heads, int64_t ff, double dropout)
+    : heads_(heads) {
   layers_ = register_module("layers", torch::nn::ModuleList());
   for (int64_t i = 0; i < layers; ++i) layers_->push_back(EncoderLayer(dim, heads, ff, dropout));
   norm_ = register_module("norm", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim})));
 }
 
 torch::Tensor EncoderStackImpl::forward(torch::Tensor x, const torch::Tensor& mask) {
-  for (const auto& layer : *layers_) x = layer->as<EncoderLayer>()->forward(x, mask);
+  const torch::Tensor bias = AttentionBias(mask, heads_, x.size(1));
+  for (const auto& layer : *layers_) x = layer->as<EncoderLayer>()->forward(x, bias);
   return norm_(x);
 }
 
@@ -95,10 +114,10 @@ DiTBlockImpl::DiTBlockImpl(int64_t dim, int64_t heads, int64_t ff, double dropou
   ada_->bias.zero_();
 }
 
-torch::Tensor DiTBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& c, const torch::Tensor& mask) {
+torch::Tensor DiTBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& c, const torch::Tensor& bias) {
   auto mod = ada_(torch::silu(c)).unsqueeze(1).chunk(6, -1);
   auto h = ln1_(x) * (1 + mod[1]) + mod[0];
-  auto y = x + mod[2] * attn_(h, h, mask);
+  auto y = x + mod[2] * attn_->Attend(h, h, bias);
   auto h2 = ln2_(y) * (1 + mod[4]) + mod[3];
   return y + mod[5] * ff_(h2);
 }

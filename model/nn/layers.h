@@ -15,6 +15,12 @@ namespace motionedit::nn {
 // Sinusoidal encoding of positions or timesteps: [..] -> [.., dim].
 torch::Tensor Sinusoidal(const torch::Tensor& positions, int64_t dim);
 
+// Additive attention bias for a key mask [B, Lk] (true = valid): float
+// [B * heads, lq, Lk], 0 for valid keys and -1e9 for padding. Undefined when
+// the mask is undefined (no bias). Computed once and shared by every layer of
+// a stack (the mask does not change between layers).
+torch::Tensor AttentionBias(const torch::Tensor& key_mask, int64_t heads, int64_t lq);
+
 class AttentionImpl : public torch::nn::Module {
  public:
   AttentionImpl(int64_t dim, int64_t heads);
@@ -22,6 +28,9 @@ class AttentionImpl : public torch::nn::Module {
   // undefined = all valid). Every row must have at least one valid key.
   torch::Tensor forward(const torch::Tensor& query, const torch::Tensor& key_value,
                         const torch::Tensor& key_mask = {});
+  // The same with a precomputed AttentionBias(key_mask, heads(), Lq).
+  torch::Tensor Attend(const torch::Tensor& query, const torch::Tensor& key_value, const torch::Tensor& bias);
+  int64_t heads() const { return heads_; }
 
  private:
   int64_t heads_;
@@ -44,7 +53,9 @@ TORCH_MODULE(FeedForward);
 class EncoderLayerImpl : public torch::nn::Module {
  public:
   EncoderLayerImpl(int64_t dim, int64_t heads, int64_t ff, double dropout);
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& mask);
+  // bias: AttentionBias(mask, heads, L) (undefined = no padding).
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& bias);
+  int64_t heads() const { return attn_->heads(); }
 
  private:
   torch::nn::LayerNorm ln1_{nullptr}, ln2_{nullptr};
@@ -61,6 +72,7 @@ class EncoderStackImpl : public torch::nn::Module {
   torch::Tensor forward(torch::Tensor x, const torch::Tensor& mask);
 
  private:
+  int64_t heads_;
   torch::nn::ModuleList layers_;
   torch::nn::LayerNorm norm_{nullptr};
 };
@@ -85,7 +97,8 @@ TORCH_MODULE(CrossAttentionBlock);
 class DiTBlockImpl : public torch::nn::Module {
  public:
   DiTBlockImpl(int64_t dim, int64_t heads, int64_t ff, double dropout);
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& c, const torch::Tensor& mask);
+  // bias: AttentionBias(mask, heads, L) over the whole sequence.
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& c, const torch::Tensor& bias);
 
  private:
   torch::nn::LayerNorm ln1_{nullptr}, ln2_{nullptr};

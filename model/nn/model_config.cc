@@ -36,8 +36,11 @@ absl::StatusOr<ModelConfig> PresetConfig(const std::string& name) {
     c.text.kind = "clip";
     c.text.max_tokens = 77;
   } else if (name == "small" || name == "tmed-small" || name == "simmotionedit-small") {
+    // Sized for a 2-core CPU (docs/performance.md): head dim 64 as in the
+    // paper's 512/8, a 2x feed-forward; DDPM-300 on 4 s in under 10 s.
     c.d_model = 128;
-    c.heads = 4;
+    c.heads = 2;
+    c.ff_mult = 2;
     c.time_layers = 2;
     c.joint_layers = 2;
     c.cond_layers = 2;

@@ -5,10 +5,11 @@
 // forwards, and time per edit for DDPM-300, DDIM-50 and DPM-Solver++-20.
 // Random weights: speed does not depend on them.
 //
-//   engine_bench [--frames 120] [--configs small,paper] [--device cpu|cuda]
+//   engine_bench [--frames 120] [--configs small,paper|CONFIG.json,...] [--device cpu|cuda]
 //                [--threads N] [--full]   (--full: also run paper DDPM-300 end to end)
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <thread>
@@ -77,7 +78,14 @@ double PeakGflops(const torch::Device& d) {
 }
 
 void BenchConfig(const std::string& preset, int frames, const torch::Device& device, double peak, bool full) {
-  nn::ModelConfig c = *nn::PresetConfig(preset);
+  // A preset name, or a model config JSON file (docs/model.md).
+  auto loaded = preset.size() > 5 && preset.substr(preset.size() - 5) == ".json" ? nn::LoadModelConfig(preset)
+                                                                                : nn::PresetConfig(preset);
+  if (!loaded.ok()) {
+    std::fprintf(stderr, "engine_bench: error: %s\n", std::string(loaded.status().message()).c_str());
+    std::exit(1);
+  }
+  nn::ModelConfig c = *loaded;
   c.text.kind = "learned";
   c.text.width = std::min(c.d_model, 256);
   c.dropout = 0;
@@ -134,14 +142,19 @@ void BenchConfig(const std::string& preset, int frames, const torch::Device& dev
   for (int d = 0; d < 207; ++d) ck.stats.mean[d] = 0, ck.stats.std[d] = 1, ck.stats.raw_std[d] = 1;
   engine::EngineOptions eo;
   eo.device = device.is_cuda() ? "cuda" : "cpu";
+  eo.threads = at::get_num_threads();  // keep the bench's thread count
   auto eng = *engine::Engine::Create(ck, eo);
   data::SynthOptions so;
   so.compute_softdtw = false;
-  motion::Features source = data::GenerateTriplet(so, 0)->source;
+  // A source of exactly `frames` frames (the first generated one that long, cut).
+  motion::Features source;
+  for (int i = 0; source.num_frames < frames && i < 1000; ++i) source = data::GenerateTriplet(so, i)->source;
   source.num_frames = std::min(source.num_frames, frames);
   source.data.resize(static_cast<size_t>(source.num_frames) * 207);
+  std::printf("edits: %d source frames -> %d target frames, guidance u/m/tm (u rows as their own forward)\n",
+              source.num_frames, frames);
   for (auto [sampler, steps] : {std::pair<const char*, int>{"dpmpp2m", 20}, {"ddim", 50}, {"ddpm", 300}}) {
-    const bool estimate = !full && preset == "paper" && steps == 300;
+    const bool estimate = !full && c.d_model >= 512 && steps == 300;
     engine::EditRequest r;
     r.id = "bench";
     r.source = source;

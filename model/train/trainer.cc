@@ -211,7 +211,11 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
     if (!torch::cuda::is_available()) return absl::FailedPreconditionError("--device cuda: CUDA is not available");
     t->device_ = torch::Device(torch::kCUDA);
   }
-  const int threads = config.threads > 0 ? config.threads : std::max(1u, std::thread::hardware_concurrency());
+  // 0 = automatic: as the engine (EngineOptions::threads): 1 on the CPU, where
+  // OpenBLAS already uses every core inside the matrix products.
+  const int threads = config.threads > 0 ? config.threads
+                      : config.device == "cuda" ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))
+                                                : 1;
   at::set_num_threads(threads);
 
   auto ds = data::Dataset::Load(config.dataset);

@@ -44,7 +44,7 @@ struct TrainConfig {
   int64_t checkpoint_every = 100;
   int64_t log_every = 10;
   uint64_t seed = 1;
-  int threads = 0;            // 0 = all cores
+  int threads = 0;            // LibTorch intra-op threads; 0 = automatic (1 on the CPU)
   std::string device = "cpu"; // "cpu" or "cuda"
   double drop_source = 0.05, drop_text = 0.05, drop_both = 0.15;
 };
