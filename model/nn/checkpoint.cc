@@ -8,6 +8,8 @@
 #include "absl/strings/str_join.h"
 #include "model/motion/atomic_dir.h"
 #include "model/motion/safetensors.h"
+#include "model/text/learned_text_encoder.h"
+#include "model/text/word_vectors.h"
 
 namespace motionedit::nn {
 namespace {
@@ -32,6 +34,36 @@ absl::Status WriteStats(const std::string& path, const data::FeatureStats& stats
     meta["sdtw_mode"] = ts->mode;
   }
   return motion::WriteSafeTensors(path, t, meta);
+}
+
+// The learned encoder's frozen word table travels with the checkpoint as
+// vocab.safetensors (the file copied as is, or an in-memory table written),
+// and the saved config points at it by a path relative to the folder.
+absl::Status WriteVocabulary(const fs::path& dir, EditModel& model, ModelConfig* config) {
+  auto* learned = dynamic_cast<text::LearnedTextEncoderImpl*>(&model->text_encoder());
+  if (!learned) return absl::OkStatus();
+  const text::WordVectorTable& table = learned->table();
+  const fs::path out = dir / kVocabularyFile;
+  std::error_code ec;
+  if (fs::is_regular_file(table.source(), ec)) {
+    fs::copy_file(table.source(), out, fs::copy_options::overwrite_existing, ec);
+    if (ec) return absl::InternalError(absl::StrFormat("cannot copy %s to %s: %s", table.source(), out.string(),
+                                                       ec.message()));
+  } else {
+    std::vector<std::string> words(table.size());
+    std::vector<float> vectors(static_cast<size_t>(table.size()) * table.dim());
+    for (int r = 0; r < table.size(); ++r) {
+      words[r] = table.word(r);
+      table.CopyRow(r, vectors.data() + static_cast<size_t>(r) * table.dim());
+    }
+    if (absl::Status s = text::WriteWordVectorTable(out.string(), words, vectors, table.dim(), "F32"); !s.ok())
+      return s;
+  }
+  auto written = text::WordVectorTable::Load(out.string());
+  if (!written.ok()) return written.status();
+  config->text.path = kVocabularyFile;
+  config->text.hash = (*written)->content_hash();
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -63,8 +95,10 @@ absl::Status SaveCheckpoint(const std::string& dir, EditModel& model, const data
   meta["model"] = model->config().name;
   if (absl::Status s = motion::WriteSafeTensors((tmp / "model.safetensors").string(), tensors, meta); !s.ok()) return s;
   if (absl::Status s = WriteStats((tmp / "stats.safetensors").string(), stats, target_stats); !s.ok()) return s;
+  ModelConfig saved = model->config();
+  if (absl::Status s = WriteVocabulary(tmp, model, &saved); !s.ok()) return s;
   std::ofstream config(tmp / "config.json");
-  config << ModelConfigToJson(model->config()) << "\n";
+  config << ModelConfigToJson(saved) << "\n";
   config.close();
   if (!config) return absl::InternalError(absl::StrFormat("cannot write %s/config.json", tmp.string()));
   return motion::CommitStagingDirectory(*staging, dir);
@@ -74,6 +108,9 @@ absl::StatusOr<Checkpoint> LoadCheckpoint(const std::string& dir, std::shared_pt
                                           const torch::Device& device) {
   auto config = LoadModelConfig((fs::path(dir) / "config.json").string());
   if (!config.ok()) return config.status();
+  // A relative text.path (the bundled vocab.safetensors) is inside the folder.
+  if (!config->text.path.empty() && fs::path(config->text.path).is_relative())
+    config->text.path = (fs::path(dir) / config->text.path).string();
   absl::StatusOr<EditModel> model = text ? MakeEditModel(*config, text) : MakeEditModel(*config);
   if (!model.ok()) return model.status();
   auto file = motion::SafeTensorsFile::Load((fs::path(dir) / "model.safetensors").string());

@@ -2,8 +2,11 @@
 // (every trainable tensor by its module path, F32) and stats.safetensors (the
 // feature normalisation statistics and, when trained with the joint head, the
 // Soft-DTW target standardisation). Readable from Python with the safetensors
-// package; loadable without the training code. Frozen external weights (the
-// word-vector table, CLIP) are not copied: the config names where they live.
+// package; loadable without the training code. The learned text encoder's
+// frozen word table is copied in as vocab.safetensors and config.json names
+// it by a relative path (text.path, resolved against the folder on load), so a
+// checkpoint folder is self-contained; CLIP weights are not copied (text.path
+// names their folder).
 //
 // Functions are thread-safe; the returned model is owned by the caller.
 #ifndef MOTIONEDIT_MODEL_NN_CHECKPOINT_H_
@@ -18,6 +21,8 @@
 #include "model/nn/edit_model.h"
 
 namespace motionedit::nn {
+
+inline constexpr char kVocabularyFile[] = "vocab.safetensors";
 
 struct Checkpoint {
   ModelConfig config;

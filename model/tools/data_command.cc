@@ -23,7 +23,7 @@ ABSL_FLAG(int, threads, 0, "worker threads (0 = all cores)");
 ABSL_FLAG(int, index, 0, "data inspect: sample index");
 ABSL_FLAG(bool, json, false, "data inspect: print JSON");
 ABSL_FLAG(std::string, mode, "raw", "data inspect: Soft-DTW target mode (raw, divergence, debiased)");
-ABSL_FLAG(std::string, split, "train", "data stats: split for the normalisation statistics ('' = all)");
+ABSL_FLAG(std::string, split, "", "split: data stats: for the normalisation statistics (default train, all = every split); eval: the evaluated one (default test)");
 ABSL_FLAG(bool, progress, true, "show a progress bar on long work");
 
 namespace motionedit::tools {
@@ -167,7 +167,7 @@ int Stats(const std::vector<std::string>& args) {
   std::printf("\nactions:");
   for (const auto& [k, v] : actions) std::printf(" %s %d", k.c_str(), v);
   std::printf("\nlabels: %s   soft-dtw targets: %s\n", ds->has_labels() ? "yes" : "no", ds->has_softdtw() ? "yes" : "no");
-  auto st = data::ComputeFeatureStats(*ds, absl::GetFlag(FLAGS_split));
+  auto st = data::ComputeFeatureStats(*ds, absl::GetFlag(FLAGS_split).empty() ? "train" : absl::GetFlag(FLAGS_split) == "all" ? "" : absl::GetFlag(FLAGS_split));
   if (!st.ok()) return Fail(st.status());
   int constant = 0, floored = 0;
   for (int d = 0; d < motion::kFeatureDims; ++d) {

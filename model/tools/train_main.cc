@@ -8,6 +8,8 @@
 #include "absl/flags/usage.h"
 #include "model/tools/data_command.h"
 #ifdef MOTIONEDIT_WITH_TORCH
+#include "model/tools/eval_command.h"
+#include "model/tools/text_command.h"
 #include "model/tools/train_command.h"
 #endif
 
@@ -20,6 +22,8 @@ constexpr char kUsage[] =
 std::string UsageText() {
   std::string u = std::string(kUsage) + motionedit::tools::kDataUsage;
 #ifdef MOTIONEDIT_WITH_TORCH
+  u += motionedit::tools::kEvalUsage;
+  u += motionedit::tools::kTextUsage;
   u += motionedit::tools::kTrainUsage;
 #endif
   return u;
@@ -40,6 +44,8 @@ int main(int argc, char** argv) {
   if (args[0] == "data") return motionedit::tools::RunDataCommand({args.begin() + 1, args.end()});
 #ifdef MOTIONEDIT_WITH_TORCH
   if (args[0] == "train") return motionedit::tools::RunTrainCommand({args.begin() + 1, args.end()});
+  if (args[0] == "eval") return motionedit::tools::RunEvalCommand({args.begin() + 1, args.end()});
+  if (args[0] == "text") return motionedit::tools::RunTextCommand({args.begin() + 1, args.end()});
 #endif
   std::fprintf(stderr, "motionedit-train: error: unknown command '%s'\n", args[0].c_str());
   PrintUsage();

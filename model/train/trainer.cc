@@ -113,6 +113,7 @@ absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const
         }
         if (!m.ok()) return absl::InvalidArgumentError(absl::StrCat("training config: model: ", m.status().message()));
         c.model = *m;
+        c.model.text.path = resolve(c.model.text.path);  // a word table or CLIP folder next to the config
         have_model = true;
       } else if (k == "dataset") {
         c.dataset = resolve(v.get<std::string>());
