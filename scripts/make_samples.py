@@ -40,6 +40,40 @@ def axis_angle(r):
     return v / (2 * math.sin(angle)) * angle
 
 
+PARENTS = [-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19]
+
+
+def rodrigues(v):
+    angle = np.linalg.norm(v)
+    if angle < 1e-12:
+        return np.eye(3)
+    k = v / angle
+    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(angle) * kx + (1 - math.cos(angle)) * kx @ kx
+
+
+def lowest_point(pose66, offsets):
+    """Lowest world z of the joints with the root at the origin (its own FK)."""
+    rots, pos = [None] * 22, [None] * 22
+    for j in range(22):
+        local = rodrigues(pose66[3 * j:3 * j + 3])
+        if PARENTS[j] < 0:
+            rots[j], pos[j] = local, local @ offsets[j]
+        else:
+            rots[j] = rots[PARENTS[j]] @ local
+            pos[j] = pos[PARENTS[j]] + rots[PARENTS[j]] @ offsets[j]
+    return min(p[2] for p in pos)
+
+
+def plant_feet(poses, trans, clearance=0.02):
+    """Sets the height so that the lowest joint (a foot) is `clearance` above the floor."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    with open(os.path.join(here, "..", "assets", "skeleton", "default.json")) as f:
+        offsets = [np.array(j["offset"]) for j in json.load(f)["joints"]]
+    for f in range(poses.shape[0]):
+        trans[f, 2] = clearance - lowest_point(poses[f, :66], offsets)
+
+
 def frames(seconds):
     return int(round(seconds * FPS))
 
@@ -114,6 +148,7 @@ def main():
     index = []
     for name, make, instructions in SAMPLES:
         poses, trans = make()
+        plant_feet(poses, trans)
         np.savez(os.path.join(out, name + ".npz"), poses=poses, trans=trans,
                  mocap_framerate=np.array(FPS), betas=np.zeros(16), gender=np.array("neutral"))
         index.append({"file": name + ".npz", "frames": int(poses.shape[0]), "fps": FPS,
