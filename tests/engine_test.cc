@@ -5,8 +5,13 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include <fstream>
+
 #include "model/data/synth.h"
 #include "model/engine/engine.h"
+#include "model/motion/amass_npz.h"
+#include "model/motion/resample.h"
+#include "nlohmann/json.hpp"
 #include "tests/nn_test_fake_text.h"
 
 namespace motionedit::engine {
@@ -14,13 +19,14 @@ namespace {
 
 using ::testing::HasSubstr;
 
-nn::Checkpoint TinyCheckpoint(const std::string& arch, uint64_t seed = 3, const std::string& prediction = "epsilon") {
+nn::Checkpoint TinyCheckpoint(const std::string& arch, uint64_t seed = 3, const std::string& prediction = "epsilon",
+                              int max_frames = 64) {
   nn::ModelConfig c = *nn::PresetConfig("tiny");
   c.prediction = prediction;
   c.architecture = arch;
   c.joint_head = arch == "fusion";
   c.similarity_head = arch != "tmed";
-  c.max_frames = 64;
+  c.max_frames = max_frames;
   c.timesteps = 50;
   torch::manual_seed(seed);
   auto model = nn::MakeEditModel(c, std::make_shared<testing::FakeTextEncoder>());
@@ -275,6 +281,50 @@ TEST(EngineTest, PreviewsCancelAndValidation) {
   expect_error(bad, "target_frames equal");
   EXPECT_EQ(e->active(), 0);
   EXPECT_FALSE(Engine::Create(TinyCheckpoint("fusion"), {.device = "tpu"}).ok());
+}
+
+// The hand-written samples of assets/samples (not made by the generator) load,
+// resample to the model's rate, and edit with every suggested instruction,
+// the result placed where the source stands.
+TEST(EngineSamplesTest, HandWrittenSamplesEdit) {
+  const std::string dir = std::string(MOTIONEDIT_SOURCE_DIR) + "/assets/samples";
+  std::ifstream index(dir + "/samples.json");
+  ASSERT_TRUE(index) << dir;
+  const auto j = nlohmann::json::parse(index);
+  ASSERT_GE(j["samples"].size(), 2u);
+  auto e = Engine::Create(TinyCheckpoint("fusion", 3, "epsilon", 128), {});
+  ASSERT_TRUE(e.ok()) << e.status();
+  std::map<std::string, motion::Placement> placements;
+  for (const auto& sample : j["samples"]) {
+    auto m = motion::ReadAmassNpz(dir + "/" + sample["file"].get<std::string>());
+    ASSERT_TRUE(m.ok()) << m.status();
+    EXPECT_EQ(m->num_frames, sample["frames"].get<int>());
+    auto at30 = motion::Resample(*m, kModelFps);
+    ASSERT_TRUE(at30.ok()) << at30.status();
+    EXPECT_EQ(at30->num_frames, 120);  // 4 s
+    auto f = motion::EncodeFeatures(*at30, motion::Skeleton::Default());
+    ASSERT_TRUE(f.ok()) << f.status();
+    const motion::Placement place = motion::PlacementOf(*at30);
+    for (const auto& instruction : sample["instructions"]) {
+      EditRequest r;
+      r.id = sample["file"].get<std::string>() + ": " + instruction.get<std::string>();
+      r.source = *f;
+      r.placement = place;
+      r.instruction = instruction.get<std::string>();
+      r.sampler = "ddim";
+      r.steps = 3;
+      placements[r.id] = place;
+      ASSERT_TRUE((*e)->Add(r).ok()) << r.id;
+    }
+  }
+  auto done = Drain(**e);
+  EXPECT_EQ(done.size(), 8u);
+  for (const auto& [id, res] : done) {
+    EXPECT_EQ(res.motion.num_frames, 120) << id;
+    EXPECT_EQ(res.joints.size(), 120u * 22 * 3) << id;
+    EXPECT_NEAR(res.motion.trans[0], placements[id].x, 1e-6) << id;
+    EXPECT_NEAR(res.motion.trans[1], placements[id].y, 1e-6) << id;
+  }
 }
 
 }  // namespace
