@@ -7,11 +7,14 @@ project(motionedit VERSION 0.1.0 LANGUAGES CXX)
 #   motionedit_softdtw  Soft-DTW targets (plain C++, SIMD variants)
 #   motionedit_data     synthetic edit dataset and dataset files (plain C++)
 #   motionedit_model    the LibTorch model library (precompiled header)
-#   motionedit-train    model-side tool;  motionedit  user-facing CLI
+#   motionedit_proto    generated messages and stubs of proto/ (server and client)
+#   motionedit-server   the gRPC server;  motionedit-train  model-side tool;
+#   motionedit          user-facing CLI
 option(MOTIONEDIT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MOTIONEDIT_BUILD_BENCHES "Build benchmarks" ON)
 option(MOTIONEDIT_WITH_TORCH "Build the LibTorch model library and tools" ON)
 option(MOTIONEDIT_CUDA "Build the model against a CUDA LibTorch" OFF)
+option(MOTIONEDIT_WITH_SERVER "Build the gRPC server (needs LibTorch, gRPC, prometheus-cpp)" ON)
 option(MOTIONEDIT_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
@@ -40,6 +43,12 @@ find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # PNG plots (training curves, renders)
+# gRPC and protobuf: Debian ships pkg-config files, not CMake packages.
+pkg_check_modules(GRPCPP REQUIRED IMPORTED_TARGET grpc++)
+pkg_check_modules(PROTOBUF REQUIRED IMPORTED_TARGET protobuf)
+if(MOTIONEDIT_WITH_SERVER)
+  find_package(prometheus-cpp REQUIRED)
+endif()
 if(MOTIONEDIT_WITH_TORCH)
   # At the top level so that its imported targets are visible to every directory.
   find_package(Torch REQUIRED)
@@ -52,7 +61,11 @@ endif()
 include_directories(${PROJECT_SOURCE_DIR})
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+add_subdirectory(proto)
 add_subdirectory(model)
+if(MOTIONEDIT_WITH_SERVER AND MOTIONEDIT_WITH_TORCH)
+  add_subdirectory(server)
+endif()
 add_subdirectory(client)
 
 if(MOTIONEDIT_BUILD_TESTS)

@@ -35,6 +35,14 @@ if(MOTIONEDIT_WITH_TORCH)
   endforeach()
   if(TARGET eval_test)
     add_dependencies(eval_test motionedit-train)  # `motionedit-train eval`
+    target_sources(eval_test PRIVATE tiny_checkpoint.cc)
+  endif()
+  if(TARGET motionedit-server)
+    # End to end: the real server binary on loopback ports, driven by gRPC stubs.
+    motionedit_torch_test(server_test)
+    target_sources(server_test PRIVATE tiny_checkpoint.cc)
+    target_link_libraries(server_test PRIVATE motionedit_proto motionedit_std_protos)
+    add_dependencies(server_test motionedit-server)
   endif()
   if(TARGET train_test)
     add_dependencies(train_test motionedit-train)  # the kill-and-resume test runs the tool

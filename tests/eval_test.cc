@@ -26,6 +26,7 @@
 #include "model/text/word_vectors.h"
 #include "nlohmann/json.hpp"
 #include "tests/test_util.h"
+#include "tests/tiny_checkpoint.h"
 
 namespace motionedit::eval {
 namespace {
@@ -155,29 +156,10 @@ TEST(EmbedderTest, PlacementInvariantAndTempoSensitive) {
   EXPECT_NEAR(v->back() - fast->back(), std::log(2.0), 1e-6);
 }
 
-// A tiny fusion model over an in-memory word table, saved as a checkpoint.
 std::string TinyCheckpoint(const std::string& dir, const std::vector<data::Triplet>& trips) {
-  std::vector<std::string> words = {"raise", "your", "left", "right", "arm", "higher", "walk", "faster", "slower",
-                                    "do", "it", "turn", "squat", "deeper", "kick", "steps"};
-  std::vector<float> vecs(words.size() * 8);
-  for (size_t i = 0; i < vecs.size(); ++i) vecs[i] = static_cast<float>(std::sin(i * 0.37));
-  auto table = text::WordVectorTable::FromVectors(words, vecs, 8, "tiny table");
-  EXPECT_TRUE(table.ok());
-  nn::ModelConfig c = *nn::PresetConfig("tiny");
   int longest = 2;
   for (const auto& t : trips) longest = std::max({longest, t.source.num_frames, t.target.num_frames});
-  c.max_frames = longest;
-  auto enc = text::MakeLearnedTextEncoder(c.text, *table);
-  EXPECT_TRUE(enc.ok()) << enc.status();
-  torch::manual_seed(3);
-  auto model = nn::MakeEditModel(c, *enc);
-  EXPECT_TRUE(model.ok()) << model.status();
-  data::FeatureStats stats;
-  for (int d = 0; d < motion::kFeatureDims; ++d) stats.mean[d] = 0, stats.std[d] = 1, stats.raw_std[d] = 1;
-  data::TargetStats ts;
-  for (auto& s : ts.std) s = 1;
-  EXPECT_TRUE(nn::SaveCheckpoint(dir, *model, stats, &ts).ok());
-  return dir;
+  return testing::WriteTinyCheckpoint(dir, longest);
 }
 
 TEST(CheckpointTest, CarriesItsWordTable) {

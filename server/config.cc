@@ -1,0 +1,133 @@
+#include "server/config.h"
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/reflection.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/strip.h"
+#include "absl/time/time.h"
+
+ABSL_FLAG(std::string, listen, "127.0.0.1:50051", "gRPC address host:port (port 0 = any free port)");
+ABSL_FLAG(std::string, metrics_listen, "127.0.0.1:9464", "Prometheus /metrics address host:port ('' = off)");
+ABSL_FLAG(std::string, model, "", "checkpoint folder (default: the bundled model)");
+ABSL_FLAG(std::string, device, "cpu", "cpu or cuda");
+ABSL_FLAG(int, threads, 0, "LibTorch intra-op threads (0 = automatic: 1 on the CPU, see docs/performance.md)");
+ABSL_FLAG(std::string, batching, "continuous", "batching policy: continuous, request or none");
+ABSL_FLAG(int, max_active, 16, "edits denoised together at most");
+ABSL_FLAG(int, max_queue, 64, "edits waiting for a slot at most (more: RESOURCE_EXHAUSTED)");
+ABSL_FLAG(int64_t, max_tokens, 0, "token budget: source + target frames of the active edits (0 = none)");
+ABSL_FLAG(absl::Duration, max_queue_delay, absl::Milliseconds(10), "request batching: longest wait to fill a batch");
+ABSL_FLAG(int, max_frames, 300, "longest source or target, frames at the model's rate");
+ABSL_FLAG(int, max_steps, 1000, "most denoising steps a request may ask for");
+ABSL_FLAG(int, max_instruction_bytes, 512, "longest instruction, bytes");
+ABSL_FLAG(int64_t, max_message_bytes, 64 << 20, "largest gRPC message received or sent, bytes");
+ABSL_FLAG(std::string, default_sampler, "ddpm", "sampler when a request names none: ddpm, ddim or dpmpp2m");
+ABSL_FLAG(absl::Duration, drain_timeout, absl::Seconds(30), "on SIGTERM: how long in-flight edits may finish");
+ABSL_FLAG(std::string, tls_cert, "", "PEM server certificate (with --tls_key: serve TLS)");
+ABSL_FLAG(std::string, tls_key, "", "PEM server private key");
+ABSL_FLAG(std::string, tls_client_ca, "", "PEM CA bundle: require and verify client certificates");
+ABSL_FLAG(std::string, token_file, "", "file of accepted bearer tokens, one per line (UNAUTHENTICATED without one)");
+
+namespace motionedit::server {
+namespace {
+
+constexpr const char* kFlags[] = {"listen", "metrics_listen", "model", "device", "threads", "batching",
+                                  "max_active", "max_queue", "max_tokens", "max_queue_delay", "max_frames",
+                                  "max_steps", "max_instruction_bytes", "max_message_bytes", "default_sampler",
+                                  "drain_timeout", "tls_cert", "tls_key", "tls_client_ca", "token_file"};
+
+bool OnCommandLine(int argc, char** argv, const std::string& name) {
+  for (int i = 1; i < argc; ++i) {
+    absl::string_view a = argv[i];
+    if (!absl::ConsumePrefix(&a, "--") && !absl::ConsumePrefix(&a, "-")) continue;
+    if (a == name || absl::StartsWith(a, name + "=") || a == "no" + name) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string DefaultModelDir() {
+  if (const char* env = std::getenv("MOTIONEDIT_DEFAULT_MODEL"); env && *env) return env;
+  return MOTIONEDIT_DEFAULT_MODEL_DIR;
+}
+
+absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv) {
+  for (const char* name : kFlags) {
+    const std::string var = "MOTIONEDIT_" + absl::AsciiStrToUpper(name);
+    const char* value = std::getenv(var.c_str());
+    if (!value || OnCommandLine(argc, argv, name)) continue;
+    absl::CommandLineFlag* flag = absl::FindCommandLineFlag(name);
+    std::string error;
+    if (!flag || !flag->ParseFrom(value, &error))
+      return absl::InvalidArgumentError(absl::StrFormat("%s='%s': %s", var, value, error));
+  }
+  ServerConfig c;
+  c.listen = absl::GetFlag(FLAGS_listen);
+  c.metrics_listen = absl::GetFlag(FLAGS_metrics_listen);
+  c.model = absl::GetFlag(FLAGS_model).empty() ? DefaultModelDir() : absl::GetFlag(FLAGS_model);
+  c.device = absl::GetFlag(FLAGS_device);
+  c.threads = absl::GetFlag(FLAGS_threads);
+  c.batching = absl::GetFlag(FLAGS_batching);
+  c.max_active = absl::GetFlag(FLAGS_max_active);
+  c.max_queue = absl::GetFlag(FLAGS_max_queue);
+  c.max_tokens = absl::GetFlag(FLAGS_max_tokens);
+  c.max_queue_delay_s = absl::ToDoubleSeconds(absl::GetFlag(FLAGS_max_queue_delay));
+  c.max_frames = absl::GetFlag(FLAGS_max_frames);
+  c.max_steps = absl::GetFlag(FLAGS_max_steps);
+  c.max_instruction_bytes = absl::GetFlag(FLAGS_max_instruction_bytes);
+  c.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
+  c.default_sampler = absl::GetFlag(FLAGS_default_sampler);
+  c.drain_timeout_s = absl::ToDoubleSeconds(absl::GetFlag(FLAGS_drain_timeout));
+  c.tls_cert = absl::GetFlag(FLAGS_tls_cert);
+  c.tls_key = absl::GetFlag(FLAGS_tls_key);
+  c.tls_client_ca = absl::GetFlag(FLAGS_tls_client_ca);
+  c.token_file = absl::GetFlag(FLAGS_token_file);
+  auto bad = [](const std::string& m) { return absl::InvalidArgumentError(m); };
+  if (c.listen.empty()) return bad("--listen must be host:port");
+  if (c.device != "cpu" && c.device != "cuda") return bad("--device must be cpu or cuda");
+  if (c.max_frames < 2) return bad("--max_frames must be >= 2");
+  if (c.max_steps < 1) return bad("--max_steps must be >= 1");
+  if (c.max_instruction_bytes < 1) return bad("--max_instruction_bytes must be >= 1");
+  if (c.max_message_bytes < 1024 || c.max_message_bytes > (int64_t{1} << 31) - 1)
+    return bad("--max_message_bytes must be in [1024, 2^31-1]");
+  if (c.default_sampler != "ddpm" && c.default_sampler != "ddim" && c.default_sampler != "dpmpp2m")
+    return bad("--default_sampler must be ddpm, ddim or dpmpp2m");
+  if (c.drain_timeout_s < 0) return bad("--drain_timeout must be >= 0");
+  if (c.tls_cert.empty() != c.tls_key.empty()) return bad("--tls_cert and --tls_key go together");
+  if (!c.tls_client_ca.empty() && c.tls_cert.empty()) return bad("--tls_client_ca needs --tls_cert and --tls_key");
+  return c;
+}
+
+std::string DescribeConfig(const ServerConfig& c) {
+  return absl::StrFormat(
+      "listen=%s metrics_listen=%s model=%s device=%s threads=%d batching=%s max_active=%d max_queue=%d "
+      "max_tokens=%d max_queue_delay=%gs max_frames=%d max_steps=%d max_instruction_bytes=%d max_message_bytes=%d "
+      "default_sampler=%s drain_timeout=%gs tls=%s client_ca=%s token_file=%s",
+      c.listen, c.metrics_listen.empty() ? "(off)" : c.metrics_listen, c.model, c.device, c.threads, c.batching,
+      c.max_active, c.max_queue, c.max_tokens, c.max_queue_delay_s, c.max_frames, c.max_steps,
+      c.max_instruction_bytes, c.max_message_bytes, c.default_sampler, c.drain_timeout_s,
+      c.tls_cert.empty() ? "off" : "on", c.tls_client_ca.empty() ? "(none)" : c.tls_client_ca,
+      c.token_file.empty() ? "(none)" : c.token_file);
+}
+
+absl::StatusOr<std::set<std::string>> ReadTokens(const std::string& path) {
+  std::ifstream f(path);
+  if (!f) return absl::NotFoundError(absl::StrFormat("cannot read the token file %s", path));
+  std::set<std::string> tokens;
+  std::string line;
+  while (std::getline(f, line)) {
+    absl::string_view t = absl::StripAsciiWhitespace(line);
+    if (t.empty() || t[0] == '#') continue;
+    tokens.insert(std::string(t));
+  }
+  if (tokens.empty()) return absl::InvalidArgumentError(absl::StrFormat("the token file %s holds no token", path));
+  return tokens;
+}
+
+}  // namespace motionedit::server

@@ -1,0 +1,163 @@
+#include "server/convert.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "model/engine/engine.h"
+#include "model/motion/features.h"
+#include "model/motion/resample.h"
+#include "model/motion/skeleton.h"
+
+namespace motionedit::server {
+namespace {
+
+absl::Status Invalid(const std::string& m) { return absl::InvalidArgumentError(m); }
+
+template <typename Repeated>
+absl::Status CheckFinite(const Repeated& values, const char* field) {
+  for (int i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values.Get(i)))
+      return Invalid(absl::StrFormat("%s[%d] is not finite (%g)", field, i, values.Get(i)));
+  return absl::OkStatus();
+}
+
+// The source as features at the model's frame rate, and where it stands.
+absl::Status ConvertSource(const v1::Motion& m, const EdgeLimits& limits, engine::EditRequest* out) {
+  if (!(m.fps() > 0) || !std::isfinite(m.fps()))
+    return Invalid(absl::StrFormat("source.fps must be > 0 (got %g)", m.fps()));
+  if (m.num_frames() <= 0) return Invalid(absl::StrFormat("source.num_frames must be > 0 (got %d)", m.num_frames()));
+  const double at_model_rate = m.num_frames() * engine::kModelFps / m.fps();
+  if (m.num_frames() > 100000 || at_model_rate > limits.max_frames + 0.5)
+    return Invalid(absl::StrFormat("source has %d frames at %g fps = %.0f frames at the model's %g fps; at most %d",
+                                   m.num_frames(), m.fps(), at_model_rate, engine::kModelFps, limits.max_frames));
+  const size_t n = static_cast<size_t>(m.num_frames());
+  if (m.features_size() > 0) {
+    if (m.poses_size() > 0 || m.trans_size() > 0)
+      return Invalid("source: give either features or poses + trans, not both");
+    if (static_cast<size_t>(m.features_size()) != n * motion::kFeatureDims)
+      return Invalid(absl::StrFormat("source.features has %d values; num_frames %d x %d = %d expected",
+                                     m.features_size(), m.num_frames(), motion::kFeatureDims,
+                                     n * motion::kFeatureDims));
+    if (absl::Status s = CheckFinite(m.features(), "source.features"); !s.ok()) return s;
+    motion::Features f;
+    f.num_frames = m.num_frames();
+    f.data.assign(m.features().begin(), m.features().end());
+    if (std::abs(m.fps() - engine::kModelFps) > 1e-6) {
+      auto decoded = motion::DecodeFeatures(f);
+      if (!decoded.ok()) return Invalid(absl::StrCat("source.features: ", decoded.status().message()));
+      decoded->fps = m.fps();
+      auto resampled = motion::Resample(*decoded, engine::kModelFps);
+      if (!resampled.ok()) return Invalid(absl::StrCat("source: ", resampled.status().message()));
+      auto encoded = motion::EncodeFeatures(*resampled, motion::Skeleton::Default());
+      if (!encoded.ok()) return Invalid(absl::StrCat("source: ", encoded.status().message()));
+      f = *std::move(encoded);
+    } else if (absl::Status s = motion::ValidateFeatures(f); !s.ok()) {
+      return Invalid(absl::StrCat("source.features: ", s.message()));
+    }
+    out->source = std::move(f);
+    out->placement = {};
+    return absl::OkStatus();
+  }
+  if (static_cast<size_t>(m.poses_size()) != n * motion::kNumJoints * 3)
+    return Invalid(absl::StrFormat("source.poses has %d values; num_frames %d x 66 = %d expected (or give features)",
+                                   m.poses_size(), m.num_frames(), n * 66));
+  if (static_cast<size_t>(m.trans_size()) != n * 3)
+    return Invalid(absl::StrFormat("source.trans has %d values; num_frames %d x 3 = %d expected", m.trans_size(),
+                                   m.num_frames(), n * 3));
+  if (absl::Status s = CheckFinite(m.poses(), "source.poses"); !s.ok()) return s;
+  if (absl::Status s = CheckFinite(m.trans(), "source.trans"); !s.ok()) return s;
+  motion::Motion mo;
+  mo.fps = m.fps();
+  mo.num_frames = m.num_frames();
+  mo.poses.assign(m.poses().begin(), m.poses().end());
+  mo.trans.assign(m.trans().begin(), m.trans().end());
+  if (std::abs(m.fps() - engine::kModelFps) > 1e-6) {
+    auto resampled = motion::Resample(mo, engine::kModelFps);
+    if (!resampled.ok()) return Invalid(absl::StrCat("source: ", resampled.status().message()));
+    mo = *std::move(resampled);
+  }
+  auto f = motion::EncodeFeatures(mo, motion::Skeleton::Default());
+  if (!f.ok()) return Invalid(absl::StrCat("source: ", f.status().message()));
+  out->source = *std::move(f);
+  out->placement = motion::PlacementOf(mo);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& r, const EdgeLimits& limits) {
+  engine::EditRequest out;
+  out.id = r.request_id();
+  if (out.id.size() > 256) return Invalid("request_id is longer than 256 bytes");
+  if (!r.has_source()) return Invalid("source is missing");
+  if (absl::Status s = ConvertSource(r.source(), limits, &out); !s.ok()) return s;
+  if (r.instruction().empty()) return Invalid("instruction is empty");
+  if (static_cast<int>(r.instruction().size()) > limits.max_instruction_bytes)
+    return Invalid(absl::StrFormat("instruction has %d bytes; at most %d", r.instruction().size(),
+                                   limits.max_instruction_bytes));
+  out.instruction = r.instruction();
+  const v1::SamplingOptions& s = r.sampling();
+  out.sampler = s.sampler().empty() ? limits.default_sampler : s.sampler();
+  if (out.sampler != "ddpm" && out.sampler != "ddim" && out.sampler != "dpmpp2m")
+    return Invalid(absl::StrFormat("sampling.sampler '%s' is not one of ddpm, ddim, dpmpp2m", out.sampler));
+  if (s.steps() < 0 || s.steps() > limits.max_steps)
+    return Invalid(absl::StrFormat("sampling.steps %d is out of range [0, %d] (0 = the sampler's default)", s.steps(),
+                                   limits.max_steps));
+  out.steps = s.steps();
+  if (!std::isfinite(s.guidance_text()) || s.guidance_text() < 0)
+    return Invalid("sampling.guidance_text must be finite and >= 0 (0 = the model's default)");
+  if (!std::isfinite(s.guidance_motion()) || s.guidance_motion() < 0)
+    return Invalid("sampling.guidance_motion must be finite and >= 0 (0 = the model's default)");
+  out.guidance_text = s.guidance_text() > 0 ? s.guidance_text() : -1;
+  out.guidance_motion = s.guidance_motion() > 0 ? s.guidance_motion() : -1;
+  out.seed = s.seed() != 0 ? s.seed() : std::hash<std::string>{}(out.id.empty() ? "motionedit" : out.id);
+  if (r.target_frames() < 0 || r.target_frames() > limits.max_frames)
+    return Invalid(absl::StrFormat("target_frames %d is out of range [0, %d] (0 = as the source)", r.target_frames(),
+                                   limits.max_frames));
+  out.target_frames = r.target_frames();
+  if (r.preview_every() < 0) return Invalid("preview_every must be >= 0");
+  out.preview_every = r.preview_every();
+  const v1::EditControls& c = r.controls();
+  if (!std::isfinite(c.strength()) || c.strength() < 0 || c.strength() > 1)
+    return Invalid(absl::StrFormat("controls.strength %g must be in (0, 1] (0 = 1)", c.strength()));
+  out.strength = c.strength() > 0 ? c.strength() : 1.0;
+  for (int j : c.locked_joints()) {
+    if (j < 0 || j >= motion::kNumJoints)
+      return Invalid(absl::StrFormat("controls.locked_joints: joint %d is out of range [0, 21]", j));
+    out.locked_joints.push_back(j);
+  }
+  for (int f : c.locked_frames()) {
+    if (f < 0 || f >= out.source.num_frames)
+      return Invalid(absl::StrFormat("controls.locked_frames: frame %d is out of range [0, %d)", f,
+                                     out.source.num_frames));
+    out.locked_frames.push_back(f);
+  }
+  return out;
+}
+
+v1::Motion FeaturesToProto(const motion::Features& f, double fps) {
+  v1::Motion m;
+  m.set_fps(static_cast<float>(fps));
+  m.set_num_frames(f.num_frames);
+  m.mutable_features()->Assign(f.data.begin(), f.data.end());
+  return m;
+}
+
+v1::EditResult ToProto(const engine::EditResult& r) {
+  v1::EditResult out;
+  out.set_request_id(r.id);
+  v1::Motion* m = out.mutable_motion();
+  m->set_fps(static_cast<float>(r.motion.fps));
+  m->set_num_frames(r.motion.num_frames);
+  m->mutable_poses()->Assign(r.motion.poses.begin(), r.motion.poses.end());
+  m->mutable_trans()->Assign(r.motion.trans.begin(), r.motion.trans.end());
+  out.mutable_joints()->Assign(r.joints.begin(), r.joints.end());
+  out.mutable_joint_change()->Assign(r.joint_change.begin(), r.joint_change.end());
+  out.mutable_frame_similarity()->Assign(r.frame_similarity.begin(), r.frame_similarity.end());
+  out.mutable_features()->Assign(r.features.data.begin(), r.features.data.end());
+  out.set_steps(r.steps);
+  return out;
+}
+
+}  // namespace motionedit::server

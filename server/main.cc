@@ -1,0 +1,206 @@
+// motionedit-server: loads the edit model once and serves MotionEditor over
+// gRPC (docs/api.md): continuous batching on one engine thread, health
+// checking, reflection, Prometheus metrics, TLS and bearer tokens, graceful
+// drain on SIGTERM/SIGINT. Flags (and MOTIONEDIT_* variables): server/config.cc.
+#include <signal.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <thread>
+
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
+#include "absl/strings/str_format.h"
+#include "absl/time/clock.h"
+#include "model/engine/engine.h"
+#include "model/nn/checkpoint.h"
+#include "server/config.h"
+#include "server/metrics.h"
+#include "server/scheduler.h"
+#include "server/service.h"
+
+namespace {
+
+using namespace motionedit;
+
+void Log(const std::string& line) {
+  std::fprintf(stderr, "%s motionedit-server: %s\n", absl::FormatTime("%Y-%m-%dT%H:%M:%E3SZ", absl::Now(),
+                                                                       absl::UTCTimeZone()).c_str(), line.c_str());
+  std::fflush(stderr);
+}
+
+absl::StatusOr<std::string> ReadFile(const std::string& path, const char* what) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return absl::NotFoundError(absl::StrFormat("cannot read %s %s", what, path));
+  std::string data;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) data.append(buf, n);
+  std::fclose(f);
+  return data;
+}
+
+absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> Credentials(const server::ServerConfig& c) {
+  if (c.tls_cert.empty()) return grpc::InsecureServerCredentials();
+  auto cert = ReadFile(c.tls_cert, "the TLS certificate");
+  auto key = ReadFile(c.tls_key, "the TLS key");
+  if (!cert.ok()) return cert.status();
+  if (!key.ok()) return key.status();
+  grpc::SslServerCredentialsOptions o;
+  o.pem_key_cert_pairs.push_back({*key, *cert});
+  if (!c.tls_client_ca.empty()) {
+    auto ca = ReadFile(c.tls_client_ca, "the client CA bundle");
+    if (!ca.ok()) return ca.status();
+    o.pem_root_certs = *ca;
+    o.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+  }
+  return grpc::SslServerCredentials(o);
+}
+
+v1::ModelInfo MakeInfo(const engine::Engine& e, const server::ServerConfig& c) {
+  v1::ModelInfo info;
+  const nn::ModelConfig& m = e.config();
+  info.set_name(m.name);
+  info.set_architecture(m.architecture);
+  info.set_config_json(nn::ModelConfigToJson(m));
+  info.set_fps(static_cast<float>(engine::kModelFps));
+  v1::Limits* l = info.mutable_limits();
+  l->set_max_frames(e.max_frames());
+  l->set_max_steps(c.max_steps);
+  l->set_max_instruction_bytes(c.max_instruction_bytes);
+  l->set_max_active(c.max_active);
+  l->set_max_queue(c.max_queue);
+  l->set_max_message_bytes(c.max_message_bytes);
+  for (const char* s : {"ddpm", "ddim", "dpmpp2m"}) info.add_samplers(s);
+  info.set_default_sampler(c.default_sampler);
+  info.set_device(c.device);
+  info.set_batching(c.batching);
+  info.set_checkpoint(c.model);
+  info.set_guidance_text(static_cast<float>(m.guidance_text));
+  info.set_guidance_motion(static_cast<float>(m.guidance_motion));
+  return info;
+}
+
+int Run(const server::ServerConfig& config) {
+  server::ServiceOptions so;
+  so.limits = {config.max_frames, config.max_steps, config.max_instruction_bytes, config.default_sampler};
+  if (!config.token_file.empty()) {
+    auto tokens = server::ReadTokens(config.token_file);
+    if (!tokens.ok()) return Log("error: " + std::string(tokens.status().message())), 1;
+    so.tokens = *tokens;
+  }
+  auto metrics = server::Metrics::Create(config.metrics_listen);
+  if (!metrics.ok()) return Log("error: " + std::string(metrics.status().message())), 1;
+  auto creds = Credentials(config);
+  if (!creds.ok()) return Log("error: " + std::string(creds.status().message())), 1;
+
+  server::MotionEditorService service(so, metrics->get());
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(config.listen, *creds, &port);
+  builder.RegisterService(&service);
+  builder.SetMaxReceiveMessageSize(static_cast<int>(config.max_message_bytes));
+  builder.SetMaxSendMessageSize(static_cast<int>(config.max_message_bytes));
+  std::unique_ptr<grpc::Server> grpc_server = builder.BuildAndStart();
+  if (!grpc_server || port == 0) return Log("error: cannot listen on " + config.listen), 1;
+  grpc::HealthCheckServiceInterface* health = grpc_server->GetHealthCheckService();
+  const std::string kService = "motionedit.v1.MotionEditor";
+  health->SetServingStatus(false);
+  health->SetServingStatus(kService, false);
+  const std::string host = config.listen.substr(0, config.listen.rfind(':'));
+  Log(absl::StrFormat("listening on %s:%d (metrics on %s), loading the model", host, port,
+                      config.metrics_listen.empty() ? "(off)"
+                                                    : absl::StrFormat("%s:%d", config.metrics_listen.substr(
+                                                                                   0, config.metrics_listen.rfind(':')),
+                                                                      (*metrics)->port())));
+
+  const auto t0 = std::chrono::steady_clock::now();
+  auto ck = nn::LoadCheckpoint(config.model);
+  if (!ck.ok()) {
+    Log("error: cannot load the model: " + std::string(ck.status().message()));
+    grpc_server->Shutdown();
+    return 1;
+  }
+  engine::EngineOptions eo;
+  eo.device = config.device;
+  eo.max_frames = config.max_frames;
+  eo.max_steps = config.max_steps;
+  eo.max_instruction_bytes = config.max_instruction_bytes;
+  eo.threads = config.threads;
+  auto eng = engine::Engine::Create(*std::move(ck), eo);
+  if (!eng.ok()) {
+    Log("error: " + std::string(eng.status().message()));
+    grpc_server->Shutdown();
+    return 1;
+  }
+  const v1::ModelInfo info = MakeInfo(**eng, config);
+  server::SchedulerOptions sched_options{config.batching, config.max_active, config.max_queue, config.max_tokens,
+                                         config.max_queue_delay_s};
+  auto sched = server::Scheduler::Create(*std::move(eng), sched_options, metrics->get());
+  if (!sched.ok()) {
+    Log("error: " + std::string(sched.status().message()));
+    grpc_server->Shutdown();
+    return 1;
+  }
+  (*metrics)->SetModelInfo({{"name", info.name()}, {"architecture", info.architecture()},
+                            {"device", info.device()}, {"batching", info.batching()}});
+  service.SetScheduler(sched->get(), info);
+  health->SetServingStatus(true);
+  health->SetServingStatus(kService, true);
+  Log(absl::StrFormat("ready: model %s (%s) from %s in %.1f s", info.name(), info.architecture(), config.model,
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
+
+  // SIGTERM/SIGINT (blocked in every thread since main began): drain.
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGINT);
+  int sig = 0;
+  sigwait(&set, &sig);
+  Log(absl::StrFormat("%s: draining (up to %.0f s for %d active and %d queued edits)", sig == SIGTERM ? "SIGTERM" : "SIGINT",
+                      config.drain_timeout_s, (*sched)->active(), (*sched)->queued()));
+  health->SetServingStatus(false);
+  health->SetServingStatus(kService, false);
+  (*sched)->StartDrain();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(config.drain_timeout_s);
+  while (!(*sched)->Idle() && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  if (!(*sched)->Idle()) {
+    Log(absl::StrFormat("drain deadline passed: cancelling %d active and %d queued edits", (*sched)->active(),
+                        (*sched)->queued()));
+  }
+  (*sched)->Stop(absl::UnavailableError("the server is shutting down (drain deadline passed); retry on another replica"));
+  // Let the handlers write their final statuses, then stop gRPC.
+  grpc_server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  service.SetScheduler(nullptr, info);
+  sched->reset();
+  Log("stopped");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // Block the shutdown signals before any thread starts, so that only sigwait sees them.
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  absl::SetProgramUsageMessage("motionedit-server [--flags]: serves motion edits over gRPC (docs/api.md)");
+  absl::ParseCommandLine(argc, argv);
+  auto config = server::LoadServerConfig(argc, argv);
+  if (!config.ok()) {
+    std::fprintf(stderr, "motionedit-server: error: %s\n", std::string(config.status().message()).c_str());
+    return 2;
+  }
+  Log("starting: " + server::DescribeConfig(*config));
+  return Run(*config);
+}

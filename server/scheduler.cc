@@ -1,0 +1,221 @@
+#include "server/scheduler.h"
+
+#include <algorithm>
+
+#include "absl/strings/str_format.h"
+#include "server/convert.h"
+
+namespace motionedit::server {
+namespace {
+
+double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<Scheduler>> Scheduler::Create(std::unique_ptr<engine::Engine> engine,
+                                                             const SchedulerOptions& options, Metrics* metrics) {
+  if (!engine) return absl::InvalidArgumentError("scheduler needs an engine");
+  if (options.batching != "continuous" && options.batching != "request" && options.batching != "none")
+    return absl::InvalidArgumentError(
+        absl::StrFormat("--batching '%s' is not continuous, request or none", options.batching));
+  if (options.max_active < 1) return absl::InvalidArgumentError("--max_active must be >= 1");
+  if (options.max_queue < 0) return absl::InvalidArgumentError("--max_queue must be >= 0");
+  if (options.max_tokens < 0) return absl::InvalidArgumentError("--max_tokens must be >= 0");
+  if (options.max_queue_delay_s < 0) return absl::InvalidArgumentError("--max_queue_delay must be >= 0");
+  return std::unique_ptr<Scheduler>(new Scheduler(std::move(engine), options, metrics));
+}
+
+Scheduler::Scheduler(std::unique_ptr<engine::Engine> engine, const SchedulerOptions& options, Metrics* metrics)
+    : engine_(std::move(engine)), options_(options), metrics_(metrics) {
+  thread_ = std::thread([this] { Run(); });
+}
+
+Scheduler::~Scheduler() { Stop(absl::UnavailableError("the server is shutting down")); }
+
+int64_t Scheduler::Tokens(const engine::EditRequest& r) {
+  return r.source.num_frames + (r.target_frames > 0 ? r.target_frames : r.source.num_frames);
+}
+
+absl::StatusOr<std::shared_ptr<Job>> Scheduler::Enqueue(engine::EditRequest request) {
+  if (options_.max_tokens > 0 && Tokens(request) > options_.max_tokens)
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "the edit needs %d frames (source + target), more than the server's token budget %d", Tokens(request),
+        options_.max_tokens));
+  auto job = std::make_shared<Job>(std::move(request));
+  int position;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (draining_ || stopping_) return absl::UnavailableError("the server is draining; retry on another replica");
+    if (static_cast<int>(queue_.size()) >= options_.max_queue && options_.max_queue >= 0 &&
+        !(queue_.empty() && static_cast<int>(active_.size()) < options_.max_active))
+      return absl::ResourceExhaustedError(absl::StrFormat(
+          "the queue is full (%d waiting, %d active); retry later", queue_.size(), active_.size()));
+    position = static_cast<int>(queue_.size());
+    queue_.push_back(job);
+    if (metrics_) metrics_->SetQueued(static_cast<int>(queue_.size()));
+  }
+  job->PostQueued(position);
+  cv_.notify_all();
+  return job;
+}
+
+void Scheduler::StartDrain() {
+  std::lock_guard<std::mutex> l(mu_);
+  draining_ = true;
+}
+
+bool Scheduler::Idle() const {
+  std::lock_guard<std::mutex> l(mu_);
+  return queue_.empty() && active_.empty();
+}
+
+int Scheduler::queued() const {
+  std::lock_guard<std::mutex> l(mu_);
+  return static_cast<int>(queue_.size());
+}
+
+int Scheduler::active() const {
+  std::lock_guard<std::mutex> l(mu_);
+  return static_cast<int>(active_.size());
+}
+
+void Scheduler::Stop(const absl::Status& status) {
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    if (stopping_ && !thread_.joinable()) return;
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+  std::lock_guard<std::mutex> l(mu_);
+  for (auto& job : queue_) job->Fail(status);
+  for (auto& [slot, job] : active_) job->Fail(status);
+  queue_.clear();
+  active_.clear();
+  if (metrics_) metrics_->SetQueued(0), metrics_->SetActive(0);
+}
+
+bool Scheduler::CanAdmit(const Job& job) const {
+  const int limit = options_.batching == "none" ? 1 : options_.max_active;
+  if (static_cast<int>(active_.size()) >= limit) return false;
+  if (options_.max_tokens > 0 && !active_.empty() && active_tokens_ + Tokens(job.request()) > options_.max_tokens)
+    return false;
+  return true;
+}
+
+void Scheduler::Admit(std::unique_lock<std::mutex>& lock) {
+  if (options_.batching == "request") {
+    if (!active_.empty() && !batch_open_) return;  // the formed batch runs to completion
+    if (active_.empty()) {
+      // Form a batch when it is full or the oldest request has waited long enough.
+      if (queue_.empty()) return;
+      const bool full = static_cast<int>(queue_.size()) >= options_.max_active;
+      if (!full && Since(queue_.front()->created()) < options_.max_queue_delay_s) return;
+      batch_open_ = true;
+    }
+  } else if (options_.batching == "none" && !active_.empty()) {
+    return;
+  }
+  while (!queue_.empty() && CanAdmit(*queue_.front())) {
+    std::shared_ptr<Job> job = queue_.front();
+    queue_.pop_front();
+    if (metrics_) metrics_->SetQueued(static_cast<int>(queue_.size()));
+    if (job->cancelled()) {
+      job->Fail(absl::CancelledError("cancelled by the client (or its deadline) while queued"));
+      continue;
+    }
+    active_tokens_ += Tokens(job->request());
+    lock.unlock();
+    absl::StatusOr<int64_t> slot = engine_->Add(job->request());  // encodes the conditions
+    lock.lock();
+    if (!slot.ok()) {
+      active_tokens_ -= Tokens(job->request());
+      job->Fail(slot.status());
+      continue;
+    }
+    if (metrics_) metrics_->QueueTime(Since(job->created()));
+    active_[*slot] = job;
+    if (metrics_) metrics_->SetActive(static_cast<int>(active_.size()));
+  }
+  if (options_.batching == "request") batch_open_ = false;
+}
+
+void Scheduler::DropCancelled() {
+  std::lock_guard<std::mutex> l(mu_);
+  for (auto it = active_.begin(); it != active_.end();) {
+    if (it->second->cancelled()) {
+      engine_->Cancel(it->first);
+      it->second->Fail(absl::CancelledError("cancelled by the client (or its deadline)"));
+      active_tokens_ -= Tokens(it->second->request());
+      progressed_.erase(it->second.get());
+      it = active_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+  if (metrics_) metrics_->SetActive(static_cast<int>(active_.size()));
+}
+
+void Scheduler::StepOnce() {
+  const auto start = Clock::now();
+  const int slots = engine_->active();
+  std::vector<engine::SlotEvent> events = engine_->Step();  // the engine thread alone touches the engine
+  if (metrics_) metrics_->Step(slots, Since(start));
+  std::lock_guard<std::mutex> l(mu_);
+  for (engine::SlotEvent& ev : events) {
+    auto it = active_.find(ev.slot);
+    if (it == active_.end()) continue;
+    std::shared_ptr<Job> job = it->second;
+    if (!progressed_[job.get()]) {
+      progressed_[job.get()] = true;
+      if (metrics_) metrics_->FirstProgress(Since(job->created()));
+    }
+    if (!ev.error.ok()) {
+      job->Fail(ev.error);
+    } else {
+      if (ev.step > 0) job->PostProgress(ev.step, ev.total_steps);
+      if (ev.preview) {
+        v1::Preview p;
+        p.set_step(ev.step);
+        *p.mutable_motion() = FeaturesToProto(*ev.preview, engine::kModelFps);
+        job->PostPreview(std::move(p));
+      }
+      if (ev.result) {
+        v1::EditResult r = ToProto(*ev.result);
+        r.set_total_seconds(Since(job->created()));
+        job->Finish(std::move(r));
+      }
+    }
+    if (!ev.error.ok() || ev.result) {
+      active_tokens_ -= Tokens(job->request());
+      progressed_.erase(job.get());
+      active_.erase(it);
+    }
+  }
+  if (metrics_) metrics_->SetActive(static_cast<int>(active_.size()));
+}
+
+void Scheduler::Run() {
+  std::unique_lock<std::mutex> lock(mu_);
+  while (!stopping_) {
+    Admit(lock);
+    if (stopping_) break;
+    if (active_.empty()) {
+      // Nothing to run: sleep until work arrives (the request policy also
+      // wakes up when its queue delay runs out).
+      if (options_.batching == "request") {
+        const double left = queue_.empty() ? 1.0 : options_.max_queue_delay_s - Since(queue_.front()->created());
+        cv_.wait_for(lock, std::chrono::duration<double>(std::max(left, 1e-4)));
+      } else {
+        cv_.wait_for(lock, std::chrono::seconds(1), [&] { return stopping_ || !queue_.empty(); });
+      }
+      continue;
+    }
+    lock.unlock();
+    DropCancelled();
+    StepOnce();
+    lock.lock();
+  }
+}
+
+}  // namespace motionedit::server

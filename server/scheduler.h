@@ -1,0 +1,89 @@
+// The request scheduler: one engine thread owns the model and runs the
+// batching policy (docs/api.md, "Scheduling"):
+//   continuous  requests join the running batch between denoising steps and
+//               leave when done or cancelled (iteration-level batching);
+//   request     whole requests are batched: a batch starts when max_active
+//               requests wait or the oldest has waited max_queue_delay, and
+//               runs to completion before the next is formed (Triton-style
+//               dynamic batching);
+//   none        one request at a time.
+// Admission is bounded by max_active slots and a token budget (source +
+// target frames of the active slots); behind it a bounded queue.
+//
+// Ownership: created by main, owns the Engine and its thread; outlives the
+// service's handlers (Stop first, then destroy). Thread-safety: Enqueue,
+// StartDrain, Stop and the counters may be called from any thread.
+#ifndef MOTIONEDIT_SERVER_SCHEDULER_H_
+#define MOTIONEDIT_SERVER_SCHEDULER_H_
+
+#include <condition_variable>
+#include <deque>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "absl/status/statusor.h"
+#include "model/engine/engine.h"
+#include "server/job.h"
+#include "server/metrics.h"
+
+namespace motionedit::server {
+
+struct SchedulerOptions {
+  std::string batching = "continuous";  // continuous | request | none
+  int max_active = 16;
+  int max_queue = 64;
+  int64_t max_tokens = 0;               // 0 = no token budget
+  double max_queue_delay_s = 0.01;      // request policy only
+};
+
+class Scheduler {
+ public:
+  static absl::StatusOr<std::unique_ptr<Scheduler>> Create(std::unique_ptr<engine::Engine> engine,
+                                                           const SchedulerOptions& options, Metrics* metrics);
+  ~Scheduler();
+
+  // Accepts a validated request: RESOURCE_EXHAUSTED when the queue is full,
+  // UNAVAILABLE while draining. The job then receives its events.
+  absl::StatusOr<std::shared_ptr<Job>> Enqueue(engine::EditRequest request);
+  // Stops admitting; queued and active jobs go on.
+  void StartDrain();
+  // True when nothing is queued or active.
+  bool Idle() const;
+  // Fails every queued and active job with `status`, then stops the thread.
+  void Stop(const absl::Status& status);
+
+  int queued() const;
+  int active() const;
+  const engine::Engine& engine() const { return *engine_; }
+  const SchedulerOptions& options() const { return options_; }
+
+ private:
+  Scheduler(std::unique_ptr<engine::Engine> engine, const SchedulerOptions& options, Metrics* metrics);
+  void Run();
+  // Moves queued jobs into the engine as the policy allows (engine thread).
+  void Admit(std::unique_lock<std::mutex>& lock);
+  void StepOnce();
+  void DropCancelled();
+  bool CanAdmit(const Job& job) const;
+  static int64_t Tokens(const engine::EditRequest& r);
+
+  std::unique_ptr<engine::Engine> engine_;
+  const SchedulerOptions options_;
+  Metrics* metrics_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::shared_ptr<Job>> queue_;
+  bool draining_ = false, stopping_ = false;
+  std::map<int64_t, std::shared_ptr<Job>> active_;  // engine slot -> job (engine thread; size under mu_)
+  int64_t active_tokens_ = 0;
+  bool batch_open_ = true;  // request policy: may the current batch still take jobs?
+  std::map<const Job*, bool> progressed_;
+  std::thread thread_;
+};
+
+}  // namespace motionedit::server
+
+#endif  // MOTIONEDIT_SERVER_SCHEDULER_H_

@@ -1,0 +1,61 @@
+// The MotionEditor gRPC service on the callback API. Edit validates and
+// converts the request at the edge, enqueues it with the scheduler and
+// streams the job's events with one write in flight (progress coalesces in
+// the job meanwhile); GetModelInfo answers from the loaded model. Both check
+// the bearer token when tokens are configured; the health service, separate,
+// stays open for probes.
+//
+// Ownership: owned by main; holds non-owning pointers to the scheduler
+// (installed once the model is loaded; until then Edit is UNAVAILABLE) and
+// the metrics, which outlive the gRPC server. Thread-safety: gRPC calls the
+// handlers from its own threads; every member is safe for that.
+#ifndef MOTIONEDIT_SERVER_SERVICE_H_
+#define MOTIONEDIT_SERVER_SERVICE_H_
+
+#include <atomic>
+#include <set>
+#include <string>
+
+#include "motionedit/v1/motionedit.grpc.pb.h"
+#include "server/convert.h"
+#include "server/metrics.h"
+#include "server/scheduler.h"
+
+namespace motionedit::server {
+
+struct ServiceOptions {
+  EdgeLimits limits;
+  std::set<std::string> tokens;  // empty = no authentication
+  v1::ModelInfo info;            // filled once the model is loaded
+};
+
+class MotionEditorService final : public v1::MotionEditor::CallbackService {
+ public:
+  MotionEditorService(ServiceOptions options, Metrics* metrics);
+
+  // Installs the scheduler (model loaded) with its ModelInfo; nullptr again
+  // before the scheduler is destroyed.
+  void SetScheduler(Scheduler* scheduler, const v1::ModelInfo& info);
+
+  grpc::ServerWriteReactor<v1::EditEvent>* Edit(grpc::CallbackServerContext* context,
+                                                const v1::EditRequest* request) override;
+  grpc::ServerUnaryReactor* GetModelInfo(grpc::CallbackServerContext* context, const v1::GetModelInfoRequest* request,
+                                         v1::ModelInfo* response) override;
+
+ private:
+  // OK, or UNAUTHENTICATED naming what is missing.
+  grpc::Status Authenticate(const grpc::CallbackServerContext& context) const;
+
+  ServiceOptions options_;
+  Metrics* metrics_;
+  std::atomic<Scheduler*> scheduler_{nullptr};
+  std::mutex info_mu_;
+  v1::ModelInfo info_;
+};
+
+// absl::Status -> grpc::Status (same code and message).
+grpc::Status ToGrpc(const absl::Status& status);
+
+}  // namespace motionedit::server
+
+#endif  // MOTIONEDIT_SERVER_SERVICE_H_

@@ -1,0 +1,392 @@
+// End to end: the real motionedit-server binary on loopback ports with a tiny
+// random-weight checkpoint made here, driven through the generated gRPC stubs:
+// streamed edits, model info, validation naming the field, health and
+// reflection, concurrency and metrics, queue limits, cancellation and
+// deadlines, the three batching policies, bearer tokens over TLS, environment
+// configuration and the SIGTERM drain.
+#include <signal.h>
+
+#include <atomic>
+#include <fstream>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
+#include "model/data/synth.h"
+#include "model/motion/features.h"
+#include "motionedit/v1/motionedit.grpc.pb.h"
+#include "tests/server_test_process.h"
+#include "tests/test_util.h"
+#include "tests/tiny_checkpoint.h"
+
+namespace motionedit {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string Model() {
+  static const std::string dir = testing::WriteTinyCheckpoint(testing::MakeTempDir("server_model") + "/ck", 128);
+  return dir;
+}
+
+// A synthetic source as poses + trans at 30 fps (n frames).
+v1::Motion SourceMotion(int n = 40, int index = 0) {
+  data::SynthOptions opt;
+  opt.compute_softdtw = false;
+  motion::Features f;
+  for (int i = index; f.num_frames < n; ++i) f = data::GenerateTriplet(opt, i)->source;
+  f.num_frames = n;
+  f.data.resize(static_cast<size_t>(n) * motion::kFeatureDims);
+  auto m = motion::DecodeFeatures(f);
+  v1::Motion out;
+  out.set_fps(30);
+  out.set_num_frames(n);
+  out.mutable_poses()->Assign(m->poses.begin(), m->poses.end());
+  out.mutable_trans()->Assign(m->trans.begin(), m->trans.end());
+  return out;
+}
+
+v1::EditRequest Request(const std::string& id, const std::string& sampler = "ddim", int steps = 5) {
+  v1::EditRequest r;
+  r.set_request_id(id);
+  *r.mutable_source() = SourceMotion();
+  r.set_instruction("raise your left arm higher");
+  r.mutable_sampling()->set_sampler(sampler);
+  r.mutable_sampling()->set_steps(steps);
+  return r;
+}
+
+struct EditOutcome {
+  grpc::Status status;
+  std::vector<v1::EditEvent> events;
+};
+
+EditOutcome RunEdit(v1::MotionEditor::Stub& stub, const v1::EditRequest& r, double deadline_s = 60,
+                    const std::string& token = "") {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(static_cast<int>(deadline_s * 1000)));
+  if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
+  EditOutcome out;
+  auto reader = stub.Edit(&ctx, r);
+  v1::EditEvent ev;
+  while (reader->Read(&ev)) out.events.push_back(ev);
+  out.status = reader->Finish();
+  return out;
+}
+
+std::unique_ptr<v1::MotionEditor::Stub> Stub(const testing::ServerProcess& s) {
+  return v1::MotionEditor::NewStub(grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials()));
+}
+
+class ServerTest : public ::testing::Test {
+ protected:
+  void StartServer(std::vector<std::string> args = {}, const std::vector<std::string>& env = {}) {
+    args.push_back("--model=" + Model());
+    args.push_back("--max_frames=128");
+    ASSERT_TRUE(server_.Start(args, env)) << server_.log();
+    stub_ = Stub(server_);
+  }
+  testing::ServerProcess server_;
+  std::unique_ptr<v1::MotionEditor::Stub> stub_;
+};
+
+TEST_F(ServerTest, EditStreamsQueuedProgressPreviewsAndResult) {
+  StartServer();
+  v1::EditRequest r = Request("first", "ddim", 6);
+  r.set_preview_every(2);
+  EditOutcome out = RunEdit(*stub_, r);
+  ASSERT_TRUE(out.status.ok()) << out.status.error_message() << server_.log();
+  ASSERT_GE(out.events.size(), 3u);
+  EXPECT_TRUE(out.events.front().has_queued());
+  EXPECT_EQ(out.events.front().queued().request_id(), "first");
+  ASSERT_TRUE(out.events.back().has_result());
+  int last_step = 0, previews = 0;
+  for (const auto& ev : out.events) {
+    if (ev.has_progress()) {
+      EXPECT_GT(ev.progress().step(), last_step);
+      EXPECT_EQ(ev.progress().total_steps(), 6);
+      last_step = ev.progress().step();
+    }
+    if (ev.has_preview()) {
+      ++previews;
+      EXPECT_EQ(ev.preview().motion().features_size(), 40 * 207);
+    }
+  }
+  EXPECT_GT(last_step, 0);
+  EXPECT_GE(previews, 1);
+  const v1::EditResult& res = out.events.back().result();
+  EXPECT_EQ(res.request_id(), "first");
+  EXPECT_EQ(res.motion().num_frames(), 40);
+  EXPECT_FLOAT_EQ(res.motion().fps(), 30.0f);
+  EXPECT_EQ(res.motion().poses_size(), 40 * 66);
+  EXPECT_EQ(res.motion().trans_size(), 40 * 3);
+  EXPECT_EQ(res.joints_size(), 40 * 22 * 3);
+  EXPECT_EQ(res.joint_change_size(), 21);
+  EXPECT_EQ(res.frame_similarity_size(), 40);
+  EXPECT_EQ(res.features_size(), 40 * 207);
+  EXPECT_EQ(res.steps(), 6);
+  // The result stands where the source does.
+  EXPECT_NEAR(res.motion().trans(0), r.source().trans(0), 1e-4);
+  EXPECT_NEAR(res.motion().trans(1), r.source().trans(1), 1e-4);
+  // Another frame rate is resampled to the model's, and a target length is honoured.
+  v1::EditRequest r60 = Request("sixty");
+  r60.mutable_source()->set_fps(60);
+  r60.set_target_frames(30);
+  EditOutcome o60 = RunEdit(*stub_, r60);
+  ASSERT_TRUE(o60.status.ok()) << o60.status.error_message();
+  EXPECT_EQ(o60.events.back().result().motion().num_frames(), 30);
+  EXPECT_EQ(o60.events.back().result().frame_similarity_size(), 20);  // 40 frames at 60 fps = 20 at 30
+}
+
+TEST_F(ServerTest, ModelInfo) {
+  StartServer({"--max_active=5", "--batching=request"});
+  grpc::ClientContext ctx;
+  v1::ModelInfo info;
+  ASSERT_TRUE(stub_->GetModelInfo(&ctx, {}, &info).ok());
+  EXPECT_EQ(info.name(), "tiny");
+  EXPECT_EQ(info.architecture(), "fusion");
+  EXPECT_FLOAT_EQ(info.fps(), 30.0f);
+  EXPECT_EQ(info.samplers_size(), 3);
+  EXPECT_EQ(info.device(), "cpu");
+  EXPECT_EQ(info.batching(), "request");
+  EXPECT_EQ(info.limits().max_active(), 5);
+  EXPECT_EQ(info.limits().max_frames(), 128);
+  EXPECT_THAT(info.config_json(), HasSubstr("\"d_model\": 32"));
+}
+
+TEST_F(ServerTest, BadInputIsInvalidArgumentNamingTheField) {
+  StartServer({"--max_instruction_bytes=64"});
+  struct Case {
+    std::string expect;
+    std::function<void(v1::EditRequest*)> mutate;
+  };
+  const std::vector<Case> cases = {
+      {"source.poses has", [](v1::EditRequest* r) { r->mutable_source()->mutable_poses()->RemoveLast(); }},
+      {"source.trans has", [](v1::EditRequest* r) { r->mutable_source()->mutable_trans()->Add(0); }},
+      {"source.trans[4] is not finite", [](v1::EditRequest* r) { r->mutable_source()->set_trans(4, NAN); }},
+      {"source.poses[7] is not finite", [](v1::EditRequest* r) { r->mutable_source()->set_poses(7, INFINITY); }},
+      {"source.num_frames must be > 0", [](v1::EditRequest* r) { r->mutable_source()->set_num_frames(0); }},
+      {"source.fps must be > 0", [](v1::EditRequest* r) { r->mutable_source()->set_fps(-5); }},
+      {"at most 128", [](v1::EditRequest* r) { r->mutable_source()->set_fps(5); }},  // 40 frames at 5 fps = 240
+      {"source.features has", [](v1::EditRequest* r) {
+         r->mutable_source()->clear_poses();
+         r->mutable_source()->clear_trans();
+         r->mutable_source()->add_features(0.5f);
+       }},
+      {"source is missing", [](v1::EditRequest* r) { r->clear_source(); }},
+      {"instruction is empty", [](v1::EditRequest* r) { r->set_instruction(""); }},
+      {"instruction has 100 bytes; at most 64", [](v1::EditRequest* r) { r->set_instruction(std::string(100, 'a')); }},
+      {"sampling.sampler 'euler'", [](v1::EditRequest* r) { r->mutable_sampling()->set_sampler("euler"); }},
+      {"sampling.steps 5000", [](v1::EditRequest* r) { r->mutable_sampling()->set_steps(5000); }},
+      {"controls.locked_joints: joint 30", [](v1::EditRequest* r) { r->mutable_controls()->add_locked_joints(30); }},
+      {"controls.locked_frames: frame 99", [](v1::EditRequest* r) { r->mutable_controls()->add_locked_frames(99); }},
+      {"controls.strength", [](v1::EditRequest* r) { r->mutable_controls()->set_strength(1.5f); }},
+      {"target_frames 500", [](v1::EditRequest* r) { r->set_target_frames(500); }},
+  };
+  for (const Case& c : cases) {
+    v1::EditRequest r = Request("bad");
+    c.mutate(&r);
+    EditOutcome out = RunEdit(*stub_, r);
+    EXPECT_EQ(out.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << c.expect;
+    EXPECT_THAT(out.status.error_message(), HasSubstr(c.expect));
+    EXPECT_TRUE(out.events.empty()) << c.expect;
+  }
+  // The server is unharmed.
+  EXPECT_TRUE(RunEdit(*stub_, Request("good")).status.ok());
+}
+
+TEST_F(ServerTest, HealthAndReflection) {
+  StartServer();
+  auto channel = grpc::CreateChannel(server_.address(), grpc::InsecureChannelCredentials());
+  auto health = grpc::health::v1::Health::NewStub(channel);
+  for (const std::string service : {"", "motionedit.v1.MotionEditor"}) {
+    grpc::ClientContext ctx;
+    grpc::health::v1::HealthCheckRequest req;
+    req.set_service(service);
+    grpc::health::v1::HealthCheckResponse resp;
+    ASSERT_TRUE(health->Check(&ctx, req, &resp).ok()) << service;
+    EXPECT_EQ(resp.status(), grpc::health::v1::HealthCheckResponse::SERVING) << service;
+  }
+  auto reflection = grpc::reflection::v1alpha::ServerReflection::NewStub(channel);
+  grpc::ClientContext ctx;
+  auto stream = reflection->ServerReflectionInfo(&ctx);
+  grpc::reflection::v1alpha::ServerReflectionRequest req;
+  req.set_list_services("");
+  ASSERT_TRUE(stream->Write(req));
+  grpc::reflection::v1alpha::ServerReflectionResponse resp;
+  ASSERT_TRUE(stream->Read(&resp));
+  std::vector<std::string> names;
+  for (const auto& s : resp.list_services_response().service()) names.push_back(s.name());
+  EXPECT_THAT(names, ::testing::Contains("motionedit.v1.MotionEditor"));
+  EXPECT_THAT(names, ::testing::Contains("grpc.health.v1.Health"));
+  stream->WritesDone();
+}
+
+TEST_F(ServerTest, ConcurrentEditsShareBatchesAndAreCounted) {
+  StartServer();
+  std::vector<std::thread> threads;
+  std::atomic<int> ok{0};
+  for (int i = 0; i < 6; ++i)
+    threads.emplace_back([&, i] {
+      auto stub = Stub(server_);
+      if (RunEdit(*stub, Request("c" + std::to_string(i), "ddpm", 60)).status.ok()) ++ok;
+    });
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(ok.load(), 6);
+  const std::string m = testing::ScrapeMetrics(server_.metrics_port());
+  EXPECT_EQ(testing::MetricValue(m, "motionedit_requests_total{status=\"OK\"}"), 6) << m;
+  const double steps = testing::MetricValue(m, "motionedit_denoising_steps_total");
+  const double slot_steps = testing::MetricValue(m, "motionedit_slot_steps_total");
+  EXPECT_EQ(slot_steps, 6 * 60);
+  EXPECT_LT(steps, slot_steps) << "edits never shared a step";
+  EXPECT_EQ(testing::MetricValue(m, "motionedit_request_latency_seconds_count"), 6);
+  EXPECT_EQ(testing::MetricValue(m, "motionedit_time_to_first_progress_seconds_count"), 6);
+  EXPECT_EQ(testing::MetricValue(m, "motionedit_active_requests"), 0);
+  EXPECT_THAT(m, HasSubstr("motionedit_model_info{"));
+  EXPECT_THAT(m, HasSubstr("motionedit_step_seconds_bucket"));
+  EXPECT_THAT(m, HasSubstr("motionedit_batch_size_bucket"));
+}
+
+TEST_F(ServerTest, FullQueueIsResourceExhausted) {
+  StartServer({"--max_active=1", "--max_queue=1"});
+  std::vector<std::thread> threads;
+  std::vector<grpc::StatusCode> codes(5);
+  for (int i = 0; i < 5; ++i)
+    threads.emplace_back([&, i] {
+      auto stub = Stub(server_);
+      codes[i] = RunEdit(*stub, Request("q" + std::to_string(i), "ddpm", 300)).status.error_code();
+    });
+  for (auto& t : threads) t.join();
+  const int exhausted = std::count(codes.begin(), codes.end(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  const int ok = std::count(codes.begin(), codes.end(), grpc::StatusCode::OK);
+  EXPECT_GE(exhausted, 1);
+  EXPECT_GE(ok, 2);  // one active + one queued at least
+  EXPECT_EQ(exhausted + ok, 5);
+}
+
+TEST_F(ServerTest, CancelAndDeadlineFreeTheSlot) {
+  StartServer({"--max_active=1"});
+  EditOutcome late = RunEdit(*stub_, Request("slow", "ddpm", 300), 0.3);
+  EXPECT_EQ(late.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  {
+    grpc::ClientContext ctx;
+    auto reader = stub_->Edit(&ctx, Request("cancelled", "ddpm", 300));
+    v1::EditEvent ev;
+    ASSERT_TRUE(reader->Read(&ev));  // queued
+    ctx.TryCancel();
+    while (reader->Read(&ev)) {
+    }
+    EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  }
+  // The single slot is free again: a new edit runs to the end.
+  EXPECT_TRUE(RunEdit(*stub_, Request("after")).status.ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const std::string m = testing::ScrapeMetrics(server_.metrics_port());
+  EXPECT_EQ(testing::MetricValue(m, "motionedit_requests_total{status=\"CANCELLED\"}"), 2) << m;
+  EXPECT_EQ(testing::MetricValue(m, "motionedit_active_requests"), 0);
+}
+
+TEST_F(ServerTest, RequestAndNoneBatchingPolicies) {
+  for (const std::string policy : {"request", "none"}) {
+    testing::ServerProcess s;
+    ASSERT_TRUE(s.Start({"--model=" + Model(), "--max_frames=128", "--batching=" + policy, "--max_active=4",
+                         "--max_queue_delay=50ms"}))
+        << s.log();
+    std::vector<std::thread> threads;
+    std::atomic<int> ok{0};
+    for (int i = 0; i < 4; ++i)
+      threads.emplace_back([&, i] {
+        auto stub = Stub(s);
+        if (RunEdit(*stub, Request(policy + std::to_string(i), "ddim", 10)).status.ok()) ++ok;
+      });
+    for (auto& t : threads) t.join();
+    EXPECT_EQ(ok.load(), 4) << policy;
+    const std::string m = testing::ScrapeMetrics(s.metrics_port());
+    const double steps = testing::MetricValue(m, "motionedit_denoising_steps_total");
+    if (policy == "none") EXPECT_EQ(steps, 40) << "one edit at a time";
+    if (policy == "request") EXPECT_LT(steps, 40) << "whole requests batched";
+    EXPECT_EQ(s.Signal(SIGTERM), 0) << policy;
+  }
+}
+
+TEST_F(ServerTest, TokensOverTlsAndOpenHealth) {
+  const std::string dir = testing::MakeTempDir("server_tls");
+  std::string out;
+  ASSERT_EQ(testing::RunCommand("openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=localhost "
+                                "-addext subjectAltName=DNS:localhost,IP:127.0.0.1 -keyout " + dir + "/key.pem -out " +
+                                    dir + "/cert.pem",
+                                &out),
+            0)
+      << out;
+  std::ofstream(dir + "/tokens") << "# accepted tokens\nsecret-one\nsecret-two\n";
+  StartServer({"--tls_cert=" + dir + "/cert.pem", "--tls_key=" + dir + "/key.pem", "--token_file=" + dir + "/tokens"});
+  std::ifstream cert_file(dir + "/cert.pem");
+  std::string cert((std::istreambuf_iterator<char>(cert_file)), {});
+  grpc::SslCredentialsOptions o;
+  o.pem_root_certs = cert;
+  auto channel = grpc::CreateChannel(server_.address(), grpc::SslCredentials(o));
+  auto stub = v1::MotionEditor::NewStub(channel);
+  EXPECT_EQ(RunEdit(*stub, Request("none")).status.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EXPECT_EQ(RunEdit(*stub, Request("wrong"), 60, "nope").status.error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  EditOutcome good = RunEdit(*stub, Request("right"), 60, "secret-two");
+  EXPECT_TRUE(good.status.ok()) << good.status.error_message();
+  {
+    grpc::ClientContext ctx;
+    v1::ModelInfo info;
+    EXPECT_EQ(stub->GetModelInfo(&ctx, {}, &info).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  }
+  // Health needs no token.
+  auto health = grpc::health::v1::Health::NewStub(channel);
+  grpc::ClientContext ctx;
+  grpc::health::v1::HealthCheckResponse resp;
+  EXPECT_TRUE(health->Check(&ctx, {}, &resp).ok());
+  // Plain text to a TLS port fails.
+  EXPECT_FALSE(RunEdit(*Stub(server_), Request("plain"), 5, "secret-one").status.ok());
+}
+
+TEST_F(ServerTest, EnvironmentConfiguresFlagsButTheCommandLineWins) {
+  StartServer({"--max_active=3"}, {"MOTIONEDIT_MAX_QUEUE=7", "MOTIONEDIT_MAX_ACTIVE=9", "MOTIONEDIT_DEFAULT_SAMPLER=dpmpp2m"});
+  grpc::ClientContext ctx;
+  v1::ModelInfo info;
+  ASSERT_TRUE(stub_->GetModelInfo(&ctx, {}, &info).ok());
+  EXPECT_EQ(info.limits().max_queue(), 7);
+  EXPECT_EQ(info.limits().max_active(), 3);
+  EXPECT_EQ(info.default_sampler(), "dpmpp2m");
+  EXPECT_THAT(server_.log(), HasSubstr("max_queue=7"));
+  // A bad value is refused at start with the variable named.
+  testing::ServerProcess bad;
+  EXPECT_FALSE(bad.Start({"--model=" + Model()}, {"MOTIONEDIT_MAX_QUEUE=lots"}));
+  EXPECT_THAT(bad.log(), HasSubstr("MOTIONEDIT_MAX_QUEUE"));
+}
+
+TEST_F(ServerTest, SigtermDrainsInFlightEditsAndRefusesNewOnes) {
+  StartServer({"--drain_timeout=30s"});
+  EditOutcome inflight;
+  std::thread t([&] { inflight = RunEdit(*Stub(server_), Request("inflight", "ddpm", 300)); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(server_.pid(), SIGTERM);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  EditOutcome refused = RunEdit(*stub_, Request("refused"));
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::UNAVAILABLE) << refused.status.error_message();
+  t.join();
+  EXPECT_TRUE(inflight.status.ok()) << inflight.status.error_message();
+  EXPECT_EQ(server_.Signal(0), 0) << server_.log();  // it exits on its own, status 0
+}
+
+TEST_F(ServerTest, DrainDeadlineCancelsWithAClearStatus) {
+  StartServer({"--drain_timeout=200ms"});
+  EditOutcome inflight;
+  std::thread t([&] { inflight = RunEdit(*Stub(server_), Request("long", "ddpm", 300)); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_EQ(server_.Signal(SIGTERM), 0) << server_.log();
+  t.join();
+  EXPECT_EQ(inflight.status.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_THAT(inflight.status.error_message(), HasSubstr("drain deadline"));
+}
+
+}  // namespace
+}  // namespace motionedit
