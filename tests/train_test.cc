@@ -7,6 +7,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -230,6 +231,37 @@ TEST(TrainerTest, CheckpointEveryKIsLoadable) {
   o.out_dir = out;
   o.text_encoder = Text();
   EXPECT_FALSE(Trainer::Create(c, o).ok());
+}
+
+TEST(TrainerTest, EmaWarmsUp) {
+  // After step 1 the EMA decay is min(0.999, 2/11): the checkpoint holds
+  // 2/11 of the initial weights and 9/11 of the trained ones, not 99.9% init.
+  int frames = 0;
+  const std::string ds = MakeDataset("train-ema", &frames);
+  TrainConfig c = TinyConfig(ds, frames);
+  c.ema = 0.999;
+  const std::string out = testing::MakeTempDir("train-ema-out") + "/run";
+  auto t = MakeTrainer(c, out);
+  ASSERT_TRUE(t);
+  std::map<std::string, torch::Tensor> init;
+  for (const auto& p : t->model()->named_parameters())
+    if (p.value().requires_grad()) init[p.key()] = p.value().detach().clone();
+  ASSERT_TRUE(t->Step().ok());
+  ASSERT_TRUE(t->Save().ok());
+  auto ck = nn::LoadCheckpoint(out + "/checkpoint", Text());
+  ASSERT_TRUE(ck.ok()) << ck.status();
+  std::map<std::string, torch::Tensor> saved;
+  for (const auto& p : ck->model->named_parameters()) saved[p.key()] = p.value();
+  int compared = 0;
+  for (const auto& p : t->model()->named_parameters()) {
+    if (!init.count(p.key()) || !saved.count(p.key())) continue;
+    const torch::Tensor moved = p.value().detach() - init[p.key()];
+    if (moved.abs().max().item<double>() < 1e-6) continue;  // untouched by the step
+    const torch::Tensor expected = init[p.key()] * (2.0 / 11) + p.value().detach() * (9.0 / 11);
+    EXPECT_LT((saved[p.key()] - expected).abs().max().item<double>(), 1e-5) << p.key();
+    ++compared;
+  }
+  EXPECT_GT(compared, 10);
 }
 
 std::vector<double> LogLosses(const std::string& path) {

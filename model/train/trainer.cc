@@ -375,7 +375,10 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
 void Trainer::UpdateEma() {
   if (ema_.empty()) return;
   torch::NoGradGuard ng;
-  const double d = config_.ema;
+  // Warm-up: the decay grows as (1 + s) / (10 + s) up to `ema`, so that early
+  // checkpoints are not dominated by the initial weights (0.999^400 = 67%).
+  const double s = static_cast<double>(step_ + 1);  // the step being taken
+  const double d = std::min(config_.ema, (1 + s) / (10 + s));
   for (size_t i = 0; i < params_.size(); ++i) ema_[i].mul_(d).add_(params_[i].detach(), 1.0 - d);
 }
 
