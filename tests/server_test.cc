@@ -116,7 +116,7 @@ TEST_F(ServerTest, EditStreamsQueuedProgressPreviewsAndResult) {
       EXPECT_EQ(ev.preview().motion().features_size(), 40 * 207);
     }
   }
-  EXPECT_GT(last_step, 0);
+  EXPECT_EQ(last_step, 6);  // progress ends at N (intermediate steps may coalesce)
   EXPECT_GE(previews, 1);
   const v1::EditResult& res = out.events.back().result();
   EXPECT_EQ(res.request_id(), "first");
@@ -249,6 +249,82 @@ TEST_F(ServerTest, ConcurrentEditsShareBatchesAndAreCounted) {
   EXPECT_THAT(m, HasSubstr("motionedit_model_info{"));
   EXPECT_THAT(m, HasSubstr("motionedit_step_seconds_bucket"));
   EXPECT_THAT(m, HasSubstr("motionedit_batch_size_bucket"));
+}
+
+TEST_F(ServerTest, ShortRequestFinishesWhileLongOnesRun) {
+  StartServer();
+  std::vector<std::thread> longs;
+  std::atomic<int> long_done{0}, short_done_first{0};
+  std::atomic<bool> short_done{false};
+  for (int i = 0; i < 2; ++i)
+    longs.emplace_back([&, i] {
+      auto stub = Stub(server_);
+      EXPECT_TRUE(RunEdit(*stub, Request("long" + std::to_string(i), "ddpm", 300)).status.ok());
+      ++long_done;
+    });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EditOutcome quick = RunEdit(*stub_, Request("short", "ddim", 5));
+  EXPECT_TRUE(quick.status.ok());
+  const int longs_finished_before_short = long_done.load();
+  for (auto& t : longs) t.join();
+  EXPECT_EQ(longs_finished_before_short, 0) << "the short edit waited for the long ones";
+}
+
+TEST_F(ServerTest, SameSeedSameResultAloneAndUnderLoad) {
+  StartServer();
+  v1::EditRequest r = Request("seeded", "ddim", 8);
+  r.mutable_sampling()->set_seed(1234);
+  EditOutcome alone = RunEdit(*stub_, r);
+  ASSERT_TRUE(alone.status.ok());
+  std::vector<std::thread> load;
+  for (int i = 0; i < 3; ++i)
+    load.emplace_back([&, i] {
+      v1::EditRequest other = Request("load" + std::to_string(i), "ddpm", 100);
+      other.mutable_source()->CopyFrom(SourceMotion(30 + 10 * i, i + 1));  // other lengths in the batch
+      EXPECT_TRUE(RunEdit(*Stub(server_), other).status.ok());
+    });
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EditOutcome loaded = RunEdit(*stub_, r);
+  for (auto& t : load) t.join();
+  ASSERT_TRUE(loaded.status.ok());
+  const auto &a = alone.events.back().result().features(), &b = loaded.events.back().result().features();
+  ASSERT_EQ(a.size(), b.size());
+  float worst = 0;
+  for (int i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(a.Get(i) - b.Get(i)));
+  EXPECT_LT(worst, 1e-4);
+}
+
+TEST_F(ServerTest, SlowReaderDoesNotStallTheBatch) {
+  StartServer();
+  // A reader that takes 20 ms per event on a 300-step edit with a 33 kB
+  // preview every step (enough to fill gRPC's flow-control window, so the
+  // server's writes really wait), beside a normal edit.
+  int slow_events = 0;
+  grpc::Status slow_status;
+  std::thread slow([&] {
+    auto stub = Stub(server_);
+    grpc::ClientContext ctx;
+    v1::EditRequest r = Request("slow-reader", "ddpm", 300);
+    r.set_preview_every(1);
+    auto reader = stub->Edit(&ctx, r);
+    v1::EditEvent ev;
+    while (reader->Read(&ev)) {
+      ++slow_events;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    slow_status = reader->Finish();
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto start = std::chrono::steady_clock::now();
+  EditOutcome fast = RunEdit(*stub_, Request("fast-reader", "ddpm", 100));
+  const double fast_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  slow.join();
+  EXPECT_TRUE(fast.status.ok());
+  EXPECT_TRUE(slow_status.ok()) << slow_status.error_message();
+  // 300 progress events and 300 previews were produced: most coalesced or
+  // were dropped while the slow reader's writes waited.
+  EXPECT_LT(slow_events, 400);
+  EXPECT_LT(fast_s, 5.0);
 }
 
 TEST_F(ServerTest, FullQueueIsResourceExhausted) {

@@ -6,7 +6,7 @@
 // Random weights: speed does not depend on them.
 //
 //   engine_bench [--frames 120] [--configs small,paper|CONFIG.json,...] [--device cpu|cuda]
-//                [--threads N] [--full]   (--full: also run paper DDPM-300 end to end)
+//                [--threads N (default: as the engine, 1 on the CPU)] [--full]   (--full: also run paper DDPM-300 end to end)
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -195,8 +195,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "engine_bench: error: --frames must be in [2, 300]\n");
     return 2;
   }
-  at::set_num_threads(threads > 0 ? threads : static_cast<int>(std::thread::hardware_concurrency()));
   torch::Device device(device_name == "cuda" ? torch::kCUDA : torch::kCPU);
+  // Default: the engine's automatic choice (1 LibTorch thread on the CPU).
+  at::set_num_threads(threads > 0 ? threads
+                      : device.is_cuda() ? static_cast<int>(std::thread::hardware_concurrency()) : 1);
   if (device.is_cuda() && !torch::cuda::is_available()) {
     std::fprintf(stderr, "engine_bench: error: no CUDA device\n");
     return 1;
