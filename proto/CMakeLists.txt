@@ -29,7 +29,7 @@ target_include_directories(motionedit_proto PUBLIC ${MOTIONEDIT_PROTO_OUT})
 target_link_libraries(motionedit_proto PUBLIC PkgConfig::GRPCPP PkgConfig::PROTOBUF)
 set_target_properties(motionedit_proto PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# Standard protos the tests use as clients (health checking, reflection).
+# Standard protos for clients: health checking (the client library), reflection (tests).
 set(test_srcs)
 set(GRPC_PROTO_ROOT /usr/share/grpc-proto)
 motionedit_generate_proto(${GRPC_PROTO_ROOT} grpc/health/v1/health.proto test_srcs)

@@ -41,8 +41,8 @@ if(MOTIONEDIT_WITH_TORCH)
     # End to end: the real server binary on loopback ports, driven by gRPC stubs.
     motionedit_torch_test(server_test)
     target_sources(server_test PRIVATE tiny_checkpoint.cc)
-    target_link_libraries(server_test PRIVATE motionedit_proto motionedit_std_protos)
-    add_dependencies(server_test motionedit-server)
+    target_link_libraries(server_test PRIVATE motionedit_client motionedit_proto motionedit_std_protos)
+    add_dependencies(server_test motionedit-server motionedit)
   endif()
   if(TARGET train_test)
     add_dependencies(train_test motionedit-train)  # the kill-and-resume test runs the tool

@@ -15,10 +15,9 @@
 #include "tests/test_util.h"
 
 namespace motionedit::testing {
-namespace {
 
-// A port that was free a moment ago (prometheus-cpp's exposer cannot bind port 0).
-int FreePort() {
+// (prometheus-cpp's exposer cannot bind port 0, so the tests choose its port.)
+int FreeTcpPort() {
   int s = socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in a{};
   a.sin_family = AF_INET;
@@ -31,13 +30,11 @@ int FreePort() {
   return ntohs(a.sin_port);
 }
 
-}  // namespace
-
 bool ServerProcess::Start(const std::vector<std::string>& args, const std::vector<std::string>& env) {
   int pipefd[2];
   if (pipe(pipefd) != 0) return false;
   std::vector<std::string> argv_s = {BinaryPath("motionedit-server"), "--listen=127.0.0.1:0",
-                                     "--metrics_listen=127.0.0.1:" + std::to_string(FreePort())};
+                                     "--metrics_listen=127.0.0.1:" + std::to_string(FreeTcpPort())};
   argv_s.insert(argv_s.end(), args.begin(), args.end());
   pid_ = fork();
   if (pid_ == 0) {

@@ -36,6 +36,8 @@ class ServerProcess {
   std::string log_;
 };
 
+// A loopback TCP port that was free a moment ago.
+int FreeTcpPort();
 // GET http://127.0.0.1:port/metrics via curl.
 std::string ScrapeMetrics(int port);
 // The value of a metric line "name{labels} value" (labels as written), or -1.

@@ -7,11 +7,16 @@
 
 #include "client/cli/cli_common.h"
 #include "client/cli/convert_command.h"
+#include "client/cli/render_command.h"
+#include "client/cli/edit_command.h"
+#include "client/cli/remote_info_commands.h"
 
 namespace motionedit::cli {
 namespace {
 
-std::vector<const Command*> Commands() { return {&ConvertCommand()}; }
+std::vector<const Command*> Commands() {
+  return {&EditCommand(), &InfoCommand(), &HealthCommand(), &ConvertCommand()};
+}
 
 void PrintUsage(std::FILE* out) {
   std::fputs("usage: motionedit COMMAND [ARGS...]\n\nCommands:\n", out);
@@ -19,8 +24,8 @@ void PrintUsage(std::FILE* out) {
   std::fputs(
       "  help       show this help, or `motionedit help COMMAND` for one command\n"
       "\n"
-      "The remote commands (edit, info, health, render, bench), which talk to a\n"
-      "motionedit server, are not part of this build yet.\n",
+      "Remote commands talk to a motionedit server (--server HOST:PORT, default\n"
+      "127.0.0.1:50051). Still to come: edit --batch, bench.\n",
       out);
 }
 

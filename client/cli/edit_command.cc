@@ -1,0 +1,209 @@
+#include "client/cli/edit_command.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "client/cli/connection.h"
+#include "client/motion_proto.h"
+#include "model/motion/motion_file.h"
+#include "model/motion/skeleton.h"
+#include "nlohmann/json.hpp"
+
+namespace motionedit::cli {
+namespace {
+
+constexpr char kUsage[] =
+    "usage: motionedit edit --in SRC --instruction TEXT --out OUT [flags]\n"
+    "\n"
+    "Edits SRC (.npz AMASS, .npy features, .bvh) on the server and writes OUT\n"
+    "(.npz with poses, trans and joints; .npy features; .bvh). Prints the joints\n"
+    "the model says it changed. A progress bar goes to a terminal; --json prints\n"
+    "one JSON object per event on stdout instead.\n"
+    "\n"
+    "Sampling:\n"
+    "  --sampler ddpm|ddim|dpmpp2m  (default: the server's)   --steps N   --seed S\n"
+    "  --guidance-text G  --guidance-motion G  (default: the model's)\n"
+    "Controls:\n"
+    "  --strength S        in (0, 1]: start from the noised source (SDEdit)\n"
+    "  --lock-joints LIST  SMPL joints kept as in the source: indices or names, e.g. 0,left_wrist\n"
+    "  --lock-frames LIST  frames kept as in the source: e.g. 0-9,50\n"
+    "  --target-frames N   length of the edit at 30 fps (default: the source's)\n"
+    "  --features-fps F    frame rate of a .npy source (default 30)\n"
+    "  --id ID             request id (default: the output file name)\n";
+
+absl::StatusOr<std::vector<int>> ParseJoints(const std::string& list) {
+  std::vector<int> out;
+  for (absl::string_view item : absl::StrSplit(list, ',', absl::SkipEmpty())) {
+    int j;
+    if (absl::SimpleAtoi(item, &j)) {
+      if (j < 0 || j >= motion::kNumJoints)
+        return absl::InvalidArgumentError(absl::StrFormat("--lock-joints: joint %d is not in 0..21", j));
+      out.push_back(j);
+      continue;
+    }
+    auto named = motion::JointIndex(std::string(item));
+    if (!named.ok()) return absl::InvalidArgumentError(absl::StrCat("--lock-joints: ", named.status().message()));
+    out.push_back(*named);
+  }
+  return out;
+}
+
+absl::StatusOr<std::vector<int>> ParseFrames(const std::string& list) {
+  std::vector<int> out;
+  for (absl::string_view item : absl::StrSplit(list, ',', absl::SkipEmpty())) {
+    std::vector<std::string> range = absl::StrSplit(item, '-');
+    int a, b;
+    if (range.size() == 1 && absl::SimpleAtoi(range[0], &a) && a >= 0) {
+      out.push_back(a);
+    } else if (range.size() == 2 && absl::SimpleAtoi(range[0], &a) && absl::SimpleAtoi(range[1], &b) && 0 <= a &&
+               a <= b) {
+      for (int f = a; f <= b; ++f) out.push_back(f);
+    } else {
+      return absl::InvalidArgumentError(absl::StrFormat("--lock-frames: '%s' is not a frame or a range A-B",
+                                                        std::string(item)));
+    }
+  }
+  return out;
+}
+
+bool IsInteger(double v) { return std::isfinite(v) && v == std::floor(v); }
+
+// The joints the model says it changed, largest first: scores above a tenth of
+// the largest (and above zero).
+std::vector<std::pair<std::string, float>> ChangedJoints(const v1::EditResult& r) {
+  std::vector<std::pair<std::string, float>> out;
+  float top = 0;
+  for (float v : r.joint_change()) top = std::max(top, v);
+  for (int i = 0; i < r.joint_change_size(); ++i)
+    if (r.joint_change(i) > 0 && r.joint_change(i) >= 0.1f * top)
+      out.push_back({motion::kJointNames[i + 1], r.joint_change(i)});
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.second > b.second; });
+  return out;
+}
+
+void DrawBar(int step, int total, double elapsed) {
+  const int width = 30;
+  const int filled = total > 0 ? width * step / total : 0;
+  const double eta = step > 0 ? elapsed * (total - step) / step : 0;
+  std::fprintf(stderr, "\r[%s%s] step %d/%d  %.1fs  ETA %.1fs ", std::string(filled, '=').c_str(),
+               std::string(width - filled, ' ').c_str(), step, total, elapsed, eta);
+  std::fflush(stderr);
+}
+
+int Run(const std::vector<std::string>& args) {
+  ConnectionFlags conn;
+  std::string in, out, instruction, sampler, lock_joints, lock_frames, id;
+  double steps = 0, seed = 0, g_text = 0, g_motion = 0, strength = 0, target_frames = 0, features_fps = 30;
+  bool json = false;
+  FlagParser p("edit");
+  AddConnectionFlags(&p, &conn);
+  p.AddString("in", &in);
+  p.AddString("out", &out);
+  p.AddString("instruction", &instruction);
+  p.AddString("sampler", &sampler);
+  p.AddDouble("steps", &steps);
+  p.AddDouble("seed", &seed);
+  p.AddDouble("guidance-text", &g_text);
+  p.AddDouble("guidance-motion", &g_motion);
+  p.AddDouble("strength", &strength);
+  p.AddString("lock-joints", &lock_joints);
+  p.AddString("lock-frames", &lock_frames);
+  p.AddDouble("target-frames", &target_frames);
+  p.AddDouble("features-fps", &features_fps);
+  p.AddString("id", &id);
+  p.AddBool("json", &json);
+  std::vector<std::string> positional;
+  bool help = false;
+  if (absl::Status s = p.Parse(args, &positional, &help); !s.ok()) return UsageError(std::string(s.message()));
+  if (help) return std::fputs(kUsage, stdout), std::fputs(kConnectionUsage, stdout), kExitOk;
+  if (!positional.empty()) return UsageError("edit: unexpected argument '" + positional[0] + "'");
+  if (in.empty() || out.empty() || instruction.empty())
+    return UsageError("edit: --in, --out and --instruction are required (see 'motionedit help edit')");
+  if (!IsInteger(steps) || steps < 0) return UsageError("edit: --steps must be a whole number >= 0");
+  if (!IsInteger(seed) || seed < 0) return UsageError("edit: --seed must be a whole number >= 0");
+  if (!IsInteger(target_frames) || target_frames < 0) return UsageError("edit: --target-frames must be >= 0");
+  if (auto f = motion::MotionFormatFromPath(out); !f.ok()) return UsageError("edit: --out: " + std::string(f.status().message()));
+  auto joints = ParseJoints(lock_joints);
+  if (!joints.ok()) return UsageError(std::string(joints.status().message()));
+  auto frames = ParseFrames(lock_frames);
+  if (!frames.ok()) return UsageError(std::string(frames.status().message()));
+  auto source = client::ReadSource(in, features_fps);
+  if (!source.ok()) return Failure(source.status());
+
+  v1::EditRequest r;
+  r.set_request_id(id.empty() ? out : id);
+  *r.mutable_source() = *source;
+  r.set_instruction(instruction);
+  r.mutable_sampling()->set_sampler(sampler);
+  r.mutable_sampling()->set_steps(static_cast<int>(steps));
+  r.mutable_sampling()->set_seed(static_cast<uint64_t>(seed));
+  r.mutable_sampling()->set_guidance_text(static_cast<float>(g_text));
+  r.mutable_sampling()->set_guidance_motion(static_cast<float>(g_motion));
+  r.mutable_controls()->set_strength(static_cast<float>(strength));
+  for (int j : *joints) r.mutable_controls()->add_locked_joints(j);
+  for (int f : *frames) r.mutable_controls()->add_locked_frames(f);
+  r.set_target_frames(static_cast<int>(target_frames));
+
+  auto client = Connect(conn);
+  if (!client.ok()) return Failure(client.status());
+  const bool bar = !json && isatty(2);
+  const auto start = std::chrono::steady_clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  client::EditCallbacks cb;
+  cb.on_queued = [&](const v1::Queued& q) {
+    if (json) std::printf("%s\n", nlohmann::json({{"event", "queued"}, {"position", q.position()}}).dump().c_str());
+  };
+  cb.on_progress = [&](const v1::Progress& pr) {
+    if (json)
+      std::printf("%s\n", nlohmann::json({{"event", "progress"}, {"step", pr.step()}, {"total_steps", pr.total_steps()},
+                                          {"elapsed_s", elapsed()}})
+                              .dump()
+                              .c_str());
+    if (bar) DrawBar(pr.step(), pr.total_steps(), elapsed());
+  };
+  client::CallOptions call;
+  call.timeout_s = conn.timeout_s;
+  auto result = (*client)->Edit(r, cb, call);
+  if (bar) std::fputs("\n", stderr);
+  if (!result.ok()) {
+    return Failure(absl::Status(result.status().code(), absl::StrFormat("%s: %s", absl::StatusCodeToString(result.status().code()),
+                                                                        result.status().message())));
+  }
+  if (absl::Status s = client::WriteResult(out, *result); !s.ok()) return Failure(s);
+  const auto changed = ChangedJoints(*result);
+  if (json) {
+    nlohmann::json cj = nlohmann::json::array();
+    for (const auto& [name, v] : changed) cj.push_back({{"joint", name}, {"score", v}});
+    std::printf("%s\n", nlohmann::json({{"event", "result"}, {"out", out}, {"frames", result->motion().num_frames()},
+                                        {"steps", result->steps()}, {"seconds", elapsed()}, {"changed_joints", cj}})
+                            .dump()
+                            .c_str());
+  } else {
+    std::vector<std::string> names;
+    for (const auto& [name, v] : changed) names.push_back(absl::StrFormat("%s (%.2g)", name, v));
+    std::printf("wrote %s (%d frames, %d steps, %.1f s)\nchanged joints: %s\n", out.c_str(),
+                result->motion().num_frames(), result->steps(), elapsed(),
+                names.empty() ? "none predicted" : absl::StrJoin(names, ", ").c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+const Command& EditCommand() {
+  static const Command c{"edit", "edit a motion on a server from a text instruction", kUsage, Run};
+  return c;
+}
+
+}  // namespace motionedit::cli

@@ -1,0 +1,172 @@
+#include "client/client.h"
+
+#include <algorithm>
+#include <chrono>
+#include <optional>
+#include <thread>
+
+#include "absl/strings/str_format.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+
+namespace motionedit::client {
+namespace {
+
+using SysClock = std::chrono::system_clock;
+
+SysClock::time_point DeadlineOf(const CallOptions& call) {
+  return call.timeout_s > 0 ? SysClock::now() + std::chrono::microseconds(static_cast<int64_t>(call.timeout_s * 1e6))
+                            : SysClock::time_point::max();
+}
+
+}  // namespace
+
+absl::Status FromGrpc(const grpc::Status& status) {
+  return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
+}
+
+absl::StatusOr<std::unique_ptr<Client>> Client::Create(const ClientOptions& options) {
+  if (options.target.empty()) return absl::InvalidArgumentError("the server address is empty");
+  if (options.max_attempts < 1) return absl::InvalidArgumentError("max_attempts must be >= 1");
+  if (options.client_cert_pem.empty() != options.client_key_pem.empty())
+    return absl::InvalidArgumentError("a client certificate needs its key (and the other way round)");
+  std::shared_ptr<grpc::ChannelCredentials> creds;
+  if (options.tls) {
+    grpc::SslCredentialsOptions o;
+    o.pem_root_certs = options.root_certs_pem;
+    o.pem_cert_chain = options.client_cert_pem;
+    o.pem_private_key = options.client_key_pem;
+    creds = grpc::SslCredentials(o);
+  } else {
+    if (!options.client_cert_pem.empty()) return absl::InvalidArgumentError("a client certificate needs TLS");
+    creds = grpc::InsecureChannelCredentials();
+  }
+  grpc::ChannelArguments args;
+  args.SetMaxReceiveMessageSize(options.max_message_bytes);
+  args.SetMaxSendMessageSize(options.max_message_bytes);
+  auto channel = grpc::CreateCustomChannel(options.target, creds, args);
+  return std::unique_ptr<Client>(new Client(options, std::move(channel)));
+}
+
+Client::Client(const ClientOptions& options, std::shared_ptr<grpc::Channel> channel)
+    : options_(options), channel_(std::move(channel)), stub_(v1::MotionEditor::NewStub(channel_)) {}
+
+void Client::Prepare(grpc::ClientContext* context, SysClock::time_point deadline) const {
+  if (deadline != SysClock::time_point::max()) context->set_deadline(deadline);
+  if (!options_.token.empty()) context->AddMetadata("authorization", "Bearer " + options_.token);
+}
+
+absl::StatusOr<v1::EditResult> Client::EditImpl(const v1::EditRequest& request, const EditCallbacks& callbacks,
+                                                const CallOptions& call, PendingEdit* pending) {
+  const auto deadline = DeadlineOf(call);
+  double backoff = options_.initial_backoff_s;
+  for (int attempt = 1;; ++attempt) {
+    grpc::ClientContext context;
+    Prepare(&context, deadline);
+    if (pending) {
+      std::lock_guard<std::mutex> l(pending->mu_);
+      if (pending->cancelled_) return absl::CancelledError("the edit was cancelled");
+      pending->context_ = &context;
+    }
+    std::unique_ptr<grpc::ClientReader<v1::EditEvent>> reader = stub_->Edit(&context, request);
+    v1::EditEvent ev;
+    std::optional<v1::EditResult> result;
+    bool any_event = false;
+    while (reader->Read(&ev)) {
+      any_event = true;
+      switch (ev.event_case()) {
+        case v1::EditEvent::kQueued:
+          if (callbacks.on_queued) callbacks.on_queued(ev.queued());
+          break;
+        case v1::EditEvent::kProgress:
+          if (callbacks.on_progress) callbacks.on_progress(ev.progress());
+          break;
+        case v1::EditEvent::kPreview:
+          if (callbacks.on_preview) callbacks.on_preview(ev.preview());
+          break;
+        case v1::EditEvent::kResult:
+          result = ev.result();
+          break;
+        default:
+          break;
+      }
+    }
+    const grpc::Status status = reader->Finish();
+    if (pending) {
+      std::lock_guard<std::mutex> l(pending->mu_);
+      pending->context_ = nullptr;
+    }
+    if (status.ok()) {
+      if (!result) return absl::InternalError("the server ended the stream without a result");
+      return *std::move(result);
+    }
+    // Retry only a server that could not take the call (loading, draining,
+    // unreachable), before it accepted the edit, within the deadline.
+    const bool retry = status.error_code() == grpc::StatusCode::UNAVAILABLE && !any_event &&
+                       attempt < options_.max_attempts && !(pending && pending->cancelled_);
+    const auto wake = SysClock::now() + std::chrono::microseconds(static_cast<int64_t>(backoff * 1e6));
+    if (!retry || wake >= deadline) return FromGrpc(status);
+    std::this_thread::sleep_until(wake);
+    backoff = std::min(backoff * 2, options_.max_backoff_s);
+  }
+}
+
+absl::StatusOr<v1::EditResult> Client::Edit(const v1::EditRequest& request, const EditCallbacks& callbacks,
+                                            const CallOptions& call) {
+  return EditImpl(request, callbacks, call, nullptr);
+}
+
+std::unique_ptr<Client::PendingEdit> Client::EditAsync(v1::EditRequest request, EditCallbacks callbacks,
+                                                       CallOptions call) {
+  std::unique_ptr<PendingEdit> p(new PendingEdit());
+  PendingEdit* raw = p.get();
+  p->result_ = std::async(std::launch::async, [this, raw, request = std::move(request),
+                                               callbacks = std::move(callbacks), call] {
+    return EditImpl(request, callbacks, call, raw);
+  });
+  return p;
+}
+
+Client::PendingEdit::~PendingEdit() {
+  if (result_.valid()) {
+    Cancel();
+    result_.wait();
+  }
+}
+
+void Client::PendingEdit::Cancel() {
+  std::lock_guard<std::mutex> l(mu_);
+  cancelled_ = true;
+  if (context_) context_->TryCancel();
+}
+
+absl::StatusOr<v1::EditResult> Client::PendingEdit::Wait() {
+  if (!result_.valid()) return absl::FailedPreconditionError("Wait was already called");
+  return result_.get();
+}
+
+absl::StatusOr<v1::ModelInfo> Client::GetModelInfo(const CallOptions& call) {
+  grpc::ClientContext context;
+  Prepare(&context, DeadlineOf(call));
+  v1::ModelInfo info;
+  grpc::Status s = stub_->GetModelInfo(&context, {}, &info);
+  if (!s.ok()) return FromGrpc(s);
+  return info;
+}
+
+absl::Status Client::Health(const std::string& service, const CallOptions& call) {
+  auto stub = grpc::health::v1::Health::NewStub(channel_);
+  grpc::ClientContext context;
+  Prepare(&context, DeadlineOf(call));
+  grpc::health::v1::HealthCheckRequest req;
+  req.set_service(service);
+  grpc::health::v1::HealthCheckResponse resp;
+  grpc::Status s = stub->Check(&context, req, &resp);
+  if (!s.ok()) return FromGrpc(s);
+  if (resp.status() != grpc::health::v1::HealthCheckResponse::SERVING)
+    return absl::UnavailableError(absl::StrFormat(
+        "%s is %s", service.empty() ? "the server" : service,
+        grpc::health::v1::HealthCheckResponse::ServingStatus_Name(resp.status())));
+  return absl::OkStatus();
+}
+
+}  // namespace motionedit::client

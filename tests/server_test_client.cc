@@ -1,0 +1,168 @@
+// The client library and the remote CLI subcommands (edit, info, health)
+// against the real server on loopback: every output format, exit codes,
+// one-line errors, cancellation and retry on UNAVAILABLE.
+#include <fstream>
+#include <thread>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "client/client.h"
+#include "client/motion_proto.h"
+#include "model/motion/motion_file.h"
+#include "tests/server_test_process.h"
+#include "tests/test_util.h"
+#include "tests/tiny_checkpoint.h"
+
+namespace motionedit {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string ClientModel() {
+  static const std::string dir = testing::WriteTinyCheckpoint(testing::MakeTempDir("client_model") + "/ck", 128);
+  return dir;
+}
+
+class ClientTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(server_.Start({"--model=" + ClientModel(), "--max_frames=128"})) << server_.log();
+    dir_ = testing::MakeTempDir("client_cli");
+  }
+  int Cli(const std::string& args, std::string* out) {
+    return testing::RunCommand(testing::BinaryPath("motionedit") + " " + args, out);
+  }
+  std::string Server() const { return " --server " + server_.address(); }
+  testing::ServerProcess server_;
+  std::string dir_;
+  const std::string walk_ = std::string(MOTIONEDIT_SOURCE_DIR) + "/assets/samples/walk.npz";
+};
+
+TEST_F(ClientTest, EditWritesEveryFormat) {
+  std::string out;
+  // .npz in -> .npz out with joints; the edit is at 30 fps (the sample is 60).
+  ASSERT_EQ(Cli("edit" + Server() + " --in " + walk_ + " --instruction 'raise your left arm' --out " + dir_ +
+                    "/a.npz --sampler ddim --steps 3",
+                &out),
+            0)
+      << out;
+  EXPECT_THAT(out, HasSubstr("wrote " + dir_ + "/a.npz (120 frames, 3 steps"));
+  EXPECT_THAT(out, HasSubstr("changed joints:"));
+  auto a = motion::ReadMotionFile(dir_ + "/a.npz");
+  ASSERT_TRUE(a.ok()) << a.status();
+  EXPECT_EQ(a->num_frames, 120);
+  EXPECT_DOUBLE_EQ(a->fps, 30.0);
+  // .bvh and .npy out; then those as inputs.
+  ASSERT_EQ(Cli("edit" + Server() + " --in " + dir_ + "/a.npz --instruction 'walk faster' --out " + dir_ +
+                    "/b.bvh --sampler ddim --steps 2",
+                &out),
+            0)
+      << out;
+  ASSERT_EQ(Cli("edit" + Server() + " --in " + dir_ + "/b.bvh --instruction 'turn left' --out " + dir_ +
+                    "/c.npy --sampler ddim --steps 2 --target-frames 50",
+                &out),
+            0)
+      << out;
+  auto c = motion::ReadFeaturesNpy(dir_ + "/c.npy");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->num_frames, 50);
+  ASSERT_EQ(Cli("edit" + Server() + " --in " + dir_ + "/c.npy --instruction 'squat deeper' --out " + dir_ +
+                    "/d.npz --sampler ddim --steps 2 --json --lock-joints 0,left_wrist --lock-frames 0-4",
+                &out),
+            0)
+      << out;
+  EXPECT_THAT(out, HasSubstr("\"event\":\"queued\""));
+  EXPECT_THAT(out, HasSubstr("\"event\":\"progress\""));
+  EXPECT_THAT(out, HasSubstr("\"event\":\"result\""));
+}
+
+TEST_F(ClientTest, InfoHealthAndErrors) {
+  std::string out;
+  ASSERT_EQ(Cli("info" + Server(), &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("tiny (fusion)"));
+  ASSERT_EQ(Cli("info --json" + Server(), &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("\"architecture\": \"fusion\""));
+  EXPECT_EQ(Cli("health" + Server(), &out), 0) << out;
+  EXPECT_EQ(Cli("health --server 127.0.0.1:1 --timeout 2", &out), 1) << out;
+  EXPECT_THAT(out, HasSubstr("UNAVAILABLE"));
+  // Usage errors: exit 2, one line.
+  EXPECT_EQ(Cli("edit" + Server() + " --in " + walk_ + " --out " + dir_ + "/x.npz", &out), 2);
+  EXPECT_THAT(out, HasSubstr("--instruction"));
+  EXPECT_EQ(Cli("edit" + Server() + " --in " + walk_ + " --instruction hi --out " + dir_ + "/x.txt", &out), 2);
+  EXPECT_THAT(out, HasSubstr("x.txt"));
+  EXPECT_EQ(Cli("edit" + Server() + " --in " + walk_ + " --instruction hi --out " + dir_ + "/x.npz --lock-joints elbowz",
+                &out),
+            2);
+  EXPECT_THAT(out, HasSubstr("elbowz"));
+  // A missing input and a server-side rejection: exit 1, the status named.
+  EXPECT_EQ(Cli("edit" + Server() + " --in " + dir_ + "/missing.npz --instruction hi --out " + dir_ + "/x.npz", &out), 1);
+  EXPECT_THAT(out, HasSubstr("missing.npz"));
+  EXPECT_EQ(Cli("edit" + Server() + " --in " + walk_ + " --instruction hi --out " + dir_ + "/x.npz --steps 5000", &out),
+            1);
+  EXPECT_THAT(out, HasSubstr("INVALID_ARGUMENT: sampling.steps 5000"));
+  EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
+  EXPECT_FALSE(std::ifstream(dir_ + "/x.npz").good()) << "nothing is written on failure";
+}
+
+v1::EditRequest WalkRequest(const std::string& path, const std::string& sampler, int steps) {
+  v1::EditRequest r;
+  auto src = client::ReadSource(path);
+  EXPECT_TRUE(src.ok()) << src.status();
+  *r.mutable_source() = *src;
+  r.set_instruction("raise your left arm");
+  r.mutable_sampling()->set_sampler(sampler);
+  r.mutable_sampling()->set_steps(steps);
+  return r;
+}
+
+TEST_F(ClientTest, LibraryCallbacksAsyncCancelAndRetry) {
+  client::ClientOptions o;
+  o.target = server_.address();
+  auto c = client::Client::Create(o);
+  ASSERT_TRUE(c.ok()) << c.status();
+  int queued = 0, progress = 0, previews = 0;
+  client::EditCallbacks cb;
+  cb.on_queued = [&](const v1::Queued&) { ++queued; };
+  cb.on_progress = [&](const v1::Progress&) { ++progress; };
+  cb.on_preview = [&](const v1::Preview&) { ++previews; };
+  v1::EditRequest r = WalkRequest(walk_, "ddim", 4);
+  r.set_preview_every(2);
+  auto res = (*c)->Edit(r, cb);
+  ASSERT_TRUE(res.ok()) << res.status();
+  EXPECT_EQ(queued, 1);
+  EXPECT_GE(progress, 1);
+  EXPECT_GE(previews, 1);
+  EXPECT_EQ(res->motion().num_frames(), 120);
+  EXPECT_TRUE((*c)->Health().ok());
+  EXPECT_EQ((*c)->GetModelInfo()->name(), "tiny");
+  // Async + cancel.
+  auto pending = (*c)->EditAsync(WalkRequest(walk_, "ddpm", 300));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  pending->Cancel();
+  EXPECT_EQ(pending->Wait().status().code(), absl::StatusCode::kCancelled);
+  // A deadline.
+  client::CallOptions call;
+  call.timeout_s = 0.2;
+  EXPECT_EQ((*c)->Edit(WalkRequest(walk_, "ddpm", 300), {}, call).status().code(),
+            absl::StatusCode::kDeadlineExceeded);
+  // Retry on UNAVAILABLE: a server that comes up while the client backs off.
+  testing::ServerProcess late;
+  client::ClientOptions lo;
+  lo.target = "127.0.0.1:" + std::to_string(testing::FreeTcpPort());
+  lo.max_attempts = 8;
+  lo.initial_backoff_s = 0.3;
+  auto lc = client::Client::Create(lo);
+  auto waiting = (*lc)->EditAsync(WalkRequest(walk_, "ddim", 2));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_TRUE(late.Start({"--model=" + ClientModel(), "--max_frames=128", "--listen=" + lo.target})) << late.log();
+  auto after = waiting->Wait();
+  EXPECT_TRUE(after.ok()) << after.status();
+  // No retry on other errors: INVALID_ARGUMENT comes back at once.
+  v1::EditRequest bad = WalkRequest(walk_, "ddim", 2);
+  bad.set_instruction("");
+  EXPECT_EQ((*lc)->Edit(bad).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace motionedit
