@@ -1,7 +1,17 @@
-# The user-facing CLI `motionedit`. Links the plain motion library, Cairo and
-# giflib only (no LibTorch).
+# The client library and the user-facing CLI `motionedit`. Neither links
+# LibTorch: the plain motion library, gRPC, and for `render` Cairo and giflib.
 
-# giflib: Debian ships neither a pkg-config file nor a CMake package for it.
+# The client library: the motion <-> proto conversion and a gRPC client of the
+# motionedit API.
+add_library(motionedit_client
+  client.cc
+  motion_proto.cc
+)
+target_link_libraries(motionedit_client PUBLIC
+  motionedit_motion motionedit_proto motionedit_std_protos absl::statusor absl::str_format)
+
+# giflib (`motionedit render` GIFs): Debian ships neither a pkg-config file nor
+# a CMake package for it.
 find_path(GIF_INCLUDE_DIR gif_lib.h REQUIRED)
 find_library(GIF_LIBRARY NAMES gif REQUIRED)
 if(NOT TARGET giflib::giflib)
@@ -13,23 +23,19 @@ endif()
 
 add_executable(motionedit
   cli/main.cc
+  cli/batch_edit.cc
+  cli/bench_command.cc
   cli/cli_common.cc
+  cli/connection.cc
   cli/convert_command.cc
+  cli/edit_command.cc
+  cli/remote_info_commands.cc
   cli/render_command.cc
   cli/motion_render.cc
   cli/stick_figure.cc
   cli/gif_writer.cc
 )
-target_link_libraries(motionedit PRIVATE motionedit_motion PkgConfig::CAIRO giflib::giflib
+target_link_libraries(motionedit PRIVATE motionedit_client motionedit_motion
+  nlohmann_json::nlohmann_json PkgConfig::CAIRO giflib::giflib
   absl::flags absl::flags_parse absl::strings absl::str_format absl::status absl::statusor)
 set_target_properties(motionedit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-
-# cli_test (tests/) decodes the PNGs and GIFs that `motionedit render` writes.
-# tests/ is configured after this directory, so the libraries are added once
-# the top-level directory is done.
-function(motionedit_link_cli_test_decoders)
-  if(TARGET cli_test)
-    target_link_libraries(cli_test PRIVATE PkgConfig::CAIRO giflib::giflib)
-  endif()
-endfunction()
-cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL motionedit_link_cli_test_decoders)

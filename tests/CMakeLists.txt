@@ -49,4 +49,5 @@ if(MOTIONEDIT_WITH_TORCH)
   endif()
 endif()
 motionedit_test(cli_test motionedit_motion)
+target_link_libraries(cli_test PRIVATE PkgConfig::CAIRO giflib::giflib)  # decodes what `render` writes
 add_dependencies(cli_test motionedit)

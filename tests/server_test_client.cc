@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "client/client.h"
+#include "nlohmann/json.hpp"
 #include "client/motion_proto.h"
 #include "model/motion/motion_file.h"
 #include "tests/server_test_process.h"
@@ -103,6 +104,52 @@ TEST_F(ClientTest, InfoHealthAndErrors) {
   EXPECT_THAT(out, HasSubstr("INVALID_ARGUMENT: sampling.steps 5000"));
   EXPECT_EQ(std::count(out.begin(), out.end(), '\n'), 1) << out;
   EXPECT_FALSE(std::ifstream(dir_ + "/x.npz").good()) << "nothing is written on failure";
+}
+
+TEST_F(ClientTest, BatchWritesTheGoodOnesAndReportsTheBadOne) {
+  std::string out;
+  std::ofstream(dir_ + "/manifest.jsonl")
+      << "{\"in\": \"" << walk_ << "\", \"instruction\": \"raise your left arm\", \"out\": \"one.npz\", \"sampler\": \"ddim\", \"steps\": 2}\n"
+      << "{\"in\": \"missing.npz\", \"instruction\": \"walk\", \"out\": \"two.npz\"}\n"
+      << "\n"
+      << "{\"in\": \"" << walk_ << "\", \"instruction\": \"turn left\", \"out\": \"sub/three.bvh\", \"sampler\": \"ddim\", \"steps\": 2}\n"
+      << "{\"in\": \"" << walk_ << "\", \"instruction\": \"\", \"out\": \"four.npy\", \"sampler\": \"ddim\"}\n"
+      << "not json\n";
+  const std::string cmd = "edit" + Server() + " --batch " + dir_ + "/manifest.jsonl --out-dir " + dir_ + "/out --concurrency 2";
+  EXPECT_EQ(Cli(cmd, &out), 1) << out;
+  EXPECT_THAT(out, HasSubstr("5 edits: 2 written, 0 skipped (already there), 3 failed"));
+  EXPECT_THAT(out, HasSubstr("line 2"));
+  EXPECT_THAT(out, HasSubstr("missing.npz"));
+  EXPECT_THAT(out, HasSubstr("INVALID_ARGUMENT: instruction is empty"));
+  EXPECT_THAT(out, HasSubstr("line 6"));
+  EXPECT_TRUE(motion::ReadMotionFile(dir_ + "/out/one.npz").ok());
+  EXPECT_TRUE(motion::ReadMotionFile(dir_ + "/out/sub/three.bvh").ok());
+  EXPECT_FALSE(std::ifstream(dir_ + "/out/four.npy").good());
+  // Run again: the written ones are skipped, the bad ones fail again.
+  EXPECT_EQ(Cli(cmd, &out), 1) << out;
+  EXPECT_THAT(out, HasSubstr("0 written, 2 skipped (already there), 3 failed"));
+}
+
+TEST_F(ClientTest, BenchReportsSaneFigures) {
+  std::string out;
+  ASSERT_EQ(Cli("bench" + Server() + " --concurrency 3 --requests 6 --sampler ddim --steps 4 --json", &out), 0) << out;
+  auto j = nlohmann::json::parse(out);
+  EXPECT_EQ(j["requests"], 6);
+  EXPECT_EQ(j["ok"], 6);
+  EXPECT_EQ(j["status"]["OK"], 6);
+  EXPECT_GT(j["requests_per_s"].get<double>(), 0.0);
+  const double p50 = j["latency_s"]["p50"], p99 = j["latency_s"]["p99"], first = j["first_progress_s"]["p50"];
+  EXPECT_GT(p50, 0.0);
+  EXPECT_LE(p50, p99);
+  EXPECT_LE(first, p50);  // the first step comes before the end
+  EXPECT_LE(j["requests_per_s"].get<double>(), 3 / p50 * 1.5);  // 3 clients cannot beat ~3 / latency
+  // Open loop, text report; failures are counted by status and make the exit code 1.
+  ASSERT_EQ(Cli("bench" + Server() + " --rate 20 --requests 4 --sampler ddim --steps 2", &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("edits/s"));
+  EXPECT_THAT(out, HasSubstr("OK 4"));
+  EXPECT_EQ(Cli("bench" + Server() + " --concurrency 2 --requests 2 --steps 5000", &out), 1) << out;
+  EXPECT_THAT(out, HasSubstr("INVALID_ARGUMENT 2"));
+  EXPECT_EQ(Cli("bench" + Server() + " --concurrency 2 --rate 3", &out), 2);
 }
 
 v1::EditRequest WalkRequest(const std::string& path, const std::string& sampler, int steps) {

@@ -14,6 +14,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "client/cli/batch_edit.h"
 #include "client/cli/connection.h"
 #include "client/motion_proto.h"
 #include "model/motion/motion_file.h"
@@ -25,6 +26,7 @@ namespace {
 
 constexpr char kUsage[] =
     "usage: motionedit edit --in SRC --instruction TEXT --out OUT [flags]\n"
+    "       motionedit edit --batch MANIFEST.jsonl --out-dir DIR [--concurrency K] [--json]\n"
     "\n"
     "Edits SRC (.npz AMASS, .npy features, .bvh) on the server and writes OUT\n"
     "(.npz with poses, trans and joints; .npy features; .bvh). Prints the joints\n"
@@ -40,7 +42,11 @@ constexpr char kUsage[] =
     "  --lock-frames LIST  frames kept as in the source: e.g. 0-9,50\n"
     "  --target-frames N   length of the edit at 30 fps (default: the source's)\n"
     "  --features-fps F    frame rate of a .npy source (default 30)\n"
-    "  --id ID             request id (default: the output file name)\n";
+    "  --id ID             request id (default: the output file name)\n"
+    "Batch (pipelines): each manifest line is {\"in\": SRC, \"instruction\": TEXT,\n"
+    "  \"out\": NAME, optional \"id\", \"sampler\", \"steps\", \"seed\", \"target_frames\",\n"
+    "  \"strength\"}; outputs already in DIR are skipped (resumable); a summary lists\n"
+    "  every failure with its status code; exit 1 if any failed.\n";
 
 absl::StatusOr<std::vector<int>> ParseJoints(const std::string& list) {
   std::vector<int> out;
@@ -105,8 +111,13 @@ int Run(const std::vector<std::string>& args) {
   ConnectionFlags conn;
   std::string in, out, instruction, sampler, lock_joints, lock_frames, id;
   double steps = 0, seed = 0, g_text = 0, g_motion = 0, strength = 0, target_frames = 0, features_fps = 30;
+  std::string batch, out_dir;
+  double concurrency = 4;
   bool json = false;
   FlagParser p("edit");
+  p.AddString("batch", &batch);
+  p.AddString("out-dir", &out_dir);
+  p.AddDouble("concurrency", &concurrency);
   AddConnectionFlags(&p, &conn);
   p.AddString("in", &in);
   p.AddString("out", &out);
@@ -128,6 +139,21 @@ int Run(const std::vector<std::string>& args) {
   if (absl::Status s = p.Parse(args, &positional, &help); !s.ok()) return UsageError(std::string(s.message()));
   if (help) return std::fputs(kUsage, stdout), std::fputs(kConnectionUsage, stdout), kExitOk;
   if (!positional.empty()) return UsageError("edit: unexpected argument '" + positional[0] + "'");
+  if (!batch.empty()) {
+    if (!in.empty() || !out.empty() || !instruction.empty())
+      return UsageError("edit: --batch takes its inputs from the manifest (no --in, --out, --instruction)");
+    if (out_dir.empty()) return UsageError("edit: --batch needs --out-dir");
+    if (!IsInteger(concurrency) || concurrency < 1) return UsageError("edit: --concurrency must be a whole number >= 1");
+    auto client = Connect(conn);
+    if (!client.ok()) return Failure(client.status());
+    BatchOptions bo;
+    bo.manifest = batch;
+    bo.out_dir = out_dir;
+    bo.concurrency = static_cast<int>(concurrency);
+    bo.timeout_s = conn.timeout_s;
+    bo.json = json;
+    return RunBatchEdit(**client, bo);
+  }
   if (in.empty() || out.empty() || instruction.empty())
     return UsageError("edit: --in, --out and --instruction are required (see 'motionedit help edit')");
   if (!IsInteger(steps) || steps < 0) return UsageError("edit: --steps must be a whole number >= 0");

@@ -5,17 +5,19 @@
 #include <string>
 #include <vector>
 
+#include "client/cli/bench_command.h"
 #include "client/cli/cli_common.h"
 #include "client/cli/convert_command.h"
-#include "client/cli/render_command.h"
 #include "client/cli/edit_command.h"
 #include "client/cli/remote_info_commands.h"
+#include "client/cli/render_command.h"
 
 namespace motionedit::cli {
 namespace {
 
 std::vector<const Command*> Commands() {
-  return {&EditCommand(), &InfoCommand(), &HealthCommand(), &ConvertCommand()};
+  return {&EditCommand(), &InfoCommand(), &HealthCommand(), &ConvertCommand(), &RenderCommand(),
+          &BenchCommand()};
 }
 
 void PrintUsage(std::FILE* out) {
@@ -24,8 +26,8 @@ void PrintUsage(std::FILE* out) {
   std::fputs(
       "  help       show this help, or `motionedit help COMMAND` for one command\n"
       "\n"
-      "Remote commands talk to a motionedit server (--server HOST:PORT, default\n"
-      "127.0.0.1:50051). Still to come: edit --batch, bench.\n",
+      "Remote commands (edit, info, health, bench) talk to a motionedit server\n"
+      "(--server HOST:PORT, default 127.0.0.1:50051, or $MOTIONEDIT_SERVER).\n",
       out);
 }
 
