@@ -67,6 +67,7 @@ if(MOTIONEDIT_WITH_SERVER AND MOTIONEDIT_WITH_TORCH)
   add_subdirectory(server)
 endif()
 add_subdirectory(client)
+include(cmake/install.cmake)
 
 if(MOTIONEDIT_BUILD_TESTS)
   enable_testing()

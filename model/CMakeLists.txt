@@ -22,7 +22,8 @@ add_library(motionedit_motion STATIC
 target_link_libraries(motionedit_motion
   PUBLIC absl::status absl::statusor absl::strings absl::str_format
   PRIVATE PkgConfig::LIBZIP nlohmann_json::nlohmann_json)
-target_include_directories(motionedit_motion PUBLIC ${PROJECT_BINARY_DIR}/generated)
+target_include_directories(motionedit_motion PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:include>)
 set_target_properties(motionedit_motion PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_subdirectory(softdtw)

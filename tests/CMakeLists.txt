@@ -51,3 +51,9 @@ endif()
 motionedit_test(cli_test motionedit_motion)
 target_link_libraries(cli_test PRIVATE PkgConfig::CAIRO giflib::giflib)  # decodes what `render` writes
 add_dependencies(cli_test motionedit)
+
+# The installed client SDK works from another CMake project (find_package).
+add_test(NAME FindPackageConsumer
+  COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/find_package_consumer
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/find_package_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package_consumer/run.cmake)
+set_tests_properties(FindPackageConsumer PROPERTIES TIMEOUT 600)
