@@ -23,14 +23,17 @@ void ProgressBar::Update(int64_t done, int64_t total, const std::string& extra) 
   if (done < total && since_last < (tty_ ? 0.1 : 5.0)) return;
   last_ = now;
   const double elapsed = std::chrono::duration<double>(now - start_).count();
-  const double rate = elapsed > 0 ? done / elapsed : 0;
+  // No rate (and no ETA) before half a second: a first update a few
+  // microseconds after the start would claim millions per second.
+  const double rate = elapsed >= 0.5 ? done / elapsed : 0;
   const double eta = rate > 0 ? (total - done) / rate : 0;
   constexpr int kWidth = 30;
   const int filled = total > 0 ? static_cast<int>(kWidth * done / total) : 0;
   std::string bar(filled, '=');
   if (filled < kWidth) bar += '>' + std::string(kWidth - filled - 1, ' ');
-  const std::string line = absl::StrFormat("%s [%s] %d/%d %.1f/s ETA %.0fs%s%s", label_, bar, done,
-                                           total, rate, eta, extra.empty() ? "" : "  ", extra);
+  const std::string speed = rate > 0 ? absl::StrFormat("%.1f/s ETA %.0fs", rate, eta) : std::string("-/s ETA -");
+  const std::string line = absl::StrFormat("%s [%s] %d/%d %s%s%s", label_, bar, done, total, speed,
+                                           extra.empty() ? "" : "  ", extra);
   if (tty_) std::fprintf(stderr, "\r\033[K%s", line.c_str());
   else std::fprintf(stderr, "%s\n", line.c_str());
   std::fflush(stderr);

@@ -6,6 +6,8 @@
 
 #include "absl/flags/parse.h"
 #include "absl/flags/usage.h"
+#include "absl/flags/usage_config.h"
+#include "absl/strings/match.h"
 #include "model/tools/data_command.h"
 #ifdef MOTIONEDIT_WITH_TORCH
 #include "model/tools/eval_command.h"
@@ -34,6 +36,11 @@ void PrintUsage() { std::fprintf(stderr, "%s", UsageText().c_str()); }
 }  // namespace
 
 int main(int argc, char** argv) {
+  // --help lists this tool's own flags (they live in several files).
+  absl::FlagsUsageConfig usage;
+  usage.contains_help_flags = [](absl::string_view file) { return absl::StrContains(file, "model/tools/"); };
+  usage.contains_helpshort_flags = usage.contains_help_flags;
+  absl::SetFlagsUsageConfig(usage);
   absl::SetProgramUsageMessage(UsageText());
   std::vector<char*> positional = absl::ParseCommandLine(argc, argv);
   std::vector<std::string> args(positional.begin() + 1, positional.end());
