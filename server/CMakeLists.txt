@@ -1,7 +1,7 @@
 # motionedit_server: the gRPC service, scheduler, metrics and config (links the
 # LibTorch engine); motionedit-server: its main.
 add_library(motionedit_server STATIC config.cc convert.cc job.cc metrics.cc scheduler.cc service.cc)
-target_link_libraries(motionedit_server PUBLIC motionedit_model motionedit_proto prometheus-cpp::pull
+target_link_libraries(motionedit_server PUBLIC motionedit_model motionedit_proto motionedit_client prometheus-cpp::pull
   absl::flags absl::strings absl::str_format absl::time absl::status absl::statusor)
 target_compile_definitions(motionedit_server PRIVATE
   MOTIONEDIT_DEFAULT_MODEL_DIR="${PROJECT_SOURCE_DIR}/assets/models/default")

@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "client/motion_proto.h"
 #include "model/engine/engine.h"
 #include "model/motion/features.h"
 #include "model/motion/resample.h"
@@ -136,22 +137,10 @@ absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& r, const Ed
   return out;
 }
 
-v1::Motion FeaturesToProto(const motion::Features& f, double fps) {
-  v1::Motion m;
-  m.set_fps(static_cast<float>(fps));
-  m.set_num_frames(f.num_frames);
-  m.mutable_features()->Assign(f.data.begin(), f.data.end());
-  return m;
-}
-
 v1::EditResult ToProto(const engine::EditResult& r) {
   v1::EditResult out;
   out.set_request_id(r.id);
-  v1::Motion* m = out.mutable_motion();
-  m->set_fps(static_cast<float>(r.motion.fps));
-  m->set_num_frames(r.motion.num_frames);
-  m->mutable_poses()->Assign(r.motion.poses.begin(), r.motion.poses.end());
-  m->mutable_trans()->Assign(r.motion.trans.begin(), r.motion.trans.end());
+  *out.mutable_motion() = client::MotionToProto(r.motion);
   out.mutable_joints()->Assign(r.joints.begin(), r.joints.end());
   out.mutable_joint_change()->Assign(r.joint_change.begin(), r.joint_change.end());
   out.mutable_frame_similarity()->Assign(r.frame_similarity.begin(), r.frame_similarity.end());

@@ -26,9 +26,8 @@ struct EdgeLimits {
 absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& request, const EdgeLimits& limits);
 
 // The result message (motion at the model's rate: poses, trans and features).
+// Previews use client::FeaturesToProto (client/motion_proto.h).
 v1::EditResult ToProto(const engine::EditResult& result);
-// Features as a Motion message (previews).
-v1::Motion FeaturesToProto(const motion::Features& features, double fps);
 
 }  // namespace motionedit::server
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "absl/strings/str_format.h"
+#include "client/motion_proto.h"
 #include "server/convert.h"
 
 namespace motionedit::server {
@@ -177,7 +178,7 @@ void Scheduler::StepOnce() {
       if (ev.preview) {
         v1::Preview p;
         p.set_step(ev.step);
-        *p.mutable_motion() = FeaturesToProto(*ev.preview, engine::kModelFps);
+        *p.mutable_motion() = client::FeaturesToProto(*ev.preview, engine::kModelFps);
         job->PostPreview(std::move(p));
       }
       if (ev.result) {

@@ -11,6 +11,7 @@
 #include "model/motion/npz.h"
 #include "model/motion/skeleton.h"
 #include "tests/formats_test_helpers.h"
+#include "tests/cli_test_fixture.h"
 #include "tests/test_util.h"
 
 namespace motionedit {
@@ -27,25 +28,7 @@ using ::motionedit::testing::WavyMotion;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-class CliTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = MakeTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-  }
-  // Runs `motionedit ARGS`; returns the exit status.
-  int Run(const std::string& args) {
-    return RunCommand(BinaryPath("motionedit") + " " + args, &output_);
-  }
-  // Asserts the output is exactly one "motionedit: error: ..." line.
-  void ExpectOneLineError() {
-    EXPECT_THAT(output_, StartsWith("motionedit: error: "));
-    EXPECT_EQ(std::count(output_.begin(), output_.end(), '\n'), 1) << output_;
-  }
-  std::string Path(const std::string& name) const { return dir_ + "/" + name; }
-
-  std::string dir_;
-  std::string output_;
-};
+class CliTest : public testing::CliFixture {};
 
 TEST_F(CliTest, HelpListsSubcommands) {
   EXPECT_EQ(Run("help"), 0);

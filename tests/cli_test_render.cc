@@ -17,6 +17,7 @@
 #include "model/motion/amass_npz.h"
 #include "model/motion/skeleton.h"
 #include "tests/formats_test_helpers.h"
+#include "tests/cli_test_fixture.h"
 #include "tests/test_util.h"
 
 namespace motionedit {
@@ -137,22 +138,9 @@ Gif DecodeGif(const std::string& path) {
   return gif;
 }
 
-class RenderTest : public ::testing::Test {
+class RenderTest : public testing::CliFixture {
  protected:
-  void SetUp() override {
-    dir_ = MakeTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
-  }
-  int Run(const std::string& args) {
-    return RunCommand(BinaryPath("motionedit") + " render " + args, &output_);
-  }
-  void ExpectOneLineError() {
-    EXPECT_THAT(output_, StartsWith("motionedit: error: "));
-    EXPECT_EQ(std::count(output_.begin(), output_.end(), '\n'), 1) << output_;
-  }
-  std::string Path(const std::string& name) const { return dir_ + "/" + name; }
-
-  std::string dir_;
-  std::string output_;
+  RenderTest() : CliFixture("render") {}
 };
 
 TEST_F(RenderTest, HelpDescribesRender) {
