@@ -1,6 +1,7 @@
 // The client library and the remote CLI subcommands (edit, info, health)
 // against the real server on loopback: every output format, exit codes,
 // one-line errors, cancellation and retry on UNAVAILABLE.
+#include <cmath>
 #include <fstream>
 #include <thread>
 
@@ -150,6 +151,28 @@ TEST_F(ClientTest, BenchReportsSaneFigures) {
   EXPECT_EQ(Cli("bench" + Server() + " --concurrency 2 --requests 2 --steps 5000", &out), 1) << out;
   EXPECT_THAT(out, HasSubstr("INVALID_ARGUMENT 2"));
   EXPECT_EQ(Cli("bench" + Server() + " --concurrency 2 --rate 3", &out), 2);
+}
+
+// What scripts/serve runs: the server with its default model (the bundled
+// assets/models/default, no --model) answers a real edit of a sample.
+TEST(BundledModelTest, DefaultServerAnswersARealEdit) {
+  const std::string model = std::string(MOTIONEDIT_SOURCE_DIR) + "/assets/models/default";
+  ASSERT_TRUE(std::ifstream(model + "/config.json").good()) << "no bundled model at " << model;
+  testing::ServerProcess server;
+  ASSERT_TRUE(server.Start({})) << server.log();
+  EXPECT_THAT(server.log(), HasSubstr("from " + model));
+  const std::string dir = testing::MakeTempDir("bundled");
+  std::string out;
+  ASSERT_EQ(testing::RunCommand(testing::BinaryPath("motionedit") + " edit --server " + server.address() + " --in " +
+                                    MOTIONEDIT_SOURCE_DIR + "/assets/samples/squat.npz --instruction 'squat deeper' --out " +
+                                    dir + "/squat_deeper.npz --sampler dpmpp2m --steps 10",
+                                &out),
+            0)
+      << out;
+  auto m = motion::ReadMotionFile(dir + "/squat_deeper.npz");
+  ASSERT_TRUE(m.ok()) << m.status();
+  EXPECT_EQ(m->num_frames, 120);
+  for (double v : m->poses) ASSERT_TRUE(std::isfinite(v));
 }
 
 v1::EditRequest WalkRequest(const std::string& path, const std::string& sampler, int steps) {
