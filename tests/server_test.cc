@@ -19,6 +19,7 @@
 #include "model/data/synth.h"
 #include "model/motion/features.h"
 #include "motionedit/v1/motionedit.grpc.pb.h"
+#include "nlohmann/json.hpp"
 #include "tests/server_test_process.h"
 #include "tests/test_util.h"
 #include "tests/tiny_checkpoint.h"
@@ -325,6 +326,35 @@ TEST_F(ServerTest, SlowReaderDoesNotStallTheBatch) {
   // were dropped while the slow reader's writes waited.
   EXPECT_LT(slow_events, 400);
   EXPECT_LT(fast_s, 5.0);
+}
+
+TEST_F(ServerTest, EngineFailureIsInternalAndTheServerKeepsServing) {
+  // A model whose output layer is NaN: every edit fails to decode in the engine.
+  const std::string dir = testing::WriteTinyCheckpoint(testing::MakeTempDir("nan_model") + "/ck", 128);
+  {
+    std::fstream f(dir + "/model.safetensors", std::ios::in | std::ios::out | std::ios::binary);
+    uint64_t n = 0;
+    f.read(reinterpret_cast<char*>(&n), 8);
+    std::string header(n, '\0');
+    f.read(header.data(), static_cast<std::streamsize>(n));
+    auto h = nlohmann::json::parse(header);
+    const uint64_t begin = h["out.weight"]["data_offsets"][0], end = h["out.weight"]["data_offsets"][1];
+    const float nan = NAN;
+    f.seekp(static_cast<std::streamoff>(8 + n + begin));
+    for (uint64_t i = begin; i < end; i += 4) f.write(reinterpret_cast<const char*>(&nan), 4);
+  }
+  ASSERT_TRUE(server_.Start({"--model=" + dir, "--max_frames=128"})) << server_.log();
+  stub_ = Stub(server_);
+  EditOutcome out = RunEdit(*stub_, Request("nan"));
+  EXPECT_EQ(out.status.error_code(), grpc::StatusCode::INTERNAL);
+  EXPECT_THAT(out.status.error_message(), HasSubstr("could not be decoded"));
+  // Still serving: model info, health, and the next request gets its own answer.
+  grpc::ClientContext ctx;
+  v1::ModelInfo info;
+  EXPECT_TRUE(stub_->GetModelInfo(&ctx, {}, &info).ok());
+  EXPECT_EQ(RunEdit(*stub_, Request("again")).status.error_code(), grpc::StatusCode::INTERNAL);
+  const std::string m = testing::ScrapeMetrics(server_.metrics_port());
+  EXPECT_EQ(testing::MetricValue(m, "motionedit_requests_total{status=\"INTERNAL\"}"), 2) << m;
 }
 
 TEST_F(ServerTest, FullQueueIsResourceExhausted) {

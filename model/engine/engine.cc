@@ -4,6 +4,7 @@
 #include <thread>
 
 #include "absl/strings/ascii.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "model/diffusion/guidance.h"
 #include "model/motion/kinematics.h"
@@ -264,11 +265,12 @@ std::vector<SlotEvent> Engine::Step() {
     if (s.request.preview_every > 0 && ev.step % s.request.preview_every == 0 && !s.sampler->done())
       ev.preview = ToFeatures(s.sampler->LastX0(), kModelFps);
     if (s.sampler->done()) {
-      EditResult result = Finish(s);
-      if (result.motion.num_frames == 0) {
-        ev.error = absl::InternalError("the edited motion could not be decoded");
+      absl::StatusOr<EditResult> result = Finish(s);
+      if (!result.ok()) {
+        ev.error = absl::InternalError(absl::StrCat("the edited motion could not be decoded: ",
+                                                    result.status().message()));
       } else {
-        ev.result = std::move(result);
+        ev.result = *std::move(result);
       }
       slots_.erase(s.id);
     }
@@ -277,13 +279,13 @@ std::vector<SlotEvent> Engine::Step() {
   return events;
 }
 
-EditResult Engine::Finish(Slot& s) {
+absl::StatusOr<EditResult> Engine::Finish(Slot& s) {
   EditResult r;
   r.id = s.request.id;
   r.steps = s.sampler->num_steps();
   r.features = ToFeatures(s.x, kModelFps);
   auto m = motion::DecodeFeatures(r.features, s.request.placement);
-  if (!m.ok()) return r;
+  if (!m.ok()) return m.status();
   r.motion = *m;
   auto joints = motion::ForwardKinematics(motion::Skeleton::Default(), r.motion);
   if (joints.ok()) r.joints = *joints;

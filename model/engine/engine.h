@@ -84,7 +84,7 @@ class Engine {
   struct Slot;
   Engine(nn::Checkpoint checkpoint, const EngineOptions& options, torch::Device device,
          std::shared_ptr<const diffusion::Schedule> schedule);
-  EditResult Finish(Slot& slot);
+  absl::StatusOr<EditResult> Finish(Slot& slot);
   motion::Features ToFeatures(const torch::Tensor& normalised, double fps) const;
 
   nn::Checkpoint checkpoint_;
