@@ -57,3 +57,10 @@ add_test(NAME FindPackageConsumer
   COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/find_package_consumer
           -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/find_package_consumer -P ${CMAKE_CURRENT_SOURCE_DIR}/find_package_consumer/run.cmake)
 set_tests_properties(FindPackageConsumer PROPERTIES TIMEOUT 600)
+
+# Deployment files (Dockerfile, deploy/): yamllint, promtool, dashboard and metric
+# names, the Dockerfile's package list; kustomize renders (skipped without kubectl).
+add_test(NAME DeployChecks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy_checks.sh static)
+add_test(NAME DeployKustomize COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy_checks.sh kustomize)
+set_tests_properties(DeployChecks DeployKustomize PROPERTIES TIMEOUT 120)
+set_tests_properties(DeployKustomize PROPERTIES SKIP_RETURN_CODE 77)
