@@ -40,7 +40,12 @@ absl::StatusOr<std::unique_ptr<Client>> Client::Create(const ClientOptions& opti
     if (!options.client_cert_pem.empty()) return absl::InvalidArgumentError("a client certificate needs TLS");
     creds = grpc::InsecureChannelCredentials();
   }
+  if (!options.load_balancing.empty() && options.load_balancing != "round_robin" &&
+      options.load_balancing != "pick_first")
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "load-balancing policy '%s' is not round_robin or pick_first", options.load_balancing));
   grpc::ChannelArguments args;
+  if (!options.load_balancing.empty()) args.SetLoadBalancingPolicyName(options.load_balancing);
   args.SetMaxReceiveMessageSize(options.max_message_bytes);
   args.SetMaxSendMessageSize(options.max_message_bytes);
   auto channel = grpc::CreateCustomChannel(options.target, creds, args);

@@ -37,6 +37,10 @@ struct ClientOptions {
   std::string client_cert_pem;  // TLS: optional client certificate + key
   std::string client_key_pem;
   std::string token;            // sent as "authorization: Bearer <token>"
+  // gRPC load-balancing policy: "" (gRPC's default, pick_first: one replica)
+  // or "round_robin" (with a target such as dns:///motionedit-headless:50051,
+  // calls spread over every resolved replica; docs/deploy.md).
+  std::string load_balancing;
   int max_attempts = 4;         // total tries on UNAVAILABLE
   double initial_backoff_s = 0.2;
   double max_backoff_s = 5.0;

@@ -86,6 +86,9 @@ TEST_F(ClientTest, InfoHealthAndErrors) {
   ASSERT_EQ(Cli("info --json" + Server(), &out), 0) << out;
   EXPECT_THAT(out, HasSubstr("\"architecture\": \"fusion\""));
   EXPECT_EQ(Cli("health" + Server(), &out), 0) << out;
+  EXPECT_EQ(Cli("health --lb round_robin --server dns:///" + server_.address(), &out), 0) << out;
+  EXPECT_EQ(Cli("health --lb random" + Server(), &out), 1) << out;
+  EXPECT_THAT(out, HasSubstr("'random' is not round_robin"));
   EXPECT_EQ(Cli("health --server 127.0.0.1:1 --timeout 2", &out), 1) << out;
   EXPECT_THAT(out, HasSubstr("UNAVAILABLE"));
   // Usage errors: exit 2, one line.

@@ -31,6 +31,7 @@ void AddConnectionFlags(FlagParser* p, ConnectionFlags* f) {
   p->AddString("token", &f->token);
   p->AddString("token-file", &f->token_file);
   p->AddDouble("timeout", &f->timeout_s);
+  p->AddString("lb", &f->lb);
 }
 
 absl::StatusOr<std::unique_ptr<client::Client>> Connect(const ConnectionFlags& f) {
@@ -52,6 +53,7 @@ absl::StatusOr<std::unique_ptr<client::Client>> Connect(const ConnectionFlags& f
     o.client_key_pem = *key;
   }
   o.token = f.token;
+  o.load_balancing = f.lb;
   if (!f.token_file.empty()) {
     auto t = ReadText(f.token_file, "the token file");
     if (!t.ok()) return t.status();

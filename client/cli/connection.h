@@ -16,7 +16,7 @@ namespace motionedit::cli {
 struct ConnectionFlags {
   std::string server = "127.0.0.1:50051";
   bool tls = false;
-  std::string ca, cert, key, token, token_file;
+  std::string ca, cert, key, token, token_file, lb;
   double timeout_s = 0;
 };
 
@@ -26,7 +26,9 @@ inline constexpr char kConnectionUsage[] =
     "  --tls               use TLS (--ca FILE: the CA bundle, default the system roots)\n"
     "  --cert FILE --key FILE  a client certificate for servers that verify clients\n"
     "  --token T | --token-file FILE  bearer token ($MOTIONEDIT_TOKEN)\n"
-    "  --timeout SECONDS   deadline of the call (default none)\n";
+    "  --timeout SECONDS   deadline of the call (default none)\n"
+    "  --lb round_robin    spread calls over every replica the target resolves to\n"
+    "                      (e.g. --server dns:///motionedit-headless:50051)\n";
 
 void AddConnectionFlags(FlagParser* parser, ConnectionFlags* flags);
 // Reads the files the flags name and makes the client; errors name the file.
