@@ -47,7 +47,7 @@ absl::StatusOr<std::shared_ptr<Job>> Scheduler::Enqueue(engine::EditRequest requ
   {
     std::lock_guard<std::mutex> l(mu_);
     if (draining_ || stopping_) return absl::UnavailableError("the server is draining; retry on another replica");
-    if (static_cast<int>(queue_.size()) >= options_.max_queue && options_.max_queue >= 0 &&
+    if (static_cast<int>(queue_.size()) >= options_.max_queue &&
         !(queue_.empty() && static_cast<int>(active_.size()) < options_.max_active))
       return absl::ResourceExhaustedError(absl::StrFormat(
           "the queue is full (%d waiting, %d active); retry later", queue_.size(), active_.size()));
@@ -148,7 +148,6 @@ void Scheduler::DropCancelled() {
       engine_->Cancel(it->first);
       it->second->Fail(absl::CancelledError("cancelled by the client (or its deadline)"));
       active_tokens_ -= Tokens(it->second->request());
-      progressed_.erase(it->second.get());
       it = active_.erase(it);
     } else {
       ++it;
@@ -167,10 +166,7 @@ void Scheduler::StepOnce() {
     auto it = active_.find(ev.slot);
     if (it == active_.end()) continue;
     std::shared_ptr<Job> job = it->second;
-    if (!progressed_[job.get()]) {
-      progressed_[job.get()] = true;
-      if (metrics_) metrics_->FirstProgress(Since(job->created()));
-    }
+    if (ev.step == 1 && metrics_) metrics_->FirstProgress(Since(job->created()));  // its first step done
     if (!ev.error.ok()) {
       job->Fail(ev.error);
     } else {
@@ -189,7 +185,6 @@ void Scheduler::StepOnce() {
     }
     if (!ev.error.ok() || ev.result) {
       active_tokens_ -= Tokens(job->request());
-      progressed_.erase(job.get());
       active_.erase(it);
     }
   }

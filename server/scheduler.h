@@ -80,7 +80,6 @@ class Scheduler {
   std::map<int64_t, std::shared_ptr<Job>> active_;  // engine slot -> job (engine thread; size under mu_)
   int64_t active_tokens_ = 0;
   bool batch_open_ = true;  // request policy: may the current batch still take jobs?
-  std::map<const Job*, bool> progressed_;
   std::thread thread_;
 };
 

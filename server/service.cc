@@ -31,11 +31,7 @@ class EditReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
 
   // Called once, before the reactor is returned to gRPC.
   void Start() {
-    std::shared_ptr<Hook> hook = hook_;
-    job_->SetNotify([hook] {
-      std::lock_guard<std::recursive_mutex> l(hook->mu);
-      if (hook->reactor) hook->reactor->Pump();
-    });
+    job_->SetNotify([hook = hook_] { Notify(hook); });
   }
 
   void OnWriteDone(bool ok) override {
@@ -44,7 +40,7 @@ class EditReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
       writing_ = false;
       if (!ok) broken_ = true;  // the client is gone; OnCancel follows
     }
-    Notify();
+    Notify(hook_);
   }
 
   void OnCancel() override {
@@ -53,7 +49,7 @@ class EditReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
       std::lock_guard<std::mutex> l(mu_);
       broken_ = true;
     }
-    Notify();
+    Notify(hook_);
   }
 
   void OnDone() override {
@@ -66,8 +62,9 @@ class EditReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
   }
 
  private:
-  void Notify() {
-    std::shared_ptr<Hook> hook = hook_;
+  // Pumps the reactor behind `hook` unless OnDone has cleared it. Takes the
+  // hook by value so it outlives a reactor deleted during the pump.
+  static void Notify(std::shared_ptr<Hook> hook) {
     std::lock_guard<std::recursive_mutex> l(hook->mu);
     if (hook->reactor) hook->reactor->Pump();
   }

@@ -14,15 +14,12 @@
 #include <torch/torch.h>
 
 #include "model/data/dataset.h"
-#include "model/data/stats.h"
 #include "model/data/synth.h"
 #include "model/eval/alignment.h"
 #include "model/eval/embedder.h"
 #include "model/eval/evaluate.h"
 #include "model/eval/metrics.h"
-#include "model/motion/kinematics.h"
 #include "model/nn/checkpoint.h"
-#include "model/text/learned_text_encoder.h"
 #include "model/text/word_vectors.h"
 #include "nlohmann/json.hpp"
 #include "tests/test_util.h"

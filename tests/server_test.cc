@@ -255,8 +255,7 @@ TEST_F(ServerTest, ConcurrentEditsShareBatchesAndAreCounted) {
 TEST_F(ServerTest, ShortRequestFinishesWhileLongOnesRun) {
   StartServer();
   std::vector<std::thread> longs;
-  std::atomic<int> long_done{0}, short_done_first{0};
-  std::atomic<bool> short_done{false};
+  std::atomic<int> long_done{0};
   for (int i = 0; i < 2; ++i)
     longs.emplace_back([&, i] {
       auto stub = Stub(server_);
@@ -361,11 +360,15 @@ TEST_F(ServerTest, FullQueueIsResourceExhausted) {
   StartServer({"--max_active=1", "--max_queue=1"});
   std::vector<std::thread> threads;
   std::vector<grpc::StatusCode> codes(5);
-  for (int i = 0; i < 5; ++i)
+  for (int i = 0; i < 5; ++i) {
     threads.emplace_back([&, i] {
       auto stub = Stub(server_);
       codes[i] = RunEdit(*stub, Request("q" + std::to_string(i), "ddpm", 300)).status.error_code();
     });
+    // The first edit takes the one slot before the others arrive (else two
+    // arrivals can both find it still queued, and only one fits).
+    if (i == 0) std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  }
   for (auto& t : threads) t.join();
   const int exhausted = std::count(codes.begin(), codes.end(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   const int ok = std::count(codes.begin(), codes.end(), grpc::StatusCode::OK);
