@@ -48,6 +48,13 @@ absl::StatusOr<std::unique_ptr<Client>> Client::Create(const ClientOptions& opti
   if (!options.load_balancing.empty()) args.SetLoadBalancingPolicyName(options.load_balancing);
   args.SetMaxReceiveMessageSize(options.max_message_bytes);
   args.SetMaxSendMessageSize(options.max_message_bytes);
+  // The channel's own reconnect backoff (gRPC's default grows to 120 s) must
+  // not outlast ours: a retry after the server came back would otherwise fail
+  // at once on a channel still waiting out its reconnect timer.
+  const auto ms = [](double s) { return static_cast<int>(std::max(1.0, s * 1000)); };
+  args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, ms(options.initial_backoff_s));
+  args.SetInt(GRPC_ARG_MIN_RECONNECT_BACKOFF_MS, ms(options.initial_backoff_s));
+  args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, ms(options.max_backoff_s));
   auto channel = grpc::CreateCustomChannel(options.target, creds, args);
   return std::unique_ptr<Client>(new Client(options, std::move(channel)));
 }

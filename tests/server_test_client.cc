@@ -223,8 +223,9 @@ TEST_F(ClientTest, LibraryCallbacksAsyncCancelAndRetry) {
   testing::ServerProcess late;
   client::ClientOptions lo;
   lo.target = "127.0.0.1:" + std::to_string(testing::FreeTcpPort());
-  lo.max_attempts = 8;
+  lo.max_attempts = 100;  // ~100 s of 1 s retries: a loaded CI machine can take long to start a server
   lo.initial_backoff_s = 0.3;
+  lo.max_backoff_s = 1.0;
   auto lc = client::Client::Create(lo);
   auto waiting = (*lc)->EditAsync(WalkRequest(walk_, "ddim", 2));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));

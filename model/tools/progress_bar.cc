@@ -14,6 +14,11 @@ ProgressBar::ProgressBar(std::string label, bool enabled)
 
 ProgressBar::~ProgressBar() { Finish(); }
 
+void ProgressBar::StartAt(int64_t done) {
+  start_ = std::chrono::steady_clock::now();
+  start_done_ = done;
+}
+
 void ProgressBar::Update(int64_t done, int64_t total, const std::string& extra) {
   if (!enabled_ || finished_) return;
   last_done_ = done;
@@ -25,7 +30,7 @@ void ProgressBar::Update(int64_t done, int64_t total, const std::string& extra) 
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   // No rate (and no ETA) before half a second: a first update a few
   // microseconds after the start would claim millions per second.
-  const double rate = elapsed >= 0.5 ? done / elapsed : 0;
+  const double rate = elapsed >= 0.5 ? (done - start_done_) / elapsed : 0;
   const double eta = rate > 0 ? (total - done) / rate : 0;
   constexpr int kWidth = 30;
   const int filled = total > 0 ? static_cast<int>(kWidth * done / total) : 0;

@@ -17,13 +17,16 @@ class ProgressBar {
   ~ProgressBar();
   // `extra` is appended (e.g. loss terms).
   void Update(int64_t done, int64_t total, const std::string& extra = "");
+  // Work resumed at `done`: rate and ETA count only what is done from now on
+  // (a resumed run would otherwise claim its earlier steps were instant).
+  void StartAt(int64_t done);
   void Finish();
 
  private:
   std::string label_;
   bool enabled_, tty_, finished_ = false;
   std::chrono::steady_clock::time_point start_, last_;
-  int64_t last_done_ = 0, last_total_ = 0;
+  int64_t last_done_ = 0, last_total_ = 0, start_done_ = 0;
 };
 
 }  // namespace motionedit::tools

@@ -79,6 +79,7 @@ int RunTrainCommand(const std::vector<std::string>& args) {
     std::fprintf(stderr, "motionedit-train train: error: %s\n", std::string(trainer.status().message()).c_str());
     return 1;
   }
+  bar.StartAt((*trainer)->step());  // after loading, from the resumed step
   if ((*trainer)->step() > 0)
     std::fprintf(stderr, "motionedit-train train: resuming at step %lld\n",
                  static_cast<long long>((*trainer)->step()));
