@@ -248,6 +248,21 @@ TEST_F(EvaluateTest, ReferenceRowsAndAModelRow) {
   EXPECT_LE(*m.joint_auc, 1.0);
   EXPECT_EQ(m.g2t_all.queries, test_count_);
   EXPECT_GT(m.seconds, 0.0);
+  // Per-triplet distances: ground truth 0, identity > 0 on the changed joints,
+  // and the model's success rate is the share of triplets it brings closer.
+  ASSERT_EQ(r->sample_ids.size(), static_cast<size_t>(test_count_));
+  ASSERT_EQ(m.changed_cm.size(), r->sample_ids.size());
+  ASSERT_EQ(m.kept_cm.size(), r->sample_ids.size());
+  int closer = 0, with_changed = 0;
+  for (size_t i = 0; i < r->sample_ids.size(); ++i) {
+    if (id.changed_cm[i] < 0) continue;
+    ++with_changed;
+    EXPECT_EQ(gt.changed_cm[i], 0.0);
+    EXPECT_GT(id.changed_cm[i], 0.0) << r->sample_ids[i];
+    closer += m.changed_cm[i] < id.changed_cm[i];
+  }
+  EXPECT_EQ(with_changed, m.edit_success_n);
+  EXPECT_NEAR(m.edit_success, 100.0 * closer / with_changed, 1e-9);
   // JSON and Markdown carry every row.
   auto j = nlohmann::json::parse(ReportToJson(*r));
   EXPECT_EQ(j["format"], "motionedit-eval/1");
@@ -255,10 +270,30 @@ TEST_F(EvaluateTest, ReferenceRowsAndAModelRow) {
   EXPECT_EQ(j["rows"][2]["sampling"], "dpmpp2m-3");
   EXPECT_TRUE(j["rows"][2]["joint_auc"].is_number());
   EXPECT_TRUE(j["rows"][0]["joint_auc"].is_null());
+  EXPECT_EQ(j["rows"][2]["changed_cm"].size(), r->sample_ids.size());
+  ASSERT_EQ(j["triplets"].size(), r->sample_ids.size());
+  EXPECT_EQ(j["triplets"][0]["id"], r->sample_ids[0]);
   const std::string md = ReportToMarkdown(*r);
   EXPECT_THAT(md, HasSubstr("| ground truth | 100.0 |"));
   EXPECT_THAT(md, HasSubstr("(dpmpp2m-3)"));
   EXPECT_THAT(md, HasSubstr("kinematic-dct-v1"));
+}
+
+TEST(ParseSamplingsTest, GuidanceScalesAreOptional) {
+  auto s = ParseSamplings("ddpm-300,dpmpp2m-20@2:1,ddim-5@0.5:0");
+  ASSERT_TRUE(s.ok()) << s.status();
+  ASSERT_EQ(s->size(), 3u);
+  EXPECT_EQ((*s)[0].guidance_text, -1);  // the model's default
+  EXPECT_EQ((*s)[0].Name(), "ddpm-300");
+  EXPECT_EQ((*s)[1].sampler, "dpmpp2m");
+  EXPECT_EQ((*s)[1].steps, 20);
+  EXPECT_EQ((*s)[1].guidance_text, 2.0);
+  EXPECT_EQ((*s)[1].guidance_motion, 1.0);
+  EXPECT_EQ((*s)[1].Name(), "dpmpp2m-20@2:1");
+  EXPECT_EQ((*s)[2].guidance_text, 0.5);
+  EXPECT_EQ((*s)[2].Name(), "ddim-5@0.5:0");
+  for (const char* bad : {"ddpm-10@", "ddpm-10@2", "ddpm-10@a:1", "ddpm-10@-1:1", "ddpm-10@1:200", "ddpm-10@1:1:1"})
+    EXPECT_THAT(std::string(ParseSamplings(bad).status().message()), HasSubstr(std::string("'") + bad + "'")) << bad;
 }
 
 TEST_F(EvaluateTest, ErrorsNameTheProblem) {

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -231,6 +232,54 @@ TEST(TrainerTest, CheckpointEveryKIsLoadable) {
   o.out_dir = out;
   o.text_encoder = Text();
   EXPECT_FALSE(Trainer::Create(c, o).ok());
+}
+
+// One epoch of batches: each item's length, batch by batch.
+std::vector<std::vector<int64_t>> EpochLengths(Trainer& t) {
+  std::vector<std::vector<int64_t>> out;
+  while (t.epoch() == 0) {
+    auto b = t.NextBatch();
+    EXPECT_TRUE(b.ok()) << b.status();
+    if (!b.ok()) break;
+    torch::Tensor len = torch::maximum(b->source_mask.sum(1), b->target_mask.sum(1));
+    out.emplace_back(len.data_ptr<int64_t>(), len.data_ptr<int64_t>() + len.numel());
+  }
+  return out;
+}
+
+TEST(TrainerTest, LengthBucketsCutPaddingAndKeepEverySample) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-buckets", &frames);
+  const std::string root = testing::MakeTempDir("train-buckets-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.batch_size = 3;
+  auto plain = MakeTrainer(c, root + "/plain");
+  c.bucket_by_length = true;
+  auto bucketed = MakeTrainer(c, root + "/bucketed");
+  ASSERT_TRUE(plain && bucketed);
+  const auto a = EpochLengths(*plain), b = EpochLengths(*bucketed);
+  std::vector<int64_t> all_a, all_b;
+  int64_t padded_a = 0, padded_b = 0;
+  for (const auto& v : a) all_a.insert(all_a.end(), v.begin(), v.end()), padded_a += *std::max_element(v.begin(), v.end()) * v.size();
+  for (const auto& v : b) all_b.insert(all_b.end(), v.begin(), v.end()), padded_b += *std::max_element(v.begin(), v.end()) * v.size();
+  // The bucketed epoch holds exactly the training samples once (the plain
+  // one's last batch may borrow from the next epoch), in whole batches with a
+  // smaller last one, and no two batches' length ranges interleave (the whole
+  // epoch fits one window here).
+  std::sort(all_b.begin(), all_b.end());
+  std::vector<int64_t> first_epoch(all_a.begin(), all_a.begin() + all_b.size());
+  std::sort(first_epoch.begin(), first_epoch.end());
+  EXPECT_EQ(all_b, first_epoch);
+  for (size_t i = 0; i + 1 < b.size(); ++i) EXPECT_EQ(b[i].size(), 3u);
+  EXPECT_LE(b.back().size(), 3u);
+  for (size_t i = 0; i < b.size(); ++i)
+    for (size_t j = 0; j < b.size(); ++j)
+      if (i != j && *std::min_element(b[i].begin(), b[i].end()) < *std::min_element(b[j].begin(), b[j].end()))
+        EXPECT_LE(*std::max_element(b[i].begin(), b[i].end()), *std::min_element(b[j].begin(), b[j].end()));
+  EXPECT_LT(padded_b, padded_a);
+  // The order is a function of seed and epoch: a second trainer repeats it.
+  auto again = MakeTrainer(c, root + "/again");
+  EXPECT_EQ(EpochLengths(*again), b);
 }
 
 TEST(TrainerTest, EmaWarmsUp) {

@@ -53,10 +53,13 @@ absl::StatusOr<MetricRow> Score(const std::vector<Sample>& samples, const std::v
   int held = 0, held_n = 0, seen = 0, seen_n = 0;
   std::vector<double> scores;
   std::vector<int> labels;
+  row.changed_cm.assign(samples.size(), -1);
+  row.kept_cm.assign(samples.size(), -1);
   for (size_t i = 0; i < samples.size(); ++i) {
     const Sample& s = samples[i];
     if (s.has_changed) {
       const double d = AlignedJointDistance(gen_joints[i], s.target, s.changed, options.band);
+      row.changed_cm[i] = 100.0 * d;
       const bool ok = d < s.source_distance;
       row.edit_success += ok;
       ++row.edit_success_n;
@@ -66,7 +69,9 @@ absl::StatusOr<MetricRow> Score(const std::vector<Sample>& samples, const std::v
       else seen += ok, ++seen_n;
     }
     if (s.has_kept) {
-      pres += AlignedJointDistance(gen_joints[i], s.target, s.kept, options.band);
+      const double d = AlignedJointDistance(gen_joints[i], s.target, s.kept, options.band);
+      row.kept_cm[i] = 100.0 * d;
+      pres += d;
       ++row.preservation_n;
     }
     if (!joint_change.empty() && joint_change[i].size() == motion::kNumJoints - 1 && s.triplet.has_labels) {
@@ -105,6 +110,8 @@ absl::Status Generate(engine::Engine& eng, const std::vector<Sample>& samples, c
       r.target_frames = t.target.num_frames;  // the protocol generates at the target's length
       r.sampler = sampling.sampler;
       r.steps = sampling.steps;
+      r.guidance_text = sampling.guidance_text;
+      r.guidance_motion = sampling.guidance_motion;
       r.seed = options.seed * 1000003ULL + next;
       auto slot = eng.Add(r);
       if (!slot.ok())
@@ -131,19 +138,35 @@ json ScoresJson(const RetrievalScores& s) {
 
 }  // namespace
 
-std::string Sampling::Name() const { return absl::StrFormat("%s-%d", sampler, steps); }
+std::string Sampling::Name() const {
+  std::string name = absl::StrFormat("%s-%d", sampler, steps);
+  if (guidance_text >= 0) absl::StrAppendFormat(&name, "@%g:%g", guidance_text, guidance_motion);
+  return name;
+}
 
 absl::StatusOr<std::vector<Sampling>> ParseSamplings(const std::string& list) {
   std::vector<Sampling> out;
   for (absl::string_view item : absl::StrSplit(list, ',', absl::SkipEmpty())) {
-    std::vector<std::string> parts = absl::StrSplit(item, '-');
+    const auto bad = [&] {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "bad sampling '%s' (expected SAMPLER-STEPS[@TEXT:MOTION] with SAMPLER ddpm, ddim or dpmpp2m and "
+          "guidance scales in [0, 100], e.g. ddpm-300 or dpmpp2m-20@2:1)",
+          std::string(item)));
+    };
+    std::vector<absl::string_view> at = absl::StrSplit(item, absl::MaxSplits('@', 1));
+    std::vector<std::string> parts = absl::StrSplit(at[0], '-');
     Sampling s;
     if (parts.size() != 2 || !absl::SimpleAtoi(parts[1], &s.steps) || s.steps < 1 ||
         (parts[0] != "ddpm" && parts[0] != "ddim" && parts[0] != "dpmpp2m"))
-      return absl::InvalidArgumentError(absl::StrFormat(
-          "bad sampling '%s' (expected SAMPLER-STEPS with SAMPLER ddpm, ddim or dpmpp2m, e.g. ddpm-300)",
-          std::string(item)));
+      return bad();
     s.sampler = parts[0];
+    if (at.size() == 2) {
+      std::vector<std::string> g = absl::StrSplit(at[1], ':');
+      if (g.size() != 2 || !absl::SimpleAtod(g[0], &s.guidance_text) || !absl::SimpleAtod(g[1], &s.guidance_motion))
+        return bad();
+      for (double v : {s.guidance_text, s.guidance_motion})
+        if (!(v >= 0 && v <= 100)) return bad();
+    }
     out.push_back(s);
   }
   if (out.empty()) return absl::InvalidArgumentError("no sampling settings given");
@@ -197,6 +220,11 @@ absl::StatusOr<EvalReport> Evaluate(const std::vector<std::string>& model_dirs, 
   report.split = options.split;
   report.embedder = embedder->name();
   report.samples = static_cast<int>(samples.size());
+  for (const Sample& s : samples) {
+    report.sample_ids.push_back(s.triplet.info.id);
+    report.sample_families.push_back(s.triplet.info.family);
+    report.sample_instructions.push_back(s.triplet.info.instruction);
+  }
   report.options = options;
   // Reference rows: generated = target, generated = source.
   for (int ref = 0; ref < 2; ++ref) {
@@ -263,6 +291,8 @@ std::string ReportToJson(const EvalReport& r) {
               {"success_by_family", m.success_by_family}, {"success_held_out_phrasing", m.success_held_out},
               {"success_seen_phrasing", m.success_seen}, {"seconds", m.seconds}};
     j["joint_auc"] = m.joint_auc ? json(*m.joint_auc) : json(nullptr);
+    j["changed_cm"] = m.changed_cm;
+    j["kept_cm"] = m.kept_cm;
     rows.push_back(j);
   }
   std::vector<std::string> samplings;
@@ -271,6 +301,10 @@ std::string ReportToJson(const EvalReport& r) {
               {"samples", r.samples}, {"embedder", r.embedder}, {"samplings", samplings},
               {"retrieval_batch", r.options.retrieval_batch}, {"seed", r.options.seed},
               {"alignment_band_frames", r.options.band}, {"rows", rows}};
+  json per = json::array();
+  for (size_t i = 0; i < r.sample_ids.size(); ++i)
+    per.push_back({{"id", r.sample_ids[i]}, {"family", r.sample_families[i]}, {"instruction", r.sample_instructions[i]}});
+  out["triplets"] = per;
   return out.dump(2);
 }
 

@@ -28,9 +28,12 @@ namespace motionedit::eval {
 struct Sampling {
   std::string sampler = "dpmpp2m";
   int steps = 20;
-  std::string Name() const;  // "dpmpp2m-20"
+  double guidance_text = -1;    // < 0: the model's default
+  double guidance_motion = -1;  // < 0: the model's default
+  std::string Name() const;  // "dpmpp2m-20", or "dpmpp2m-20@2:1" with guidance scales
 };
-// "ddpm-300,dpmpp2m-20" -> settings; errors name the bad item.
+// "ddpm-300,dpmpp2m-20,dpmpp2m-20@2:1" -> settings (SAMPLER-STEPS, optionally
+// @TEXT:MOTION guidance scales); errors name the bad item.
 absl::StatusOr<std::vector<Sampling>> ParseSamplings(const std::string& list);
 
 struct EvalOptions {
@@ -61,6 +64,9 @@ struct MetricRow {
   std::map<std::string, double> success_by_family;  // %
   double success_held_out = 0, success_seen = 0;    // % by phrasing kind
   double seconds = 0;  // generation wall time
+  // Per triplet of the report's sample_ids (same order): aligned distance to
+  // the target on the changed joints and on the kept ones, cm (-1 = none).
+  std::vector<double> changed_cm, kept_cm;
 };
 
 struct EvalReport {
@@ -68,6 +74,7 @@ struct EvalReport {
   int samples = 0;
   EvalOptions options;
   std::vector<MetricRow> rows;
+  std::vector<std::string> sample_ids, sample_families, sample_instructions;  // the evaluated triplets
 };
 
 // model_dirs: checkpoint folders (nn::LoadCheckpoint). The embedder defaults to

@@ -22,13 +22,13 @@ ABSL_DECLARE_FLAG(uint64_t, seed);
 
 ABSL_FLAG(std::string, model, "", "eval: checkpoint folder(s), comma-separated");
 ABSL_FLAG(int, limit, 0, "eval: evaluate the first N samples of the split (0 = all)");
-ABSL_FLAG(std::string, sampling, "dpmpp2m-20", "eval: sampler settings, e.g. ddpm-300,dpmpp2m-20");
+ABSL_FLAG(std::string, sampling, "dpmpp2m-20", "eval: sampler settings SAMPLER-STEPS[@TEXT:MOTION guidance], e.g. ddpm-300,dpmpp2m-20@2:1");
 ABSL_FLAG(int, max_slots, 32, "eval: edits denoised together");
 
 namespace motionedit::tools {
 
 const char kEvalUsage[] =
-    "  eval --model DIR[,DIR...] --dataset DIR [--split test] [--limit N] [--sampling ddpm-300,dpmpp2m-20]\n"
+    "  eval --model DIR[,DIR...] --dataset DIR [--split test] [--limit N] [--sampling ddpm-300,dpmpp2m-20@2:1]\n"
     "       [--seed S] [--out DIR] [--device cpu|cuda] [--threads N] [--max_slots K]\n"
     "      evaluate models against ground truth and identity (docs/evaluation.md)\n";
 

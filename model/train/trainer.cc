@@ -147,6 +147,8 @@ absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const
         c.drop_text = v.get<double>();
       } else if (k == "drop_both") {
         c.drop_both = v.get<double>();
+      } else if (k == "bucket_by_length") {
+        c.bucket_by_length = v.get<bool>();
       } else {
         return absl::InvalidArgumentError(absl::StrFormat("training config: unknown key '%s'", k));
       }
@@ -197,6 +199,7 @@ std::string TrainConfigToJson(const TrainConfig& c) {
   j["drop_source"] = c.drop_source;
   j["drop_text"] = c.drop_text;
   j["drop_both"] = c.drop_both;
+  j["bucket_by_length"] = c.bucket_by_length;
   return j.dump(2);
 }
 
@@ -306,7 +309,24 @@ std::vector<size_t> Trainer::EpochOrder(int64_t epoch) const {
     const size_t j = static_cast<size_t>(rng() % i);
     std::swap(order[i - 1], order[j]);
   }
-  return order;
+  if (!config_.bucket_by_length) return order;
+  const size_t b = static_cast<size_t>(config_.batch_size), window = b * kBucketWindow;
+  auto length = [this](size_t i) {
+    const data::SampleInfo& info = dataset_->info(i);
+    return std::max(info.source_frames, info.target_frames);
+  };
+  for (size_t start = 0; start < order.size(); start += window)
+    std::stable_sort(order.begin() + start, order.begin() + std::min(order.size(), start + window),
+                     [&](size_t a, size_t c) { return length(a) < length(c); });
+  const size_t full = order.size() / b;  // whole batches; a smaller remainder stays last
+  std::vector<size_t> batches(full);
+  for (size_t i = 0; i < full; ++i) batches[i] = i;
+  for (size_t i = full; i > 1; --i) std::swap(batches[i - 1], batches[static_cast<size_t>(rng() % i)]);
+  std::vector<size_t> bucketed;
+  bucketed.reserve(order.size());
+  for (size_t k : batches) bucketed.insert(bucketed.end(), order.begin() + k * b, order.begin() + (k + 1) * b);
+  bucketed.insert(bucketed.end(), order.begin() + full * b, order.end());
+  return bucketed;
 }
 
 absl::StatusOr<data::Batch> Trainer::NextBatch() {
@@ -314,6 +334,7 @@ absl::StatusOr<data::Batch> Trainer::NextBatch() {
   items.reserve(config_.batch_size);
   while (static_cast<int>(items.size()) < config_.batch_size) {
     if (position_ >= static_cast<int64_t>(order_.size())) {
+      if (config_.bucket_by_length && !items.empty()) break;  // the epoch's last, smaller batch
       ++epoch_;
       position_ = 0;
       order_ = EpochOrder(epoch_);
@@ -556,6 +577,11 @@ absl::Status Trainer::Restore() {
     position_ = st.at("position").get<int64_t>();
     elapsed_before_ = st.value("elapsed_s", 0.0);
     order_ = EpochOrder(epoch_);
+    // A run that turned bucketing on part-way through an epoch re-aligns to
+    // the next batch boundary (skipping fewer than batch_size samples once).
+    if (config_.bucket_by_length && position_ % config_.batch_size != 0)
+      position_ = std::min<int64_t>(static_cast<int64_t>(order_.size()),
+                                    (position_ / config_.batch_size + 1) * config_.batch_size);
     saved_step_ = step_;
     torch::serialize::InputArchive params;
     params.load_from((dir / "params.pt").string());

@@ -47,7 +47,13 @@ struct TrainConfig {
   int threads = 0;            // LibTorch intra-op threads; 0 = automatic (1 on the CPU)
   std::string device = "cpu"; // "cpu" or "cuda"
   double drop_source = 0.05, drop_text = 0.05, drop_both = 0.15;
+  // Length-bucketed batches: each epoch's shuffled order is cut into windows
+  // of kBucketWindow batches, each window sorted by length and cut into
+  // batches, and the batches shuffled; batches never cross an epoch (the
+  // last may be smaller). Less padding, same samples per epoch.
+  bool bucket_by_length = false;
 };
+inline constexpr int kBucketWindow = 16;
 
 // Parses the JSON text; relative "dataset" paths are resolved against base_dir
 // (when not empty). Unknown keys are an error naming the key.
