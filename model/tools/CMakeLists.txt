@@ -5,7 +5,7 @@ add_executable(motionedit-train train_main.cc data_command.cc)
 target_link_libraries(motionedit-train PRIVATE motionedit_data motionedit_tools_util
   absl::flags absl::flags_parse absl::flags_usage nlohmann_json::nlohmann_json)
 if(MOTIONEDIT_WITH_TORCH)
-  target_sources(motionedit-train PRIVATE train_command.cc text_command.cc eval_command.cc)
+  target_sources(motionedit-train PRIVATE train_command.cc text_command.cc eval_command.cc probe_command.cc)
   target_link_libraries(motionedit-train PRIVATE motionedit_model absl::str_format)
   target_compile_definitions(motionedit-train PRIVATE MOTIONEDIT_WITH_TORCH=1)
 endif()

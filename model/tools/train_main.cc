@@ -11,6 +11,7 @@
 #include "model/tools/data_command.h"
 #ifdef MOTIONEDIT_WITH_TORCH
 #include "model/tools/eval_command.h"
+#include "model/tools/probe_command.h"
 #include "model/tools/text_command.h"
 #include "model/tools/train_command.h"
 #endif
@@ -25,6 +26,7 @@ std::string UsageText() {
   std::string u = std::string(kUsage) + motionedit::tools::kDataUsage;
 #ifdef MOTIONEDIT_WITH_TORCH
   u += motionedit::tools::kEvalUsage;
+  u += motionedit::tools::kProbeUsage;
   u += motionedit::tools::kTextUsage;
   u += motionedit::tools::kTrainUsage;
 #endif
@@ -52,6 +54,7 @@ int main(int argc, char** argv) {
 #ifdef MOTIONEDIT_WITH_TORCH
   if (args[0] == "train") return motionedit::tools::RunTrainCommand({args.begin() + 1, args.end()});
   if (args[0] == "eval") return motionedit::tools::RunEvalCommand({args.begin() + 1, args.end()});
+  if (args[0] == "probe") return motionedit::tools::RunProbeCommand({args.begin() + 1, args.end()});
   if (args[0] == "text") return motionedit::tools::RunTextCommand({args.begin() + 1, args.end()});
 #endif
   std::fprintf(stderr, "motionedit-train: error: unknown command '%s'\n", args[0].c_str());
