@@ -405,8 +405,29 @@ TEST(StatsTest, ConstantDimensionsPassThroughAndSmallOnesAreFloored) {
     EXPECT_EQ(st->raw_std[motion::kJointPosOffset + k], 0.0);
     EXPECT_EQ(st->std[motion::kJointPosOffset + k], 1.0);
   }
-  for (int d = 0; d < motion::kFeatureDims; ++d) EXPECT_GE(st->std[d], kMinStd);
-  // Normalise then denormalise restores the features.
+  // Floors: the dimensions decoding integrates (translation delta, heading
+  // change) at kMinIntegratedStd, the others at kMinStd.
+  for (int d = 0; d < motion::kFeatureDims; ++d) {
+    const bool integrated = d < 3 || (d >= motion::kHeadingDeltaOffset && d < motion::kHeadingDeltaOffset + 6);
+    EXPECT_GE(st->std[d], integrated ? kMinIntegratedStd : kMinStd) << d;
+  }
+  // Frame 0's translation slot (0, 0, root height) has its own statistics:
+  // mean height about a standing pelvis, and the per-frame deltas of [0:3]
+  // are measured without it (their mean is a step, not a height).
+  ASSERT_TRUE(st->first_frame);
+  EXPECT_EQ(st->first_mean[0], 0.0);
+  EXPECT_EQ(st->first_std[0], 1.0);  // constant: passed through
+  EXPECT_GT(st->first_mean[2], 0.5);
+  EXPECT_LT(st->first_mean[2], 1.5);
+  EXPECT_LT(std::abs(st->mean[2]), 0.01);
+  EXPECT_LT(st->std[2], 0.05);
+  // Normalise then denormalise restores the features; frame 0's height
+  // normalises to a value of order 1, not hundreds of standard deviations.
+  {
+    motion::Features g = (*all)[0].source;
+    st->Normalise(&g);
+    EXPECT_LT(std::abs(g.Frame(0)[2]), 10.0);
+  }
   motion::Features f = (*all)[0].source;
   st->Normalise(&f);
   st->Denormalise(&f);
@@ -417,6 +438,22 @@ TEST(StatsTest, ConstantDimensionsPassThroughAndSmallOnesAreFloored) {
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back->mean, st->mean);
   EXPECT_EQ(back->frames, st->frames);
+  EXPECT_TRUE(back->first_frame);
+  EXPECT_EQ(back->first_mean, st->first_mean);
+  EXPECT_EQ(back->first_std, st->first_std);
+  // A first-version file (no first-frame tensors) normalises frame 0 like the rest.
+  motion::TensorMap v1 = FeatureStatsTensors(*st);
+  v1.erase("first_mean");
+  v1.erase("first_std");
+  ASSERT_TRUE(motion::WriteSafeTensors(dir + "/v1.safetensors", v1, {}).ok());
+  auto old = ReadFeatureStats(dir + "/v1.safetensors");
+  ASSERT_TRUE(old.ok()) << old.status();
+  EXPECT_FALSE(old->first_frame);
+  EXPECT_EQ(old->Mean(0, 2), old->mean[2]);
+  v1.erase("std");
+  v1["first_mean"] = FeatureStatsTensors(*st)["first_mean"];
+  ASSERT_TRUE(motion::WriteSafeTensors(dir + "/bad.safetensors", v1, {}).ok());
+  EXPECT_FALSE(ReadFeatureStats(dir + "/bad.safetensors").ok());
 }
 
 TEST(DataToolTest, SynthInspectStatsFromTheCommandLine) {

@@ -168,8 +168,21 @@ TEST_P(BatchingTest, SameResultAloneOrBatchedWithOthers) {
 
 INSTANTIATE_TEST_SUITE_P(Predictions, BatchingTest, ::testing::Values("x0", "epsilon"));
 
-TEST(EngineTest, LocksKeepJointsAndFramesEqualToTheSource) {
-  auto e = MakeEngine();
+class LockTest : public ::testing::TestWithParam<bool> {};
+
+// With first-frame statistics (frame 0's translation slot normalised on its
+// own) and without: locked values come back exactly, so normalising and
+// de-normalising agree on every frame.
+TEST_P(LockTest, LocksKeepJointsAndFramesEqualToTheSource) {
+  nn::Checkpoint ck = TinyCheckpoint("fusion");
+  if (GetParam()) {
+    ck.stats.first_frame = true;
+    ck.stats.first_mean = {0.0, 0.0, 0.9};
+    ck.stats.first_std = {1.0, 1.0, 0.05};
+  }
+  auto created = Engine::Create(std::move(ck), {});
+  ASSERT_TRUE(created.ok()) << created.status();
+  auto& e = *created;
   EditRequest r = Request(4, "ddim", 6);
   const int elbow = *motion::JointIndex("left_elbow");
   r.locked_joints = {elbow, 0};
@@ -194,6 +207,8 @@ TEST(EngineTest, LocksKeepJointsAndFramesEqualToTheSource) {
   EXPECT_LT(locked, 1e-5);
   EXPECT_GT(free, 1e-3);
 }
+
+INSTANTIATE_TEST_SUITE_P(Statistics, LockTest, ::testing::Values(false, true));
 
 TEST(EngineTest, LowStrengthStaysNearTheSource) {
   auto distance = [](double strength) {

@@ -12,44 +12,63 @@ using motion::kFeatureDims;
 void FeatureStats::Normalise(motion::Features* f) const {
   for (int i = 0; i < f->num_frames; ++i) {
     float* row = f->Frame(i);
-    for (int d = 0; d < kFeatureDims; ++d) row[d] = static_cast<float>((row[d] - mean[d]) / std[d]);
+    for (int d = 0; d < kFeatureDims; ++d) row[d] = static_cast<float>((row[d] - Mean(i, d)) / Std(i, d));
   }
 }
 
 void FeatureStats::Denormalise(motion::Features* f) const {
   for (int i = 0; i < f->num_frames; ++i) {
     float* row = f->Frame(i);
-    for (int d = 0; d < kFeatureDims; ++d) row[d] = static_cast<float>(row[d] * std[d] + mean[d]);
+    for (int d = 0; d < kFeatureDims; ++d) row[d] = static_cast<float>(row[d] * Std(i, d) + Mean(i, d));
   }
 }
 
 absl::StatusOr<FeatureStats> ComputeFeatureStats(const Dataset& dataset, const std::string& split) {
   std::array<double, kFeatureDims> sum{}, sq{};
+  std::array<double, kTranslationDims> first_sum{}, first_sq{};
+  int64_t sequences = 0;
   FeatureStats st;
+  st.first_frame = true;
   // Two passes (mean, then spread) for numerical stability.
   for (int pass = 0; pass < 2; ++pass) {
     for (size_t i = 0; i < dataset.size(); ++i) {
       if (!split.empty() && dataset.info(i).split != split) continue;
       const Triplet t = dataset.Get(i);
-      for (const motion::Features* f : {&t.source, &t.target})
+      for (const motion::Features* f : {&t.source, &t.target}) {
+        if (f->num_frames == 0) continue;
+        const float* first = f->Frame(0);
+        for (int d = 0; d < kTranslationDims; ++d) {
+          if (pass == 0) first_sum[d] += first[d];
+          else first_sq[d] += (first[d] - st.first_mean[d]) * (first[d] - st.first_mean[d]);
+        }
+        if (pass == 0) ++sequences;
         for (int r = 0; r < f->num_frames; ++r) {
           const float* row = f->Frame(r);
-          for (int d = 0; d < kFeatureDims; ++d) {
+          for (int d = r == 0 ? kTranslationDims : 0; d < kFeatureDims; ++d) {
             if (pass == 0) sum[d] += row[d];
             else sq[d] += (row[d] - st.mean[d]) * (row[d] - st.mean[d]);
           }
           if (pass == 0) ++st.frames;
         }
+      }
     }
     if (st.frames == 0)
       return absl::InvalidArgumentError(absl::StrFormat("no frames in split '%s' to compute statistics", split));
-    if (pass == 0)
-      for (int d = 0; d < kFeatureDims; ++d) st.mean[d] = sum[d] / st.frames;
+    if (pass == 0) {
+      for (int d = 0; d < kFeatureDims; ++d) st.mean[d] = sum[d] / (d < kTranslationDims ? st.frames - sequences : st.frames);
+      for (int d = 0; d < kTranslationDims; ++d) st.first_mean[d] = first_sum[d] / sequences;
+    }
   }
+  auto floor = [](double raw, double min) { return raw < kConstantStd ? 1.0 : std::max(raw, min); };
   for (int d = 0; d < kFeatureDims; ++d) {
-    st.raw_std[d] = std::sqrt(sq[d] / st.frames);
-    st.std[d] = st.raw_std[d] < kConstantStd ? 1.0 : std::max(st.raw_std[d], kMinStd);
+    const bool translation = d < kTranslationDims;
+    const int64_t n = translation ? st.frames - sequences : st.frames;
+    st.raw_std[d] = n > 0 ? std::sqrt(sq[d] / n) : 0.0;
+    const bool integrated = translation || (d >= motion::kHeadingDeltaOffset && d < motion::kHeadingDeltaOffset + 6);
+    st.std[d] = floor(st.raw_std[d], integrated ? kMinIntegratedStd : kMinStd);
   }
+  for (int d = 0; d < kTranslationDims; ++d)
+    st.first_std[d] = floor(std::sqrt(first_sq[d] / sequences), kMinStd);
   return st;
 }
 
@@ -79,14 +98,22 @@ absl::StatusOr<TargetStats> ComputeTargetStats(const Dataset& dataset, const std
   return st;
 }
 
-absl::Status WriteFeatureStats(const std::string& path, const FeatureStats& stats) {
+motion::TensorMap FeatureStatsTensors(const FeatureStats& stats) {
   motion::TensorMap t;
-  auto vec = [](const std::array<double, kFeatureDims>& a) { return std::vector<double>(a.begin(), a.end()); };
+  auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };
   t["mean"] = motion::TensorData::FromDoubles({kFeatureDims}, vec(stats.mean));
   t["std"] = motion::TensorData::FromDoubles({kFeatureDims}, vec(stats.std));
   t["raw_std"] = motion::TensorData::FromDoubles({kFeatureDims}, vec(stats.raw_std));
-  return motion::WriteSafeTensors(path, t, {{"frames", std::to_string(stats.frames)},
-                                            {"min_std", absl::StrFormat("%g", kMinStd)}});
+  if (stats.first_frame) {
+    t["first_mean"] = motion::TensorData::FromDoubles({kTranslationDims}, vec(stats.first_mean));
+    t["first_std"] = motion::TensorData::FromDoubles({kTranslationDims}, vec(stats.first_std));
+  }
+  return t;
+}
+
+absl::Status WriteFeatureStats(const std::string& path, const FeatureStats& stats) {
+  return motion::WriteSafeTensors(path, FeatureStatsTensors(stats),
+                                  {{"frames", std::to_string(stats.frames)}, {"min_std", absl::StrFormat("%g", kMinStd)}});
 }
 
 absl::StatusOr<FeatureStats> ReadFeatureStats(const std::string& path) {
@@ -105,6 +132,21 @@ absl::StatusOr<FeatureStats> ReadFeatureStats(const std::string& path) {
   for (int d = 0; d < kFeatureDims; ++d)
     if (!(st.std[d] > 0) || !std::isfinite(st.mean[d]))
       return absl::InvalidArgumentError(absl::StrFormat("%s: dimension %d has an invalid mean or std", path, d));
+  if (file->Get("first_mean").ok() || file->Get("first_std").ok()) {
+    for (auto [name, dst] : {std::pair{"first_mean", &st.first_mean}, std::pair{"first_std", &st.first_std}}) {
+      auto t = file->Get(name);
+      if (!t.ok()) return absl::InvalidArgumentError(absl::StrFormat("%s: '%s' is missing (first_mean and first_std go together)", path, name));
+      auto v = (*t)->ToDoubles();
+      if (!v.ok()) return v.status();
+      if (v->size() != kTranslationDims)
+        return absl::InvalidArgumentError(absl::StrFormat("%s: tensor '%s' must have 3 values", path, name));
+      std::copy(v->begin(), v->end(), dst->begin());
+    }
+    for (int d = 0; d < kTranslationDims; ++d)
+      if (!(st.first_std[d] > 0) || !std::isfinite(st.first_mean[d]))
+        return absl::InvalidArgumentError(absl::StrFormat("%s: first-frame dimension %d has an invalid mean or std", path, d));
+    st.first_frame = true;
+  }
   auto it = file->metadata().find("frames");
   if (it != file->metadata().end()) st.frames = std::atoll(it->second.c_str());
   return st;

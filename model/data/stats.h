@@ -10,6 +10,7 @@
 
 #include "absl/status/statusor.h"
 #include "model/data/dataset.h"
+#include "model/motion/safetensors.h"
 
 namespace motionedit::data {
 
@@ -18,16 +19,36 @@ namespace motionedit::data {
 // cannot blow up when normalised.
 inline constexpr double kConstantStd = 1e-6;
 inline constexpr double kMinStd = 1e-2;
+// The dimensions that decoding integrates over time (translation delta [0:3],
+// heading change [9:15]) are floored lower: a small error there accumulates
+// into the whole path, so their scale must not be flattened.
+inline constexpr double kMinIntegratedStd = 1e-3;
+inline constexpr int kTranslationDims = 3;
 
 struct FeatureStats {
   std::array<double, motion::kFeatureDims> mean{};
   std::array<double, motion::kFeatureDims> std{};      // after the floor rule
   std::array<double, motion::kFeatureDims> raw_std{};  // as measured
   int64_t frames = 0;
+  // Frame 0's translation slot holds (0, 0, root height), not a delta
+  // (docs/motion-representation.md): with first_frame set it has statistics of
+  // its own and mean/std of [0:3] are over frames >= 1 only. Statistics files
+  // without them (the first version) normalise frame 0 like any other frame.
+  bool first_frame = false;
+  std::array<double, kTranslationDims> first_mean{}, first_std{1.0, 1.0, 1.0};
 
+  double Mean(int frame, int d) const {
+    return first_frame && frame == 0 && d < kTranslationDims ? first_mean[d] : mean[d];
+  }
+  double Std(int frame, int d) const {
+    return first_frame && frame == 0 && d < kTranslationDims ? first_std[d] : std[d];
+  }
   void Normalise(motion::Features* f) const;
   void Denormalise(motion::Features* f) const;
 };
+// The tensors of a statistics file (mean, std, raw_std and, with first_frame,
+// first_mean, first_std), for writers that add their own.
+motion::TensorMap FeatureStatsTensors(const FeatureStats& stats);
 
 // Per-channel standardisation of the Soft-DTW targets of one mode.
 struct TargetStats {

@@ -15,7 +15,7 @@ void Fill(const motion::Features& f, const FeatureStats& st, int64_t b, torch::T
   for (int i = 0; i < f.num_frames; ++i) {
     const float* row = f.Frame(i);
     for (int d = 0; d < motion::kFeatureDims; ++d)
-      acc[b][i][d] = static_cast<float>((row[d] - st.mean[d]) / st.std[d]);
+      acc[b][i][d] = static_cast<float>((row[d] - st.Mean(i, d)) / st.Std(i, d));
     m[b][i] = true;
   }
 }

@@ -45,6 +45,13 @@ Engine::Engine(nn::Checkpoint checkpoint, const EngineOptions& options, torch::D
               .to(device_, torch::kFloat);
   std_ = torch::tensor(std::vector<double>(checkpoint_.stats.std.begin(), checkpoint_.stats.std.end()), opts.dtype(torch::kDouble))
              .to(device_, torch::kFloat);
+  const data::FeatureStats& st = checkpoint_.stats;
+  if (st.first_frame) {
+    first_mean_ = torch::tensor(std::vector<double>(st.first_mean.begin(), st.first_mean.end()), torch::kDouble)
+                      .to(device_, torch::kFloat);
+    first_std_ = torch::tensor(std::vector<double>(st.first_std.begin(), st.first_std.end()), torch::kDouble)
+                     .to(device_, torch::kFloat);
+  }
   torch::NoGradGuard no_grad;
   null_ = checkpoint_.model->NullCondition(1, 1);
 }
@@ -120,6 +127,9 @@ absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
   auto raw = torch::from_blob(const_cast<float*>(r.source.data.data()), {ns, motion::kFeatureDims}, torch::kFloat)
                  .to(device_);
   slot->source = (raw - mean_) / std_;
+  if (first_mean_.defined())  // frame 0's translation slot has statistics of its own
+    slot->source[0].slice(0, 0, data::kTranslationDims) =
+        (raw[0].slice(0, 0, data::kTranslationDims) - first_mean_) / first_std_;
   auto& model = checkpoint_.model;
   absl::StatusOr<torch::Tensor> text;
   try {
@@ -171,7 +181,10 @@ absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
 bool Engine::Cancel(int64_t slot) { return slots_.erase(slot) > 0; }
 
 motion::Features Engine::ToFeatures(const torch::Tensor& normalised, double fps) const {
-  auto raw = (normalised * std_ + mean_).to(torch::kCPU, torch::kFloat).contiguous();
+  auto raw = normalised * std_ + mean_;
+  if (first_mean_.defined() && raw.size(0) > 0)
+    raw[0].slice(0, 0, data::kTranslationDims) = normalised[0].slice(0, 0, data::kTranslationDims) * first_std_ + first_mean_;
+  raw = raw.to(torch::kCPU, torch::kFloat).contiguous();
   motion::Features f;
   f.fps = fps;
   f.num_frames = static_cast<int>(raw.size(0));

@@ -93,6 +93,7 @@ class Engine {
   int max_frames_;
   std::shared_ptr<const diffusion::Schedule> schedule_;
   torch::Tensor mean_, std_;  // [207] on device
+  torch::Tensor first_mean_, first_std_;  // [3]: frame 0's translation slot (undefined for v1 statistics)
   nn::Condition null_;        // cached unconditional branch (one row)
   // The batched [u | m | tm] condition of the last Step, reused while the set
   // of active slots is unchanged (conditions never change during a request).

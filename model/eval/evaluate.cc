@@ -199,7 +199,8 @@ absl::StatusOr<EvalReport> Evaluate(const std::vector<std::string>& model_dirs, 
       // the local points of the changed body joints and their descendants
       // (joints are in topological order); a changed root (path, facing,
       // tilt) counts the world points of the whole body. Preservation: the
-      // local points of the other body joints.
+      // local points of the other body joints, and the root's world
+      // position (point 0) when the root is not changed.
       std::array<bool, motion::kNumJoints> moved{};
       for (int j = 1; j < motion::kNumJoints; ++j) {
         const int parent = motion::kJointParents[j];
@@ -209,6 +210,8 @@ absl::StatusOr<EvalReport> Evaluate(const std::vector<std::string>& model_dirs, 
       }
       if (s.triplet.changed_joints[0])
         for (int j = 0; j < motion::kNumJoints; ++j) s.changed[kWorldPoint0 + j] = true;
+      else
+        s.kept[0] = true;  // an unchanged root: its path and height must be kept too
       for (int p = 0; p < kNumEvalPoints; ++p) s.has_changed |= s.changed[p], s.has_kept |= s.kept[p];
       if (s.has_changed) s.source_distance = AlignedJointDistance(s.source, s.target, s.changed, options.band);
     }

@@ -22,11 +22,8 @@ bool IsExternal(const std::string& name, const torch::Tensor& t) {
 }
 
 absl::Status WriteStats(const std::string& path, const data::FeatureStats& stats, const data::TargetStats* ts) {
-  motion::TensorMap t;
+  motion::TensorMap t = data::FeatureStatsTensors(stats);
   auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };
-  t["mean"] = motion::TensorData::FromDoubles({motion::kFeatureDims}, vec(stats.mean));
-  t["std"] = motion::TensorData::FromDoubles({motion::kFeatureDims}, vec(stats.std));
-  t["raw_std"] = motion::TensorData::FromDoubles({motion::kFeatureDims}, vec(stats.raw_std));
   std::map<std::string, std::string> meta = {{"frames", std::to_string(stats.frames)}};
   if (ts) {
     t["sdtw_mean"] = motion::TensorData::FromDoubles({motion::kNumRotationChannels}, vec(ts->mean));

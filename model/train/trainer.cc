@@ -571,6 +571,18 @@ absl::Status Trainer::Restore() {
           "resume: seed and batch_size must match the saved run (they define the data order)");
     if (st.at("num_params").get<size_t>() != params_.size())
       return absl::FailedPreconditionError("resume: the model does not match the saved run");
+    // The normalisation defines what the weights mean: the statistics computed
+    // now must be the ones the run was trained with.
+    if (auto saved = data::ReadFeatureStats((out / "checkpoint" / "stats.safetensors").string()); saved.ok()) {
+      bool same = saved->first_frame == stats_.first_frame;
+      for (int d = 0; same && d < motion::kFeatureDims; ++d)
+        same = std::abs(saved->mean[d] - stats_.mean[d]) <= 1e-6 * (1 + std::abs(stats_.mean[d])) &&
+               std::abs(saved->std[d] - stats_.std[d]) <= 1e-6 * stats_.std[d];
+      if (!same)
+        return absl::FailedPreconditionError(
+            "resume: the run's feature statistics differ from the ones computed now (another dataset, or an "
+            "older statistics version): start a new run");
+    }
     const bool had_ema = st.value("ema", 0.0) > 0;
     step_ = st.at("step").get<int64_t>();
     epoch_ = st.at("epoch").get<int64_t>();
