@@ -18,6 +18,7 @@
 #include <torch/torch.h>
 
 #include "model/data/dataset.h"
+#include "model/data/stats.h"
 #include "model/data/synth.h"
 #include "model/diffusion/sampler.h"
 #include "model/nn/checkpoint.h"
@@ -362,6 +363,19 @@ TEST(TrainerTest, KillAndResumeRepeatsTheRun) {
   ASSERT_TRUE(ca.ok() && cb.ok());
   auto ta = nn::CheckpointTensors(ca->model), tb = nn::CheckpointTensors(cb->model);
   for (const auto& [name, tensor] : ta) EXPECT_LT((tensor - tb.at(name)).abs().max().item<double>(), 1e-5) << name;
+  // A run whose saved statistics are not the ones computed now (here: a
+  // first-version file without first-frame statistics) is refused.
+  auto st = data::ReadFeatureStats(root + "/b/checkpoint/stats.safetensors");
+  ASSERT_TRUE(st.ok() && st->first_frame);
+  st->first_frame = false;
+  ASSERT_TRUE(data::WriteFeatureStats(root + "/b/checkpoint/stats.safetensors", *st).ok());
+  TrainerOptions o;
+  o.out_dir = root + "/b";
+  o.resume = true;
+  o.text_encoder = Text();
+  auto refused = Trainer::Create(c, o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(std::string(refused.status().message()).find("statistics"), std::string::npos) << refused.status();
 }
 
 // The real tool, killed with SIGKILL after its first checkpoint, then resumed:
