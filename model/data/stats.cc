@@ -116,35 +116,47 @@ absl::Status WriteFeatureStats(const std::string& path, const FeatureStats& stat
                                   {{"frames", std::to_string(stats.frames)}, {"min_std", absl::StrFormat("%g", kMinStd)}});
 }
 
+namespace {
+
+// Copies the named tensor of `file` into `dst`, which must match its size.
+template <size_t N>
+absl::Status ReadVector(const motion::SafeTensorsFile& file, const std::string& path, const char* name,
+                        std::array<double, N>* dst) {
+  auto t = file.Get(name);
+  if (!t.ok()) return t.status();
+  auto v = (*t)->ToDoubles();
+  if (!v.ok()) return v.status();
+  if (v->size() != N) return absl::InvalidArgumentError(absl::StrFormat("%s: tensor '%s' must have %d values", path, name, N));
+  std::copy(v->begin(), v->end(), dst->begin());
+  return absl::OkStatus();
+}
+
+// Every std positive and every mean finite.
+template <size_t N>
+absl::Status CheckMeanStd(const std::array<double, N>& mean, const std::array<double, N>& std, const std::string& path,
+                          const char* what) {
+  for (size_t d = 0; d < N; ++d)
+    if (!(std[d] > 0) || !std::isfinite(mean[d]))
+      return absl::InvalidArgumentError(absl::StrFormat("%s: %s %d has an invalid mean or std", path, what, d));
+  return absl::OkStatus();
+}
+
+}  // namespace
+
 absl::StatusOr<FeatureStats> ReadFeatureStats(const std::string& path) {
   auto file = motion::SafeTensorsFile::Load(path);
   if (!file.ok()) return file.status();
   FeatureStats st;
-  for (auto [name, dst] : {std::pair{"mean", &st.mean}, std::pair{"std", &st.std}, std::pair{"raw_std", &st.raw_std}}) {
-    auto t = file->Get(name);
-    if (!t.ok()) return t.status();
-    auto v = (*t)->ToDoubles();
-    if (!v.ok()) return v.status();
-    if (v->size() != kFeatureDims)
-      return absl::InvalidArgumentError(absl::StrFormat("%s: tensor '%s' must have 207 values", path, name));
-    std::copy(v->begin(), v->end(), dst->begin());
-  }
-  for (int d = 0; d < kFeatureDims; ++d)
-    if (!(st.std[d] > 0) || !std::isfinite(st.mean[d]))
-      return absl::InvalidArgumentError(absl::StrFormat("%s: dimension %d has an invalid mean or std", path, d));
-  if (file->Get("first_mean").ok() || file->Get("first_std").ok()) {
-    for (auto [name, dst] : {std::pair{"first_mean", &st.first_mean}, std::pair{"first_std", &st.first_std}}) {
-      auto t = file->Get(name);
-      if (!t.ok()) return absl::InvalidArgumentError(absl::StrFormat("%s: '%s' is missing (first_mean and first_std go together)", path, name));
-      auto v = (*t)->ToDoubles();
-      if (!v.ok()) return v.status();
-      if (v->size() != kTranslationDims)
-        return absl::InvalidArgumentError(absl::StrFormat("%s: tensor '%s' must have 3 values", path, name));
-      std::copy(v->begin(), v->end(), dst->begin());
-    }
-    for (int d = 0; d < kTranslationDims; ++d)
-      if (!(st.first_std[d] > 0) || !std::isfinite(st.first_mean[d]))
-        return absl::InvalidArgumentError(absl::StrFormat("%s: first-frame dimension %d has an invalid mean or std", path, d));
+  for (auto [name, dst] : {std::pair{"mean", &st.mean}, std::pair{"std", &st.std}, std::pair{"raw_std", &st.raw_std}})
+    if (absl::Status s = ReadVector(*file, path, name, dst); !s.ok()) return s;
+  if (absl::Status s = CheckMeanStd(st.mean, st.std, path, "dimension"); !s.ok()) return s;
+  const bool has_mean = file->Get("first_mean").ok(), has_std = file->Get("first_std").ok();
+  if (has_mean != has_std)
+    return absl::InvalidArgumentError(absl::StrFormat("%s: first_mean and first_std go together", path));
+  if (has_mean) {
+    for (auto [name, dst] : {std::pair{"first_mean", &st.first_mean}, std::pair{"first_std", &st.first_std}})
+      if (absl::Status s = ReadVector(*file, path, name, dst); !s.ok()) return s;
+    if (absl::Status s = CheckMeanStd(st.first_mean, st.first_std, path, "first-frame dimension"); !s.ok()) return s;
     st.first_frame = true;
   }
   auto it = file->metadata().find("frames");
