@@ -130,22 +130,27 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
   auto eng = engine::Engine::Create(*std::move(ck), options.engine);
   if (!eng.ok()) return eng.status();
   std::vector<ProbeResult> results;
+  std::map<std::string, motion::Motion> at_rate;  // by file, at the model's frame rate
   std::map<std::string, std::pair<motion::Features, motion::Placement>> sources;
   std::map<int64_t, size_t> slot_to_result;
   for (const ProbeCheck& c : *checks) {
     ProbeResult r;
     r.check = c;
-    const std::string path = samples_dir + "/" + c.file;
-    auto m = motion::ReadMotionFile(path);
-    if (!m.ok()) return absl::Status(m.status().code(), absl::StrFormat("%s: %s", path, m.status().message()));
-    auto at_rate = motion::Resample(*m, engine::kModelFps);
-    if (!at_rate.ok()) return at_rate.status();
-    auto source = Measure(c.measure, *at_rate);
+    auto it = at_rate.find(c.file);
+    if (it == at_rate.end()) {  // each sample is read, resampled and encoded once
+      const std::string path = samples_dir + "/" + c.file;
+      auto m = motion::ReadMotionFile(path);
+      if (!m.ok()) return absl::Status(m.status().code(), absl::StrFormat("%s: %s", path, m.status().message()));
+      auto resampled = motion::Resample(*m, engine::kModelFps);
+      if (!resampled.ok()) return resampled.status();
+      auto f = motion::EncodeFeatures(*resampled, motion::Skeleton::Default());
+      if (!f.ok()) return f.status();
+      sources[c.file] = {*f, motion::PlacementOf(*resampled)};
+      it = at_rate.emplace(c.file, *std::move(resampled)).first;
+    }
+    auto source = Measure(c.measure, it->second);
     if (!source.ok()) return source.status();
     r.source = *source;
-    auto f = motion::EncodeFeatures(*at_rate, motion::Skeleton::Default());
-    if (!f.ok()) return f.status();
-    sources[c.file] = {*f, motion::PlacementOf(*at_rate)};
     results.push_back(r);
   }
   // One slot per (check, seed), all denoised together.
