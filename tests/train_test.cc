@@ -275,8 +275,9 @@ TEST(TrainerTest, LengthBucketsCutPaddingAndKeepEverySample) {
   EXPECT_LE(b.back().size(), 3u);
   for (size_t i = 0; i < b.size(); ++i)
     for (size_t j = 0; j < b.size(); ++j)
-      if (i != j && *std::min_element(b[i].begin(), b[i].end()) < *std::min_element(b[j].begin(), b[j].end()))
+      if (i != j && *std::min_element(b[i].begin(), b[i].end()) < *std::min_element(b[j].begin(), b[j].end())) {
         EXPECT_LE(*std::max_element(b[i].begin(), b[i].end()), *std::min_element(b[j].begin(), b[j].end()));
+      }
   EXPECT_LT(padded_b, padded_a);
   // The order is a function of seed and epoch: a second trainer repeats it.
   auto again = MakeTrainer(c, root + "/again");
@@ -422,6 +423,61 @@ TEST(TrainToolTest, SigkillAndResumeMatchesUninterruptedRun) {
   ASSERT_TRUE(ca.ok()) << ca.status();
   ASSERT_TRUE(cb.ok()) << cb.status();
   EXPECT_EQ(cb->metadata["step"], "24");
+  auto ta = nn::CheckpointTensors(ca->model), tb = nn::CheckpointTensors(cb->model);
+  for (const auto& [name, tensor] : ta) EXPECT_LT((tensor - tb.at(name)).abs().max().item<double>(), 1e-5) << name;
+}
+
+// SIGTERM stops the real tool after the step in flight with a checkpoint of
+// that step (exit 143, no step lost, although no periodic checkpoint was
+// due); resuming finishes the run exactly as an uninterrupted one.
+TEST(TrainToolTest, SigtermCheckpointsTheCurrentStepAndResumes) {
+  const std::string bin = testing::BinaryPath("motionedit-train");
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  int frames = 0;
+  const std::string ds = MakeDataset("train-term", &frames);
+  const std::string root = testing::MakeTempDir("train-term-out");
+  {
+    std::ofstream cfg(root + "/train.json");
+    cfg << "{\"model\": {\"preset\": \"tiny\", \"max_frames\": " << frames << "}, \"dataset\": \"" << ds
+        << "\", \"batch_size\": 3, \"steps\": 200, \"checkpoint_every\": 1000, \"log_every\": 1,"
+           " \"seed\": 4, \"ema\": 0.9, \"lr\": 0.001}";
+  }
+  const std::string cfg = root + "/train.json", out_b = root + "/b";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    execl(bin.c_str(), bin.c_str(), "train", "--config", cfg.c_str(), "--threads", "1", "--progress=false", "--out",
+          out_b.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (LogLosses(out_b + "/train_log.jsonl").size() < 3 && std::chrono::steady_clock::now() < deadline) usleep(1000);
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed instead of stopping";
+  EXPECT_EQ(WEXITSTATUS(status), 143);
+  const size_t logged = LogLosses(out_b + "/train_log.jsonl").size();
+  ASSERT_GE(logged, 3u);
+  ASSERT_LT(logged, 16u) << "the signal came too late for this test";
+  auto stopped = nn::LoadCheckpoint(out_b + "/checkpoint");
+  ASSERT_TRUE(stopped.ok()) << stopped.status();
+  EXPECT_EQ(stopped->metadata["step"], std::to_string(logged)) << "the checkpoint is of the last step trained";
+  EXPECT_TRUE(fs::exists(out_b + "/loss.png"));
+
+  // Both runs finish at step 16 (so the test stays short); the resumed one
+  // must repeat the uninterrupted one's losses and weights.
+  const std::string base = bin + " train --config " + cfg + " --steps 16 --threads 1 --progress=false --out ";
+  std::string output;
+  ASSERT_EQ(testing::RunCommand(base + root + "/a", &output), 0) << output;
+  ASSERT_EQ(testing::RunCommand(base + out_b + " --resume", &output), 0) << output;
+  EXPECT_NE(output.find("resuming at step " + std::to_string(logged)), std::string::npos) << output;
+  const std::vector<double> la = LogLosses(root + "/a/train_log.jsonl"), lb = LogLosses(out_b + "/train_log.jsonl");
+  ASSERT_EQ(la.size(), 16u);
+  ASSERT_EQ(lb.size(), 16u);
+  for (size_t i = 0; i < la.size(); ++i) EXPECT_NEAR(la[i], lb[i], 1e-5) << "step " << i + 1;
+  auto ca = nn::LoadCheckpoint(root + "/a/checkpoint"), cb = nn::LoadCheckpoint(out_b + "/checkpoint");
+  ASSERT_TRUE(ca.ok() && cb.ok());
   auto ta = nn::CheckpointTensors(ca->model), tb = nn::CheckpointTensors(cb->model);
   for (const auto& [name, tensor] : ta) EXPECT_LT((tensor - tb.at(name)).abs().max().item<double>(), 1e-5) << name;
 }

@@ -1,5 +1,8 @@
 #include "model/tools/train_command.h"
 
+#include <signal.h>
+
+#include <atomic>
 #include <cstdio>
 #include <string>
 
@@ -24,11 +27,30 @@ ABSL_FLAG(int64_t, log_every, 0, "train: log every N steps (overrides the config
 ABSL_FLAG(std::string, dataset, "", "train: dataset directory (overrides the config)");
 
 namespace motionedit::tools {
+namespace {
+
+// The first SIGINT or SIGTERM asks the trainer to checkpoint after the step
+// in flight and stop; the handler then resets, so a second one kills at once.
+std::atomic<int> g_stop_signal{0};
+
+extern "C" void OnStopSignal(int sig) { g_stop_signal.store(sig); }
+
+void InstallStopHandlers() {
+  struct sigaction sa = {};
+  sa.sa_handler = OnStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESETHAND;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+}  // namespace
 
 const char kTrainUsage[] =
     "  train --config train.json --out DIR [--resume] [--steps N] [--batch_size B] [--device cpu|cuda]\n"
     "        [--lr X] [--checkpoint_every K] [--log_every K] [--dataset DIR] [--threads N]\n"
-    "      train the edit model; --resume continues the run in DIR (docs/training.md)\n";
+    "      train the edit model; --resume continues the run in DIR (docs/training.md);\n"
+    "      SIGINT/SIGTERM checkpoint the current step and exit 130/143\n";
 
 int RunTrainCommand(const std::vector<std::string>& args) {
   if (!args.empty()) {
@@ -74,6 +96,7 @@ int RunTrainCommand(const std::vector<std::string>& args) {
     extra += absl::StrFormat(" %.1f samples/s", l.samples_per_s);
     bar.Update(l.step, total, extra);
   };
+  opt.stop_requested = [] { return g_stop_signal.load() != 0; };
   auto trainer = train::Trainer::Create(*config, opt);
   if (!trainer.ok()) {
     std::fprintf(stderr, "motionedit-train train: error: %s\n", std::string(trainer.status().message()).c_str());
@@ -83,8 +106,15 @@ int RunTrainCommand(const std::vector<std::string>& args) {
   if ((*trainer)->step() > 0)
     std::fprintf(stderr, "motionedit-train train: resuming at step %lld\n",
                  static_cast<long long>((*trainer)->step()));
+  InstallStopHandlers();
   absl::Status s = (*trainer)->Run();
   bar.Finish();
+  if (absl::IsCancelled(s) && g_stop_signal.load() != 0) {
+    const int sig = g_stop_signal.load();
+    std::fprintf(stderr, "motionedit-train train: %s: %s\n", sig == SIGINT ? "SIGINT" : "SIGTERM",
+                 std::string(s.message()).c_str());
+    return 128 + sig;
+  }
   if (!s.ok()) {
     std::fprintf(stderr, "motionedit-train train: error: %s\n", std::string(s.message()).c_str());
     return 1;

@@ -449,6 +449,10 @@ absl::Status Trainer::RunUntil(int64_t until_step) {
     if (step_ % config_.checkpoint_every == 0) {
       if (absl::Status s = Save(); !s.ok()) return s;
     }
+    if (options_.stop_requested && options_.stop_requested()) {
+      stopped_ = true;
+      break;
+    }
   }
   return absl::OkStatus();
 }
@@ -458,7 +462,11 @@ absl::Status Trainer::Run() {
   if (!(saved_step_ == step_ && step_ > 0)) {  // else: just checkpointed
     if (absl::Status s = Save(); !s.ok()) return s;
   }
-  return PlotHistory();
+  if (absl::Status s = PlotHistory(); !s.ok()) return s;
+  if (stopped_)
+    return absl::CancelledError(absl::StrFormat("stopped at step %d of %d; checkpoint saved, continue with --resume",
+                                                step_, config_.steps));
+  return absl::OkStatus();
 }
 
 absl::Status Trainer::PlotHistory() const {

@@ -81,6 +81,10 @@ struct TrainerOptions {
   std::shared_ptr<text::TextEncoderImpl> text_encoder;
   // Called after every step with that step's values (tests, tools).
   std::function<void(const StepLog&)> on_step;
+  // Polled after every step (may be null); when it returns true, Run saves a
+  // checkpoint at that step and returns kCancelled, so that a run stopped by
+  // SIGINT/SIGTERM loses nothing and `--resume` continues it exactly.
+  std::function<bool()> stop_requested;
 };
 
 inline uint64_t MixSeed(uint64_t seed, uint64_t index) {
@@ -98,12 +102,14 @@ class Trainer {
   ~Trainer();
 
   // Trains until config.steps (or epochs), checkpointing every
-  // checkpoint_every steps and at the end.
+  // checkpoint_every steps and at the end. When options.stop_requested
+  // fires: checkpoints the current step and returns kCancelled.
   absl::Status Run();
   // Writes OUT/loss.png (the loss terms of every logged step); Run calls it at the end.
   absl::Status PlotHistory() const;
   // Trains until `until_step` (<= config.steps) without the final checkpoint
   // (only the periodic ones): a run that stops there behaves like one killed.
+  // Returns early, OK, when options.stop_requested fires.
   absl::Status RunUntil(int64_t until_step);
   // One optimizer step on the next batch.
   absl::StatusOr<StepLog> Step();
@@ -147,6 +153,7 @@ class Trainer {
   std::vector<size_t> order_;          // the current epoch's permutation
   std::vector<StepLog> history_;
   int64_t steps_this_run_ = 0, saved_step_ = -1;
+  bool stopped_ = false;  // RunUntil returned because stop_requested fired
   double elapsed_before_ = 0;          // seconds trained before this process
   std::chrono::steady_clock::time_point start_;
 };
