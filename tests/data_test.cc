@@ -175,7 +175,7 @@ TEST(SynthTest, EveryActionIsPhysicallyPlausible) {
 }
 
 TEST(EditTest, ArmEditsMoveTheNamedArm) {
-  for (Action action : {Action::kWave, Action::kRaiseArms, Action::kStand}) {
+  for (Action action : {Action::kWave, Action::kRaiseArms, Action::kStand, Action::kWalk, Action::kJog}) {
     const EditInstance up = EditOn("raise_arm", action);
     const auto [s, t] = Perform(up);
     const char* wrist = up.source.raise_side == Side::kLeft ? "left_wrist" : "right_wrist";

@@ -81,10 +81,14 @@ class ActionProgram {
       pose->SetLeg(side, hip_amp * std::sin(ph) + (jog ? 0.15 : 0.0), 0.03,
                    (jog ? 0.3 : 0.08) + knee_swing * swing * swing,
                    0.15 * std::sin(ph + 0.6));
-      const double arm = -p_.arm_swing * (jog ? 1.1 : 0.9) * hip_amp * std::sin(ph);
+      // An arm held up (arm_raise, eased in over the first tenth of the
+      // clip) rises to the side and forward and swings less.
+      const double held = side == p_.raise_side ? p_.arm_raise * SmoothStep(t / (0.1 * d_)) : 0.0;
+      const double calm = 1.0 - 0.6 * Clamp01(held / 1.2);
+      const double arm = -p_.arm_swing * (jog ? 1.1 : 0.9) * hip_amp * std::sin(ph) * calm + 0.4 * held;
       const double elbow = jog ? 1.3 + 0.2 * p_.arm_swing * std::sin(ph)
                                : s_.elbow_rest + 0.15 * p_.arm_swing * (1 + std::sin(-ph));
-      pose->SetArm(side, ArmRest() + (jog ? 0.1 : 0.0), arm, elbow);
+      pose->SetArm(side, ArmRest() + (jog ? 0.1 : 0.0) + held, arm, elbow * (1.0 - 0.5 * Clamp01(held)));
     }
     pose->SetSpine(s_.posture + p_.lean + (jog ? 0.12 : 0.0), 0, 0.08 * s_.bounce * std::sin(phi));
     pose->yaw = -0.06 * s_.bounce * std::sin(phi);

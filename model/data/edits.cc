@@ -13,12 +13,12 @@ using A = Action;
 
 const std::vector<EditFamily>& Table() {
   static const std::vector<EditFamily>* const kTable = new std::vector<EditFamily>{
-      {"raise_arm", false, {A::kWave, A::kRaiseArms, A::kPunch, A::kArmCircles, A::kStand},
+      {"raise_arm", false, {A::kWave, A::kRaiseArms, A::kPunch, A::kArmCircles, A::kStand, A::kWalk, A::kJog},
        {"raise your {side} arm higher", "lift the {side} arm higher", "{side} arm higher",
         "bring your {side} arm up more", "hold the {side} arm up higher", "put your {side} hand up higher",
         "move the {side} arm higher up"},
        {"elevate your {side} arm", "get that {side} hand up higher"}},
-      {"lower_arm", false, {A::kWave, A::kRaiseArms, A::kPunch, A::kArmCircles, A::kStand},
+      {"lower_arm", false, {A::kWave, A::kRaiseArms, A::kPunch, A::kArmCircles, A::kStand, A::kWalk, A::kJog},
        {"lower your {side} arm", "keep the {side} arm lower", "{side} arm lower",
         "bring your {side} arm down a bit", "drop the {side} hand lower", "don't raise the {side} arm so high"},
        {"let your {side} arm sink", "the {side} hand should stay lower"}},
@@ -126,6 +126,12 @@ EditInstance MakeEdit(int family, bool use_held_out, Rng& rng) {
       double& tgt = side == Side::kLeft ? t.raise_left : t.raise_right;
       if (raise) tgt = rng.Uniform(1.2, 1.7);
       else src = rng.Uniform(1.2, 1.7);
+    } else if (action == A::kWalk || action == A::kJog) {
+      // Walking with one arm held up (target of a raise, source of a lowering).
+      const double held = rng.Uniform(0.8, 1.6);
+      if (!raise) s.arm_raise = held;
+      t = s;
+      t.arm_raise = raise ? held : 0.0;
     } else {
       if (action == A::kRaiseArms) s.amplitude = raise ? rng.Uniform(0.75, 0.95) : rng.Uniform(1.1, 1.25);
       t = s;
