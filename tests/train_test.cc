@@ -99,9 +99,18 @@ TEST(TrainConfigTest, ParsesAndRejects) {
   EXPECT_NE(std::string(bad.status().message()).find("bogus"), std::string::npos);
   EXPECT_FALSE(ParseTrainConfig(R"({"batch_size": 0})").ok());
   EXPECT_FALSE(ParseTrainConfig("{not json").ok());
+  EXPECT_FALSE(ParseTrainConfig(R"({"warmup_steps": -1})").ok());
   auto round = ParseTrainConfig(TrainConfigToJson(*c));
   ASSERT_TRUE(round.ok()) << round.status();
   EXPECT_EQ(round->steps, 7);
+  auto fine = ParseTrainConfig(R"({"init_from": "ck", "warmup_steps": 50})", "/base");
+  ASSERT_TRUE(fine.ok()) << fine.status();
+  EXPECT_EQ(fine->init_from, "/base/ck");
+  EXPECT_EQ(fine->warmup_steps, 50);
+  auto fine_round = ParseTrainConfig(TrainConfigToJson(*fine));
+  ASSERT_TRUE(fine_round.ok()) << fine_round.status();
+  EXPECT_EQ(fine_round->init_from, "/base/ck");
+  EXPECT_EQ(fine_round->warmup_steps, 50);
 }
 
 TEST(LossesTest, ConditionDropoutRates) {
@@ -282,6 +291,50 @@ TEST(TrainerTest, LengthBucketsCutPaddingAndKeepEverySample) {
   // The order is a function of seed and epoch: a second trainer repeats it.
   auto again = MakeTrainer(c, root + "/again");
   EXPECT_EQ(EpochLengths(*again), b);
+}
+
+TEST(TrainerTest, InitFromStartsANewRunFromACheckpoint) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-init", &frames);
+  const std::string root = testing::MakeTempDir("train-init-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  auto a = MakeTrainer(c, root + "/a");
+  ASSERT_TRUE(a);
+  ASSERT_TRUE(a->Run().ok());
+  auto saved = nn::LoadCheckpoint(root + "/a/checkpoint", Text());
+  ASSERT_TRUE(saved.ok()) << saved.status();
+  const auto want = nn::CheckpointTensors(saved->model);
+
+  TrainConfig fine = c;
+  fine.init_from = root + "/a/checkpoint";
+  fine.warmup_steps = 4;
+  std::vector<StepLog> logs;
+  auto b = MakeTrainer(fine, root + "/b", false, &logs);
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->step(), 0) << "a new run: the step count starts again";
+  const auto got = nn::CheckpointTensors(b->model());
+  ASSERT_EQ(got.size(), want.size());
+  for (const auto& [name, tensor] : want) EXPECT_TRUE(torch::equal(tensor, got.at(name))) << name;
+  ASSERT_TRUE(b->Run().ok());
+  ASSERT_EQ(logs.size(), 8u);
+  EXPECT_NEAR(logs[0].lr, c.lr / 4, 1e-12) << "warm-up starts at lr / warmup_steps";
+  EXPECT_NEAR(logs[2].lr, 3 * c.lr / 4, 1e-12);
+  EXPECT_NEAR(logs[3].lr, c.lr, 1e-12);
+  EXPECT_NEAR(logs[7].lr, c.lr, 1e-12);
+  auto cb = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
+  ASSERT_TRUE(cb.ok());
+  EXPECT_EQ(cb->metadata["init_from"], fine.init_from) << "the checkpoint records where it started";
+
+  // A checkpoint of another architecture is refused, naming a tensor.
+  TrainConfig other = fine;
+  other.model.d_model *= 2;
+  TrainerOptions o;
+  o.out_dir = root + "/c";
+  o.text_encoder = Text();
+  auto refused = Trainer::Create(other, o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(std::string(refused.status().message()).find("init_from"), std::string::npos) << refused.status();
+  EXPECT_NE(std::string(refused.status().message()).find("tensor '"), std::string::npos) << refused.status();
 }
 
 TEST(TrainerTest, EmaWarmsUp) {

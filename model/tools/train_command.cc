@@ -25,6 +25,7 @@ ABSL_FLAG(double, lr, 0.0, "train: AdamW learning rate (overrides the config; 0 
 ABSL_FLAG(int64_t, checkpoint_every, 0, "train: checkpoint every N steps (overrides the config; 0 = config)");
 ABSL_FLAG(int64_t, log_every, 0, "train: log every N steps (overrides the config; 0 = config)");
 ABSL_FLAG(std::string, dataset, "", "train: dataset directory (overrides the config)");
+ABSL_FLAG(std::string, init_from, "", "train: start a new run from this checkpoint's weights (overrides the config)");
 
 namespace motionedit::tools {
 namespace {
@@ -48,7 +49,7 @@ void InstallStopHandlers() {
 
 const char kTrainUsage[] =
     "  train --config train.json --out DIR [--resume] [--steps N] [--batch_size B] [--device cpu|cuda]\n"
-    "        [--lr X] [--checkpoint_every K] [--log_every K] [--dataset DIR] [--threads N]\n"
+    "        [--lr X] [--checkpoint_every K] [--log_every K] [--dataset DIR] [--init_from CKPT] [--threads N]\n"
     "      train the edit model; --resume continues the run in DIR (docs/training.md);\n"
     "      SIGINT/SIGTERM checkpoint the current step and exit 130/143\n";
 
@@ -74,6 +75,7 @@ int RunTrainCommand(const std::vector<std::string>& args) {
   if (absl::GetFlag(FLAGS_checkpoint_every) > 0) config->checkpoint_every = absl::GetFlag(FLAGS_checkpoint_every);
   if (absl::GetFlag(FLAGS_log_every) > 0) config->log_every = absl::GetFlag(FLAGS_log_every);
   if (!absl::GetFlag(FLAGS_dataset).empty()) config->dataset = absl::GetFlag(FLAGS_dataset);
+  if (!absl::GetFlag(FLAGS_init_from).empty()) config->init_from = absl::GetFlag(FLAGS_init_from);
   if (absl::GetFlag(FLAGS_threads) > 0) config->threads = absl::GetFlag(FLAGS_threads);
   if (config->device != "cpu" && config->device != "cuda") {
     std::fprintf(stderr, "motionedit-train train: error: unknown device '%s' (cpu or cuda)\n", config->device.c_str());

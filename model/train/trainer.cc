@@ -149,6 +149,10 @@ absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const
         c.drop_both = v.get<double>();
       } else if (k == "bucket_by_length") {
         c.bucket_by_length = v.get<bool>();
+      } else if (k == "init_from") {
+        c.init_from = resolve(v.get<std::string>());
+      } else if (k == "warmup_steps") {
+        c.warmup_steps = v.get<int64_t>();
       } else {
         return absl::InvalidArgumentError(absl::StrFormat("training config: unknown key '%s'", k));
       }
@@ -165,6 +169,7 @@ absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const
   if (c.steps < 0) return absl::InvalidArgumentError("training config: steps must be >= 0");
   if (c.lr <= 0) return absl::InvalidArgumentError("training config: lr must be > 0");
   if (c.ema < 0 || c.ema >= 1) return absl::InvalidArgumentError("training config: ema must be in [0, 1)");
+  if (c.warmup_steps < 0) return absl::InvalidArgumentError("training config: warmup_steps must be >= 0");
   if (c.checkpoint_every < 1 || c.log_every < 1)
     return absl::InvalidArgumentError("training config: checkpoint_every and log_every must be >= 1");
   if (c.device != "cpu" && c.device != "cuda")
@@ -200,6 +205,8 @@ std::string TrainConfigToJson(const TrainConfig& c) {
   j["drop_text"] = c.drop_text;
   j["drop_both"] = c.drop_both;
   j["bucket_by_length"] = c.bucket_by_length;
+  if (!c.init_from.empty()) j["init_from"] = c.init_from;
+  j["warmup_steps"] = c.warmup_steps;
   return j.dump(2);
 }
 
@@ -267,6 +274,10 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
                                     : nn::MakeEditModel(config.model);
   if (!model.ok()) return model.status();
   t->model_ = *model;
+  const bool has_state = fs::exists(fs::path(options.out_dir) / "latest");
+  if (!config.init_from.empty() && !(has_state && options.resume)) {
+    if (absl::Status s = t->InitFrom(config.init_from); !s.ok()) return s;
+  }
   t->model_->to(t->device_);
   for (const auto& item : t->model_->named_parameters(/*recurse=*/true)) {
     if (!item.value().requires_grad()) continue;
@@ -285,7 +296,6 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
   if (ec) return absl::InternalError(absl::StrFormat("cannot create %s: %s", options.out_dir, ec.message()));
-  const bool has_state = fs::exists(fs::path(options.out_dir) / "latest");
   if (has_state && !options.resume)
     return absl::AlreadyExistsError(
         absl::StrFormat("%s already holds a training run; pass --resume to continue it", options.out_dir));
@@ -300,6 +310,39 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
     return s;
   t->start_ = std::chrono::steady_clock::now();
   return t;
+}
+
+absl::Status Trainer::InitFrom(const std::string& dir) {
+  auto ck = options_.text_encoder ? nn::LoadCheckpoint(dir, options_.text_encoder) : nn::LoadCheckpoint(dir);
+  if (!ck.ok()) return absl::Status(ck.status().code(), absl::StrCat("init_from: ", ck.status().message()));
+  const auto from = nn::CheckpointTensors(ck->model);
+  auto to = nn::CheckpointTensors(model_);
+  auto shape = [](const torch::Tensor& t) {
+    std::ostringstream o;
+    o << t.sizes();
+    return o.str();
+  };
+  for (const auto& [name, tensor] : to) {
+    auto it = from.find(name);
+    if (it == from.end())
+      return absl::FailedPreconditionError(
+          absl::StrFormat("init_from %s: the checkpoint has no tensor '%s' (another architecture?)", dir, name));
+    if (it->second.sizes() != tensor.sizes())
+      return absl::FailedPreconditionError(absl::StrFormat(
+          "init_from %s: tensor '%s' is %s there, %s in this model", dir, name,
+          shape(it->second), shape(tensor)));
+  }
+  if (from.size() != to.size())
+    return absl::FailedPreconditionError(
+        absl::StrFormat("init_from %s: the checkpoint has %d tensors, this model %d", dir, from.size(), to.size()));
+  torch::NoGradGuard ng;
+  for (auto& [name, tensor] : to) tensor.copy_(from.at(name));
+  return absl::OkStatus();
+}
+
+double Trainer::LearningRate(int64_t step) const {
+  if (config_.warmup_steps <= 0 || step >= config_.warmup_steps) return config_.lr;
+  return config_.lr * static_cast<double>(step) / static_cast<double>(config_.warmup_steps);
 }
 
 std::vector<size_t> Trainer::EpochOrder(int64_t epoch) const {
@@ -410,6 +453,8 @@ absl::StatusOr<StepLog> Trainer::Step() {
   const uint64_t seed = MixSeed(config_.seed, static_cast<uint64_t>(s));
   torch::manual_seed(seed);
   model_->train();
+  const double lr = LearningRate(s);
+  for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
   optimizer_->zero_grad();
   auto loss = ComputeLoss(*batch, seed);
   if (!loss.ok()) return loss.status();
@@ -427,7 +472,7 @@ absl::StatusOr<StepLog> Trainer::Step() {
   l.diffusion = loss->diffusion.item<double>();
   if (loss->similarity.defined()) l.similarity = loss->similarity.item<double>();
   if (loss->aux.defined()) l.aux = loss->aux.item<double>();
-  l.lr = config_.lr;
+  l.lr = lr;
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   l.elapsed_s = elapsed_before_ + run_s;
   ++steps_this_run_;
@@ -495,6 +540,7 @@ absl::Status Trainer::Save() {
                                              {"position", std::to_string(position_)},
                                              {"dataset", config_.dataset},
                                              {"weights", ema_.empty() ? "raw" : "ema"}};
+  if (!config_.init_from.empty()) meta["init_from"] = config_.init_from;
   absl::Status saved;
   if (ema_.empty()) {
     saved = nn::SaveCheckpoint((out / "checkpoint").string(), model_, stats_, target_stats_.get(), meta);

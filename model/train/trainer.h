@@ -52,6 +52,14 @@ struct TrainConfig {
   // batches, and the batches shuffled; batches never cross an epoch (the
   // last may be smaller). Less padding, same samples per epoch.
   bool bucket_by_length = false;
+  // A checkpoint folder whose weights a new run starts from (fine-tuning, a
+  // run moved to a new dataset) instead of random ones; the model's tensors
+  // must match it by name and shape. "" = random. Ignored on resume (the
+  // saved state holds the weights). The optimizer starts afresh.
+  std::string init_from;
+  // Learning rate warm-up: linear from lr/warmup_steps at step 1 to lr at
+  // step warmup_steps, then constant. 0 = constant from the start.
+  int64_t warmup_steps = 0;
 };
 inline constexpr int kBucketWindow = 16;
 
@@ -131,6 +139,9 @@ class Trainer {
  private:
   Trainer() = default;
   absl::Status Restore();
+  // Copies the weights of the checkpoint in `dir` into the model.
+  absl::Status InitFrom(const std::string& dir);
+  double LearningRate(int64_t step) const;
   std::vector<size_t> EpochOrder(int64_t epoch) const;
   void UpdateEma();
 
