@@ -2,6 +2,7 @@
 // the motions, that each edit family does what its instruction says, the
 // ground-truth labels, the on-disk format and the normalisation statistics.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -49,6 +50,15 @@ std::pair<Motion, Motion> Perform(const EditInstance& e, uint64_t seed = 5) {
   auto t = Synthesize(e.target, style, Skeleton::Default(), 30);
   EXPECT_TRUE(s.ok() && t.ok());
   return {*s, *t};
+}
+
+double MinOver(const Joints& j, const char* joint, int axis) {
+  double best = 1e9;
+  for (int f = 0; f < j.frames; ++f) {
+    const auto p = j.At(f, joint);
+    best = std::min(best, axis == 0 ? p.x : axis == 1 ? p.y : p.z);
+  }
+  return best;
 }
 
 // Draws edits of a family until one on `action` comes up.
@@ -231,11 +241,36 @@ TEST(EditTest, LocomotionEdits) {
   }
 }
 
+// Squats cover the depths people squat to: the hand-written squat of
+// assets/samples (lowest pelvis 0.575 m) lies inside the range of the
+// generated ones, for plain squats and for both ends of the depth edits.
+TEST(EditTest, SquatDepthsCoverADeepHandWrittenSquat) {
+  double plain = 9, deeper_target = 9, shallower_source = 9, shallowest = 0;
+  for (uint64_t seed = 1; seed <= 40; ++seed) {
+    Rng rng(seed);
+    const ActionParams p = RandomParams(Action::kSquat, rng);
+    const Style style = Style::Random(rng);
+    auto m = Synthesize(p, style, Skeleton::Default(), 30);
+    ASSERT_TRUE(m.ok());
+    const double lo = MinOver(Fk(*m), "pelvis", 2);
+    plain = std::min(plain, lo);
+    shallowest = std::max(shallowest, lo);
+    const auto [s, t] = Perform(EditOn("squat_deeper", Action::kSquat, seed), seed);
+    deeper_target = std::min(deeper_target, MinOver(Fk(t), "pelvis", 2));
+    const auto [s2, t2] = Perform(EditOn("squat_shallower", Action::kSquat, seed), seed);
+    shallower_source = std::min(shallower_source, MinOver(Fk(s2), "pelvis", 2));
+  }
+  std::printf("lowest pelvis: plain %.3f (shallowest %.3f), deeper targets %.3f, shallower sources %.3f\n", plain,
+              shallowest, deeper_target, shallower_source);
+  EXPECT_LT(plain, 0.56);
+  EXPECT_LT(deeper_target, 0.55) << "a deeper squat than the hand-written one";
+  EXPECT_LT(shallower_source, 0.56);
+}
+
 TEST(EditTest, BodyEdits) {
   {
     const auto [s, t] = Perform(EditOn("squat_deeper", Action::kSquat));
-    EXPECT_LT(-MaxOver(Fk(t), "pelvis", 2) * 0 + [&] { double lo = 9; const Joints j = Fk(t); for (int f = 0; f < j.frames; ++f) lo = std::min(lo, j.At(f, "pelvis").z); return lo; }(),
-              [&] { double lo = 9; const Joints j = Fk(s); for (int f = 0; f < j.frames; ++f) lo = std::min(lo, j.At(f, "pelvis").z); return lo; }() - 0.08);
+    EXPECT_LT(MinOver(Fk(t), "pelvis", 2), MinOver(Fk(s), "pelvis", 2) - 0.08);
   }
   {
     const auto [s, t] = Perform(EditOn("jump_higher", Action::kJump));

@@ -342,7 +342,7 @@ ActionParams RandomParams(Action action, Rng& rng) {
     case Action::kSquat:
       p.tempo = rng.Uniform(0.35, 0.6);
       p.cycles = rng.Int(2) + 1;
-      p.squat_depth = rng.Uniform(1.2, 1.8);
+      p.squat_depth = rng.Uniform(1.2, 2.2);
       break;
     case Action::kJump:
       p.tempo = rng.Uniform(0.6, 0.9);

@@ -152,11 +152,11 @@ EditInstance MakeEdit(int family, bool use_held_out, Rng& rng) {
     t = s;
     t.step_length *= name == "bigger_steps" ? rng.Uniform(1.35, 1.6) : rng.Uniform(0.5, 0.7);
   } else if (name == "squat_deeper") {
-    s.squat_depth = rng.Uniform(0.9, 1.3);
+    s.squat_depth = rng.Uniform(0.9, 1.7);
     t = s;
     t.squat_depth += rng.Uniform(0.45, 0.7);
   } else if (name == "squat_shallower") {
-    s.squat_depth = rng.Uniform(1.5, 1.9);
+    s.squat_depth = rng.Uniform(1.5, 2.3);
     t = s;
     t.squat_depth -= rng.Uniform(0.5, 0.8);
   } else if (name == "jump_higher") {
