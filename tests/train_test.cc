@@ -432,6 +432,43 @@ TEST(TrainerTest, KillAndResumeRepeatsTheRun) {
   EXPECT_NE(std::string(refused.status().message()).find("statistics"), std::string::npos) << refused.status();
 }
 
+// A tiny training config for the real tool; returns its path.
+std::string WriteToolConfig(const std::string& root, const std::string& ds, int frames, int steps,
+                            int checkpoint_every, int seed) {
+  const std::string path = root + "/train.json";
+  std::ofstream cfg(path);
+  cfg << "{\"model\": {\"preset\": \"tiny\", \"max_frames\": " << frames << "}, \"dataset\": \"" << ds
+      << "\", \"batch_size\": 3, \"steps\": " << steps << ", \"checkpoint_every\": " << checkpoint_every
+      << ", \"log_every\": 1, \"seed\": " << seed << ", \"ema\": 0.9, \"lr\": 0.001}";
+  return path;
+}
+
+// Starts `motionedit-train train` on `cfg` into `out` as a child process.
+pid_t StartTrainTool(const std::string& bin, const std::string& cfg, const std::string& out) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl(bin.c_str(), bin.c_str(), "train", "--config", cfg.c_str(), "--threads", "1", "--progress=false", "--out",
+          out.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  return pid;
+}
+
+// Two finished runs of `steps` steps logged the same losses and saved the
+// same weights.
+void ExpectSameRun(const std::string& a, const std::string& b, size_t steps) {
+  const std::vector<double> la = LogLosses(a + "/train_log.jsonl"), lb = LogLosses(b + "/train_log.jsonl");
+  ASSERT_EQ(la.size(), steps);
+  ASSERT_EQ(lb.size(), steps);
+  for (size_t i = 0; i < la.size(); ++i) EXPECT_NEAR(la[i], lb[i], 1e-5) << "step " << i + 1;
+  auto ca = nn::LoadCheckpoint(a + "/checkpoint"), cb = nn::LoadCheckpoint(b + "/checkpoint");
+  ASSERT_TRUE(ca.ok()) << ca.status();
+  ASSERT_TRUE(cb.ok()) << cb.status();
+  EXPECT_EQ(cb->metadata["step"], std::to_string(steps));
+  auto ta = nn::CheckpointTensors(ca->model), tb = nn::CheckpointTensors(cb->model);
+  for (const auto& [name, tensor] : ta) EXPECT_LT((tensor - tb.at(name)).abs().max().item<double>(), 1e-5) << name;
+}
+
 // The real tool, killed with SIGKILL after its first checkpoint, then resumed:
 // the log and the final weights match an uninterrupted run.
 TEST(TrainToolTest, SigkillAndResumeMatchesUninterruptedRun) {
@@ -440,25 +477,13 @@ TEST(TrainToolTest, SigkillAndResumeMatchesUninterruptedRun) {
   int frames = 0;
   const std::string ds = MakeDataset("train-kill", &frames);
   const std::string root = testing::MakeTempDir("train-kill-out");
-  {
-    std::ofstream cfg(root + "/train.json");
-    cfg << "{\"model\": {\"preset\": \"tiny\", \"max_frames\": " << frames << "}, \"dataset\": \"" << ds
-        << "\", \"batch_size\": 3, \"steps\": 24, \"checkpoint_every\": 4, \"log_every\": 1,"
-           " \"seed\": 9, \"ema\": 0.9, \"lr\": 0.001}";
-  }
-  const std::string base = bin + " train --config " + root + "/train.json --threads 2 --progress=false --out ";
+  const std::string cfg = WriteToolConfig(root, ds, frames, 24, 4, 9), out_b = root + "/b";
+  const std::string base = bin + " train --config " + cfg + " --threads 1 --progress=false --out ";
   std::string output;
   ASSERT_EQ(testing::RunCommand(base + root + "/a", &output), 0) << output;
 
-  const std::string out_b = root + "/b";
-  const pid_t pid = fork();
+  const pid_t pid = StartTrainTool(bin, cfg, out_b);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string cfg = root + "/train.json";
-    execl(bin.c_str(), bin.c_str(), "train", "--config", cfg.c_str(), "--threads", "2", "--progress=false", "--out",
-          out_b.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (!fs::exists(out_b + "/latest") && std::chrono::steady_clock::now() < deadline) usleep(1000);
   kill(pid, SIGKILL);
@@ -467,17 +492,7 @@ TEST(TrainToolTest, SigkillAndResumeMatchesUninterruptedRun) {
   EXPECT_TRUE(WIFSIGNALED(status)) << "the run finished before it was killed";
   ASSERT_TRUE(fs::exists(out_b + "/latest"));
   ASSERT_EQ(testing::RunCommand(base + out_b + " --resume", &output), 0) << output;
-
-  const std::vector<double> la = LogLosses(root + "/a/train_log.jsonl"), lb = LogLosses(out_b + "/train_log.jsonl");
-  ASSERT_EQ(la.size(), 24u);
-  ASSERT_EQ(lb.size(), 24u);
-  for (size_t i = 0; i < la.size(); ++i) EXPECT_NEAR(la[i], lb[i], 1e-5) << "step " << i + 1;
-  auto ca = nn::LoadCheckpoint(root + "/a/checkpoint"), cb = nn::LoadCheckpoint(out_b + "/checkpoint");
-  ASSERT_TRUE(ca.ok()) << ca.status();
-  ASSERT_TRUE(cb.ok()) << cb.status();
-  EXPECT_EQ(cb->metadata["step"], "24");
-  auto ta = nn::CheckpointTensors(ca->model), tb = nn::CheckpointTensors(cb->model);
-  for (const auto& [name, tensor] : ta) EXPECT_LT((tensor - tb.at(name)).abs().max().item<double>(), 1e-5) << name;
+  ExpectSameRun(root + "/a", out_b, 24);
 }
 
 // SIGTERM stops the real tool after the step in flight with a checkpoint of
@@ -489,20 +504,9 @@ TEST(TrainToolTest, SigtermCheckpointsTheCurrentStepAndResumes) {
   int frames = 0;
   const std::string ds = MakeDataset("train-term", &frames);
   const std::string root = testing::MakeTempDir("train-term-out");
-  {
-    std::ofstream cfg(root + "/train.json");
-    cfg << "{\"model\": {\"preset\": \"tiny\", \"max_frames\": " << frames << "}, \"dataset\": \"" << ds
-        << "\", \"batch_size\": 3, \"steps\": 200, \"checkpoint_every\": 1000, \"log_every\": 1,"
-           " \"seed\": 4, \"ema\": 0.9, \"lr\": 0.001}";
-  }
-  const std::string cfg = root + "/train.json", out_b = root + "/b";
-  const pid_t pid = fork();
+  const std::string cfg = WriteToolConfig(root, ds, frames, 200, 1000, 4), out_b = root + "/b";
+  const pid_t pid = StartTrainTool(bin, cfg, out_b);
   ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    execl(bin.c_str(), bin.c_str(), "train", "--config", cfg.c_str(), "--threads", "1", "--progress=false", "--out",
-          out_b.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (LogLosses(out_b + "/train_log.jsonl").size() < 3 && std::chrono::steady_clock::now() < deadline) usleep(1000);
   kill(pid, SIGTERM);
@@ -525,14 +529,7 @@ TEST(TrainToolTest, SigtermCheckpointsTheCurrentStepAndResumes) {
   ASSERT_EQ(testing::RunCommand(base + root + "/a", &output), 0) << output;
   ASSERT_EQ(testing::RunCommand(base + out_b + " --resume", &output), 0) << output;
   EXPECT_NE(output.find("resuming at step " + std::to_string(logged)), std::string::npos) << output;
-  const std::vector<double> la = LogLosses(root + "/a/train_log.jsonl"), lb = LogLosses(out_b + "/train_log.jsonl");
-  ASSERT_EQ(la.size(), 16u);
-  ASSERT_EQ(lb.size(), 16u);
-  for (size_t i = 0; i < la.size(); ++i) EXPECT_NEAR(la[i], lb[i], 1e-5) << "step " << i + 1;
-  auto ca = nn::LoadCheckpoint(root + "/a/checkpoint"), cb = nn::LoadCheckpoint(out_b + "/checkpoint");
-  ASSERT_TRUE(ca.ok() && cb.ok());
-  auto ta = nn::CheckpointTensors(ca->model), tb = nn::CheckpointTensors(cb->model);
-  for (const auto& [name, tensor] : ta) EXPECT_LT((tensor - tb.at(name)).abs().max().item<double>(), 1e-5) << name;
+  ExpectSameRun(root + "/a", out_b, 16);
 }
 
 }  // namespace
