@@ -126,9 +126,11 @@ TEST_P(BatchingTest, SameResultAloneOrBatchedWithOthers) {
     alone = Drain(*e);
   }
   auto e = MakeEngine();
-  // Another request starts first with another sampler and length; a third joins later.
+  // Another request starts first with another sampler, length and guidance
+  // (1:1, only its tm row); a third (2:1, no u row) joins later.
   EditRequest b = Request(5, "ddpm", 12, 1);
   b.target_frames = 50;
+  b.guidance_text = b.guidance_motion = 1.0;
   ASSERT_TRUE(e->Add(b).ok());
   for (int i = 0; i < 3; ++i) e->Step();
   ASSERT_TRUE(e->Add(a).ok());
@@ -137,6 +139,7 @@ TEST_P(BatchingTest, SameResultAloneOrBatchedWithOthers) {
     if (i == 2) {
       EditRequest c = Request(3, "ddim", 6, 9);
       c.strength = 0.5;
+      c.guidance_motion = 1.0;
       ASSERT_TRUE(e->Add(c).ok());
     }
     for (auto& ev : e->Step())
@@ -209,6 +212,37 @@ TEST_P(LockTest, LocksKeepJointsAndFramesEqualToTheSource) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Statistics, LockTest, ::testing::Values(false, true));
+
+// A slot runs only the guidance branches its scales weigh (u unless s_m = 1,
+// m unless s_m = s_t), with the same result as running all three.
+TEST(EngineTest, GuidanceRunsOnlyTheBranchesItWeighs) {
+  struct Case {
+    double text, motion;
+    int rows_per_step;
+  };
+  for (const Case& c : {Case{2, 2, 2}, Case{2, 1, 2}, Case{1, 1, 1}, Case{3, 1.5, 3}}) {
+    std::vector<float> results[2];
+    for (bool skip : {true, false}) {
+      EngineOptions o;
+      o.skip_unused_branches = skip;
+      auto e = Engine::Create(TinyCheckpoint("fusion", 3, "x0"), o);
+      ASSERT_TRUE(e.ok()) << e.status();
+      EditRequest r = Request(2, "dpmpp2m", 6, 5);
+      r.guidance_text = c.text;
+      r.guidance_motion = c.motion;
+      ASSERT_TRUE((*e)->Add(r).ok());
+      auto done = Drain(**e);
+      ASSERT_EQ(done.count("r2"), 1u);
+      EXPECT_EQ((*e)->rows_denoised(), 6 * (skip ? c.rows_per_step : 3)) << c.text << ":" << c.motion;
+      results[skip] = done["r2"].features.data;
+    }
+    ASSERT_EQ(results[0].size(), results[1].size());
+    double worst = 0;
+    for (size_t i = 0; i < results[0].size(); ++i)
+      worst = std::max(worst, double(std::abs(results[0][i] - results[1][i])));
+    EXPECT_LT(worst, 1e-4) << c.text << ":" << c.motion;
+  }
+}
 
 TEST(EngineTest, LowStrengthStaysNearTheSource) {
   auto distance = [](double strength) {

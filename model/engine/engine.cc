@@ -200,41 +200,57 @@ std::vector<SlotEvent> Engine::Step() {
   int64_t nt_max = 0;
   for (auto& [id, s] : slots_) active.push_back(s.get()), nt_max = std::max(nt_max, s->x.size(0));
   const int64_t n = static_cast<int64_t>(active.size());
-  // Batch layout (docs/diffusion.md): rows [0, n) = u, [n, 2n) = m, [2n, 3n) = tm.
-  auto x = torch::zeros({3 * n, nt_max, motion::kFeatureDims}, torch::TensorOptions().device(device_));
-  auto mask = torch::zeros({3 * n, nt_max}, torch::TensorOptions().dtype(torch::kBool).device(device_));
-  std::vector<int64_t> t(3 * n);
+  // Guidance out = (1 − s_m)·u + (s_m − s_t)·m + s_t·tm: a slot needs its u
+  // row only when s_m ≠ 1 and its m row only when s_m ≠ s_t (docs/diffusion.md);
+  // with 1:1 it runs the tm row alone, a third of the default's work.
+  std::vector<int64_t> u_row(n, -1), m_row(n, -1);
+  int64_t nu = 0, nm = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    const auto& sc = active[i]->scales;
+    const bool all = !options_.skip_unused_branches;
+    if (all || sc.source != 1.0) u_row[i] = nu++;
+    if (all || sc.source != sc.text) m_row[i] = nm++;
+  }
+  // Batch layout: rows [0, nu) = u, [nu, nu + nm) = m, then n rows of tm.
+  const int64_t rows = nu + nm + n;
+  auto x = torch::zeros({rows, nt_max, motion::kFeatureDims}, torch::TensorOptions().device(device_));
+  auto mask = torch::zeros({rows, nt_max}, torch::TensorOptions().dtype(torch::kBool).device(device_));
+  std::vector<int64_t> t(rows);
   std::vector<int64_t> ids;
   for (Slot* s : active) ids.push_back(s->id);
   for (int64_t i = 0; i < n; ++i) {
     Slot& s = *active[i];
     const int64_t len = s.x.size(0);
     const int64_t ts = s.sampler->Timestep(s.sampler->next_step());
-    for (int k = 0; k < 3; ++k) {
-      x[k * n + i].narrow(0, 0, len).copy_(s.x);
-      mask[k * n + i].narrow(0, 0, len).fill_(true);
-      t[k * n + i] = ts;
+    for (int64_t r : {u_row[i], m_row[i] < 0 ? -1 : nu + m_row[i], nu + nm + i}) {
+      if (r < 0) continue;
+      x[r].narrow(0, 0, len).copy_(s.x);
+      mask[r].narrow(0, 0, len).fill_(true);
+      t[r] = ts;
     }
   }
   if (ids != batch_ids_) {
-    // Membership changed: rebuild the batched condition once.
+    // Membership changed: rebuild the batched condition once (a slot's
+    // scales, hence its rows, never change).
     auto row0 = torch::zeros({1}, torch::TensorOptions().dtype(torch::kLong).device(device_));
-    std::vector<nn::Condition> m_rows, tm_rows;
-    for (Slot* s : active) {
-      m_rows.push_back(s->cond.Select(row0));
-      tm_rows.push_back(s->cond.Select(row0 + 1));
-    }
-    batch_u_cond_ = null_.Select(torch::zeros({n}, torch::TensorOptions().dtype(torch::kLong).device(device_)));
-    batch_mt_cond_ = nn::Condition::Cat({nn::Condition::Cat(m_rows), nn::Condition::Cat(tm_rows)});
+    std::vector<nn::Condition> mt_rows;
+    for (int64_t i = 0; i < n; ++i)
+      if (m_row[i] >= 0) mt_rows.push_back(active[i]->cond.Select(row0));
+    for (Slot* s : active) mt_rows.push_back(s->cond.Select(row0 + 1));
+    batch_u_cond_ = null_.Select(torch::zeros({nu}, torch::TensorOptions().dtype(torch::kLong).device(device_)));
+    batch_mt_cond_ = nn::Condition::Cat(mt_rows);
     batch_ids_ = ids;
   }
   torch::Tensor out;
   try {
     auto tt = torch::tensor(t).to(device_);
-    auto out_u = checkpoint_.model->Denoise(x.narrow(0, 0, n), mask.narrow(0, 0, n), tt.narrow(0, 0, n), batch_u_cond_);
-    auto out_mt = checkpoint_.model->Denoise(x.narrow(0, n, 2 * n), mask.narrow(0, n, 2 * n), tt.narrow(0, n, 2 * n),
-                                             batch_mt_cond_);
-    out = torch::cat({out_u, out_mt});
+    auto out_mt = checkpoint_.model->Denoise(x.narrow(0, nu, nm + n), mask.narrow(0, nu, nm + n),
+                                             tt.narrow(0, nu, nm + n), batch_mt_cond_);
+    out = nu == 0 ? out_mt
+                  : torch::cat({checkpoint_.model->Denoise(x.narrow(0, 0, nu), mask.narrow(0, 0, nu),
+                                                           tt.narrow(0, 0, nu), batch_u_cond_),
+                                out_mt});
+    rows_denoised_ += rows;
   } catch (const std::exception& e) {
     // Out of memory or a kernel failure fails this batch's requests, not the process.
     const std::string what = e.what();
@@ -254,8 +270,12 @@ std::vector<SlotEvent> Engine::Step() {
     Slot& s = *active[i];
     const int64_t len = s.x.size(0);
     const int step = s.sampler->next_step();
-    auto guided = diffusion::CombineGuidance(out[i].narrow(0, 0, len), out[n + i].narrow(0, 0, len),
-                                             out[2 * n + i].narrow(0, 0, len), s.scales.text, s.scales.source);
+    // A skipped branch's weight is 0; standing in tm for m and m for u makes
+    // the combination exactly tm-, m- or u-free.
+    auto tm = out[nu + nm + i].narrow(0, 0, len);
+    auto m = m_row[i] >= 0 ? out[nu + m_row[i]].narrow(0, 0, len) : tm;
+    auto u = u_row[i] >= 0 ? out[u_row[i]].narrow(0, 0, len) : m;
+    auto guided = diffusion::CombineGuidance(u, m, tm, s.scales.text, s.scales.source);
     SlotEvent ev;
     ev.slot = s.id;
     ev.id = s.request.id;

@@ -2,9 +2,10 @@
 // performance. A request becomes a *slot* — its conditions encoded once (the
 // m and tm branches; the unconditional u branch is one cached null condition),
 // its noisy state x_t, its own timestep, sampler state and random generator.
-// Step() runs ONE denoiser forward over all active slots x 3 branches (padded
-// to the longest, with masks; slots at different steps share it through
-// per-sample timesteps), then each slot's guided sampler update. Slots join
+// Step() runs the denoiser over all active slots x the guidance branches each
+// needs (padded to the longest, with masks; slots at different steps share it
+// through per-sample timesteps; the short u rows as their own forward), then
+// each slot's guided sampler update. Slots join
 // (Add) and leave (finish, Cancel) between steps: continuous batching.
 //
 // Ownership and threads: one Engine per model, owned by the thread that runs
@@ -42,6 +43,9 @@ struct EngineOptions {
   // pool on the same cores contends with it (measured 5x slower at one slot,
   // docs/performance.md); one per core on CUDA (host-side work only).
   int threads = 0;
+  // Leave out the guidance branches a slot's scales give weight 0 (u when
+  // s_m = 1, m when s_m = s_t); false runs all three for every slot (tests).
+  bool skip_unused_branches = true;
 };
 
 // What one Step produced for one slot.
@@ -69,6 +73,9 @@ class Engine {
   bool Cancel(int64_t slot);
 
   int active() const { return static_cast<int>(slots_.size()); }
+  // Denoiser rows run so far (slots × the guidance branches they need, summed
+  // over steps): the engine's unit of work.
+  int64_t rows_denoised() const { return rows_denoised_; }
   const nn::ModelConfig& config() const { return checkpoint_.config; }
   const EngineOptions& options() const { return options_; }
   torch::Device device() const { return device_; }
@@ -103,6 +110,7 @@ class Engine {
   nn::Condition batch_u_cond_, batch_mt_cond_;
   std::map<int64_t, std::unique_ptr<Slot>> slots_;
   int64_t next_id_ = 1;
+  int64_t rows_denoised_ = 0;
 };
 
 }  // namespace motionedit::engine

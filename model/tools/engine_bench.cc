@@ -151,24 +151,30 @@ void BenchConfig(const std::string& preset, int frames, const torch::Device& dev
   for (int i = 0; source.num_frames < frames && i < 1000; ++i) source = data::GenerateTriplet(so, i)->source;
   source.num_frames = std::min(source.num_frames, frames);
   source.data.resize(static_cast<size_t>(source.num_frames) * 207);
-  std::printf("edits: %d source frames -> %d target frames, guidance u/m/tm (u rows as their own forward)\n",
+  std::printf("edits: %d source frames -> %d target frames; guidance 2:2 runs u/m/tm (u rows as their own "
+              "forward), 1:1 the tm row alone\n",
               source.num_frames, frames);
   for (auto [sampler, steps] : {std::pair<const char*, int>{"dpmpp2m", 20}, {"ddim", 50}, {"ddpm", 300}}) {
     const bool estimate = !full && c.d_model >= 512 && steps == 300;
-    engine::EditRequest r;
-    r.id = "bench";
-    r.source = source;
-    r.target_frames = frames;
-    r.instruction = "raise your left arm higher";
-    r.sampler = sampler;
-    r.steps = estimate ? 20 : steps;
-    auto start = Clock::now();
-    if (!eng->Add(r).ok()) continue;
-    while (eng->active() > 0) eng->Step();
-    Sync(device);
-    double sec = Seconds(start);
-    if (estimate) sec = sec / 20 * 300;
-    std::printf("one edit, %s-%d: %.2f s%s\n", sampler, steps, sec, estimate ? " (estimated from 20 steps)" : "");
+    double sec[2] = {0, 0};
+    for (int g = 0; g < 2; ++g) {
+      engine::EditRequest r;
+      r.id = "bench";
+      r.source = source;
+      r.target_frames = frames;
+      r.instruction = "raise your left arm higher";
+      r.sampler = sampler;
+      r.steps = estimate ? 20 : steps;
+      r.guidance_text = r.guidance_motion = g == 0 ? 2.0 : 1.0;
+      auto start = Clock::now();
+      if (!eng->Add(r).ok()) continue;
+      while (eng->active() > 0) eng->Step();
+      Sync(device);
+      sec[g] = Seconds(start);
+      if (estimate) sec[g] = sec[g] / 20 * 300;
+    }
+    std::printf("one edit, %s-%d: %.2f s with guidance 2:2, %.2f s with 1:1 (%.2fx)%s\n", sampler, steps, sec[0],
+                sec[1], sec[1] > 0 ? sec[0] / sec[1] : 0.0, estimate ? " (estimated from 20 steps)" : "");
   }
 }
 
