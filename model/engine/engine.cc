@@ -203,15 +203,17 @@ std::vector<SlotEvent> Engine::Step() {
   // Guidance out = (1 − s_m)·u + (s_m − s_t)·m + s_t·tm: a slot needs its u
   // row only when s_m ≠ 1 and its m row only when s_m ≠ s_t (docs/diffusion.md);
   // with 1:1 it runs the tm row alone, a third of the default's work.
+  // Batch layout: rows [0, nu) = u, [nu, nu + nm) = m, then n rows of tm;
+  // u_row / m_row: a slot's row in the batch, -1 when skipped.
   std::vector<int64_t> u_row(n, -1), m_row(n, -1);
+  const bool all = !options_.skip_unused_branches;
   int64_t nu = 0, nm = 0;
+  for (int64_t i = 0; i < n; ++i)
+    if (all || active[i]->scales.source != 1.0) u_row[i] = nu++;
   for (int64_t i = 0; i < n; ++i) {
     const auto& sc = active[i]->scales;
-    const bool all = !options_.skip_unused_branches;
-    if (all || sc.source != 1.0) u_row[i] = nu++;
-    if (all || sc.source != sc.text) m_row[i] = nm++;
+    if (all || sc.source != sc.text) m_row[i] = nu + nm++;
   }
-  // Batch layout: rows [0, nu) = u, [nu, nu + nm) = m, then n rows of tm.
   const int64_t rows = nu + nm + n;
   auto x = torch::zeros({rows, nt_max, motion::kFeatureDims}, torch::TensorOptions().device(device_));
   auto mask = torch::zeros({rows, nt_max}, torch::TensorOptions().dtype(torch::kBool).device(device_));
@@ -222,7 +224,7 @@ std::vector<SlotEvent> Engine::Step() {
     Slot& s = *active[i];
     const int64_t len = s.x.size(0);
     const int64_t ts = s.sampler->Timestep(s.sampler->next_step());
-    for (int64_t r : {u_row[i], m_row[i] < 0 ? -1 : nu + m_row[i], nu + nm + i}) {
+    for (int64_t r : {u_row[i], m_row[i], nu + nm + i}) {
       if (r < 0) continue;
       x[r].narrow(0, 0, len).copy_(s.x);
       mask[r].narrow(0, 0, len).fill_(true);
@@ -273,7 +275,7 @@ std::vector<SlotEvent> Engine::Step() {
     // A skipped branch's weight is 0; standing in tm for m and m for u makes
     // the combination exactly tm-, m- or u-free.
     auto tm = out[nu + nm + i].narrow(0, 0, len);
-    auto m = m_row[i] >= 0 ? out[nu + m_row[i]].narrow(0, 0, len) : tm;
+    auto m = m_row[i] >= 0 ? out[m_row[i]].narrow(0, 0, len) : tm;
     auto u = u_row[i] >= 0 ? out[u_row[i]].narrow(0, 0, len) : m;
     auto guided = diffusion::CombineGuidance(u, m, tm, s.scales.text, s.scales.source);
     SlotEvent ev;

@@ -130,14 +130,19 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
   auto eng = engine::Engine::Create(*std::move(ck), options.engine);
   if (!eng.ok()) return eng.status();
   std::vector<ProbeResult> results;
-  std::map<std::string, motion::Motion> at_rate;  // by file, at the model's frame rate
-  std::map<std::string, std::pair<motion::Features, motion::Placement>> sources;
+  // Each sample file, read, resampled and encoded once.
+  struct Sample {
+    motion::Motion at_rate;  // at the model's frame rate
+    motion::Features features;
+    motion::Placement placement;
+  };
+  std::map<std::string, Sample> samples;
   std::map<int64_t, size_t> slot_to_result;
   for (const ProbeCheck& c : *checks) {
     ProbeResult r;
     r.check = c;
-    auto it = at_rate.find(c.file);
-    if (it == at_rate.end()) {  // each sample is read, resampled and encoded once
+    auto it = samples.find(c.file);
+    if (it == samples.end()) {
       const std::string path = samples_dir + "/" + c.file;
       auto m = motion::ReadMotionFile(path);
       if (!m.ok()) return absl::Status(m.status().code(), absl::StrFormat("%s: %s", path, m.status().message()));
@@ -145,10 +150,10 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
       if (!resampled.ok()) return resampled.status();
       auto f = motion::EncodeFeatures(*resampled, motion::Skeleton::Default());
       if (!f.ok()) return f.status();
-      sources[c.file] = {*f, motion::PlacementOf(*resampled)};
-      it = at_rate.emplace(c.file, *std::move(resampled)).first;
+      const motion::Placement placement = motion::PlacementOf(*resampled);
+      it = samples.emplace(c.file, Sample{*std::move(resampled), *std::move(f), placement}).first;
     }
-    auto source = Measure(c.measure, it->second);
+    auto source = Measure(c.measure, it->second.at_rate);
     if (!source.ok()) return source.status();
     r.source = *source;
     results.push_back(r);
@@ -159,8 +164,9 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
     for (int s = 0; s < options.seeds; ++s) {
       engine::EditRequest req;
       req.id = absl::StrFormat("%s: %s (seed %d)", results[i].check.file, results[i].check.instruction, s + 1);
-      req.source = sources[results[i].check.file].first;
-      req.placement = sources[results[i].check.file].second;
+      const Sample& sample = samples.at(results[i].check.file);
+      req.source = sample.features;
+      req.placement = sample.placement;
       req.instruction = results[i].check.instruction;
       req.sampler = options.sampling.sampler;
       req.steps = options.sampling.steps;
