@@ -19,6 +19,8 @@
 #include "model/eval/embedder.h"
 #include "model/eval/evaluate.h"
 #include "model/eval/metrics.h"
+#include "model/eval/motion_dump.h"
+#include "model/motion/motion_file.h"
 #include "model/nn/checkpoint.h"
 #include "model/text/word_vectors.h"
 #include "nlohmann/json.hpp"
@@ -311,7 +313,7 @@ TEST_F(EvaluateTest, CommandWritesJsonAndMarkdown) {
   const std::string tool = testing::BinaryPath("motionedit-train");
   const int rc = testing::RunCommand(tool + " eval --model " + model_ + " --dataset " + root_ +
                                          "/ds --limit 3 --sampling dpmpp2m-2 --threads 1 --progress=false --out " +
-                                         root_ + "/ev",
+                                         root_ + "/ev --motions " + root_ + "/mo",
                                      &out);
   ASSERT_EQ(rc, 0) << out;
   EXPECT_THAT(out, HasSubstr("| ground truth |"));
@@ -319,6 +321,18 @@ TEST_F(EvaluateTest, CommandWritesJsonAndMarkdown) {
   auto j = nlohmann::json::parse(f);
   EXPECT_EQ(j["samples"], 3);
   EXPECT_TRUE(fs::exists(root_ + "/ev/eval.md"));
+  // --motions: each triplet's source, target and edit, the edit at the
+  // target's length (what the protocol asks for).
+  for (const auto& t : j["triplets"]) {
+    const std::string id = t["id"];
+    auto src = motion::ReadMotionFile(root_ + "/mo/source/" + id + ".npz");
+    auto tgt = motion::ReadMotionFile(root_ + "/mo/target/" + id + ".npz");
+    auto gen = motion::ReadMotionFile(root_ + "/mo/1-dpmpp2m-2/" + id + ".npz");
+    ASSERT_TRUE(src.ok() && tgt.ok() && gen.ok()) << id;
+    EXPECT_GT(src->num_frames, 0);
+    EXPECT_EQ(gen->num_frames, tgt->num_frames) << id;
+  }
+  EXPECT_EQ(RowFolderName(2, "dpmpp2m-20@1:1"), "2-dpmpp2m-20@1_1");
   EXPECT_EQ(testing::RunCommand(tool + " eval --model " + model_ + " --dataset " + root_ +
                                     "/ds --sampling fast-3 --progress=false",
                                 &out),

@@ -10,6 +10,7 @@
 #include "absl/strings/str_split.h"
 #include "model/eval/alignment.h"
 #include "model/eval/eval_joints.h"
+#include "model/eval/motion_dump.h"
 #include "model/nn/checkpoint.h"
 #include "nlohmann/json.hpp"
 
@@ -215,6 +216,10 @@ absl::StatusOr<EvalReport> Evaluate(const std::vector<std::string>& model_dirs, 
       for (int p = 0; p < kNumEvalPoints; ++p) s.has_changed |= s.changed[p], s.has_kept |= s.kept[p];
       if (s.has_changed) s.source_distance = AlignedJointDistance(s.source, s.target, s.changed, options.band);
     }
+    if (!options.motions_dir.empty())
+      for (const auto& [folder, f] : {std::pair<const char*, const motion::Features*>{"source", &s.triplet.source},
+                                      {"target", &s.triplet.target}})
+        if (absl::Status st = DumpMotion(options.motions_dir, folder, s.triplet.info.id, *f); !st.ok()) return st;
     samples.push_back(std::move(s));
   }
 
@@ -245,7 +250,9 @@ absl::StatusOr<EvalReport> Evaluate(const std::vector<std::string>& model_dirs, 
   }
   int done = 0;
   const int total = static_cast<int>(model_dirs.size() * options.samplings.size() * samples.size());
+  int model_number = 0;
   for (const std::string& dir : model_dirs) {
+    ++model_number;
     auto ck = nn::LoadCheckpoint(dir);
     if (!ck.ok()) return ck.status();
     const std::string name = ck->config.name;
@@ -269,6 +276,11 @@ absl::StatusOr<EvalReport> Evaluate(const std::vector<std::string>& model_dirs, 
         joints.push_back(*std::move(j));
         emb.push_back(*std::move(e));
         change.push_back(results[i].joint_change);
+        if (!options.motions_dir.empty())
+          if (absl::Status st = DumpMotion(options.motions_dir, RowFolderName(model_number, sampling.Name()),
+                                           samples[i].triplet.info.id, results[i].features);
+              !st.ok())
+            return st;
       }
       auto row = Score(samples, joints, emb, change, options);
       if (!row.ok()) return row.status();

@@ -45,6 +45,8 @@ struct EvalOptions {
   int band = 8;                  // alignment band, frames (0.27 s at 30 fps)
   int max_slots = 32;            // edits denoised together
   engine::EngineOptions engine;
+  // Non-empty: write every source, target and edit there (motion_dump.h).
+  std::string motions_dir;
   // Called after every finished edit: (done, total) over all models and samplings.
   std::function<void(int, int)> progress;
 };

@@ -24,12 +24,14 @@ ABSL_FLAG(std::string, model, "", "eval: checkpoint folder(s), comma-separated")
 ABSL_FLAG(int, limit, 0, "eval: evaluate the first N samples of the split (0 = all)");
 ABSL_FLAG(std::string, sampling, "dpmpp2m-20", "eval: sampler settings SAMPLER-STEPS[@TEXT:MOTION guidance], e.g. ddpm-300,dpmpp2m-20@2:1");
 ABSL_FLAG(int, max_slots, 32, "eval: edits denoised together");
+ABSL_FLAG(std::string, motions, "", "eval: also write every source, target and edit as .npz under this folder");
 
 namespace motionedit::tools {
 
 const char kEvalUsage[] =
     "  eval --model DIR[,DIR...] --dataset DIR [--split test] [--limit N] [--sampling ddpm-300,dpmpp2m-20@2:1]\n"
     "       [--seed S] [--out DIR] [--device cpu|cuda] [--threads N] [--max_slots K]\n"
+    "       [--motions DIR]\n"
     "      evaluate models against ground truth and identity (docs/evaluation.md)\n";
 
 int RunEvalCommand(const std::vector<std::string>& args) {
@@ -50,6 +52,7 @@ int RunEvalCommand(const std::vector<std::string>& args) {
   options.limit = absl::GetFlag(FLAGS_limit);
   options.seed = absl::GetFlag(FLAGS_seed);
   options.max_slots = absl::GetFlag(FLAGS_max_slots);
+  options.motions_dir = absl::GetFlag(FLAGS_motions);
   if (options.limit < 0) return usage("--limit must be >= 0");
   if (options.max_slots < 1) return usage("--max_slots must be >= 1");
   auto samplings = eval::ParseSamplings(absl::GetFlag(FLAGS_sampling));
