@@ -10,6 +10,7 @@ add_library(motionedit_motion STATIC
   motion/motion.cc
   motion/kinematics.cc
   motion/features.cc
+  motion/floor_contact.cc
   motion/resample.cc
   motion/npy.cc
   motion/npz.cc

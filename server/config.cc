@@ -26,6 +26,7 @@ ABSL_FLAG(int, max_frames, 300, "longest source or target, frames at the model's
 ABSL_FLAG(int, max_steps, 1000, "most denoising steps a request may ask for");
 ABSL_FLAG(int, max_instruction_bytes, 512, "longest instruction, bytes");
 ABSL_FLAG(int64_t, max_message_bytes, 64 << 20, "largest gRPC message received or sent, bytes");
+ABSL_FLAG(bool, anchor_to_floor, true, "stand every edit on its source's floor (docs/engine.md)");
 ABSL_FLAG(std::string, default_sampler, "ddpm", "sampler when a request names none: ddpm, ddim or dpmpp2m");
 ABSL_FLAG(absl::Duration, drain_timeout, absl::Seconds(30), "on SIGTERM: how long in-flight edits may finish");
 ABSL_FLAG(std::string, tls_cert, "", "PEM server certificate (with --tls_key: serve TLS)");
@@ -38,7 +39,7 @@ namespace {
 
 constexpr const char* kFlags[] = {"listen", "metrics_listen", "model", "device", "threads", "batching",
                                   "max_active", "max_queue", "max_tokens", "max_queue_delay", "max_frames",
-                                  "max_steps", "max_instruction_bytes", "max_message_bytes", "default_sampler",
+                                  "max_steps", "max_instruction_bytes", "max_message_bytes", "anchor_to_floor", "default_sampler",
                                   "drain_timeout", "tls_cert", "tls_key", "tls_client_ca", "token_file"};
 
 bool OnCommandLine(int argc, char** argv, const std::string& name) {
@@ -82,6 +83,7 @@ absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv) {
   c.max_steps = absl::GetFlag(FLAGS_max_steps);
   c.max_instruction_bytes = absl::GetFlag(FLAGS_max_instruction_bytes);
   c.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
+  c.anchor_to_floor = absl::GetFlag(FLAGS_anchor_to_floor);
   c.default_sampler = absl::GetFlag(FLAGS_default_sampler);
   c.drain_timeout_s = absl::ToDoubleSeconds(absl::GetFlag(FLAGS_drain_timeout));
   c.tls_cert = absl::GetFlag(FLAGS_tls_cert);
@@ -108,10 +110,10 @@ std::string DescribeConfig(const ServerConfig& c) {
   return absl::StrFormat(
       "listen=%s metrics_listen=%s model=%s device=%s threads=%d batching=%s max_active=%d max_queue=%d "
       "max_tokens=%d max_queue_delay=%gs max_frames=%d max_steps=%d max_instruction_bytes=%d max_message_bytes=%d "
-      "default_sampler=%s drain_timeout=%gs tls=%s client_ca=%s token_file=%s",
+      "anchor_to_floor=%s default_sampler=%s drain_timeout=%gs tls=%s client_ca=%s token_file=%s",
       c.listen, c.metrics_listen.empty() ? "(off)" : c.metrics_listen, c.model, c.device, c.threads, c.batching,
       c.max_active, c.max_queue, c.max_tokens, c.max_queue_delay_s, c.max_frames, c.max_steps,
-      c.max_instruction_bytes, c.max_message_bytes, c.default_sampler, c.drain_timeout_s,
+      c.max_instruction_bytes, c.max_message_bytes, c.anchor_to_floor ? "true" : "false", c.default_sampler, c.drain_timeout_s,
       c.tls_cert.empty() ? "off" : "on", c.tls_client_ca.empty() ? "(none)" : c.tls_client_ca,
       c.token_file.empty() ? "(none)" : c.token_file);
 }

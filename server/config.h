@@ -20,6 +20,7 @@ struct ServerConfig {
   int threads = 0, max_active = 0, max_queue = 0, max_frames = 0, max_steps = 0, max_instruction_bytes = 0;
   int64_t max_tokens = 0, max_message_bytes = 0;
   double max_queue_delay_s = 0, drain_timeout_s = 0;
+  bool anchor_to_floor = true;
   std::string tls_cert, tls_key, tls_client_ca, token_file;
 };
 

@@ -136,6 +136,7 @@ int Run(const server::ServerConfig& config) {
   eo.max_steps = config.max_steps;
   eo.max_instruction_bytes = config.max_instruction_bytes;
   eo.threads = config.threads;
+  eo.anchor_to_floor = config.anchor_to_floor;
   auto eng = engine::Engine::Create(*std::move(ck), eo);
   if (!eng.ok()) {
     Log("error: " + std::string(eng.status().message()));

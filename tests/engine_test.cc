@@ -9,6 +9,8 @@
 
 #include "model/data/synth.h"
 #include "model/engine/engine.h"
+#include "model/nn/checkpoint.h"
+#include "model/motion/floor_contact.h"
 #include "model/motion/amass_npz.h"
 #include "model/motion/resample.h"
 #include "nlohmann/json.hpp"
@@ -241,6 +243,63 @@ TEST(EngineTest, GuidanceRunsOnlyTheBranchesItWeighs) {
     for (size_t i = 0; i < results[0].size(); ++i)
       worst = std::max(worst, double(std::abs(results[0][i] - results[1][i])));
     EXPECT_LT(worst, 1e-4) << c.text << ":" << c.motion;
+  }
+}
+
+// The bundled model's edits of the hand-written samples (not made by the
+// generator), with and without re-anchoring: the anchored edit is the other
+// one passed through AnchorToFloor at the source's floor, its planted feet
+// stand on that floor, and its decoded motion follows the anchored features.
+// A root lock turns it off.
+TEST(EngineSamplesTest, EditsStandOnTheSourcesFloor) {
+  const std::string root = std::string(MOTIONEDIT_SOURCE_DIR) + "/assets";
+  for (const char* file : {"squat.npz", "walk.npz"}) {
+    auto m = motion::ReadAmassNpz(root + "/samples/" + file);
+    ASSERT_TRUE(m.ok()) << m.status();
+    auto at30 = motion::Resample(*m, kModelFps);
+    ASSERT_TRUE(at30.ok());
+    EditRequest r;
+    r.id = file;
+    r.source = *motion::EncodeFeatures(*at30, motion::Skeleton::Default());
+    r.placement = motion::PlacementOf(*at30);
+    r.instruction = std::string(file) == "squat.npz" ? "squat deeper" : "walk faster";
+    r.sampler = "dpmpp2m";
+    r.steps = 10;
+    auto floor = motion::FloorHeight(r.source);
+    ASSERT_TRUE(floor.ok() && floor->has_value());
+    for (bool lock_root : {false, true}) {
+      SCOPED_TRACE(std::string(file) + (lock_root ? " root locked" : ""));
+      r.locked_joints.clear();
+      if (lock_root) r.locked_joints = {0};
+      EditResult results[2];
+      for (bool anchor : {false, true}) {
+        auto ck = nn::LoadCheckpoint(root + "/models/default");
+        ASSERT_TRUE(ck.ok()) << ck.status();
+        EngineOptions o;
+        o.anchor_to_floor = anchor;
+        auto e = Engine::Create(*std::move(ck), o);
+        ASSERT_TRUE(e.ok()) << e.status();
+        ASSERT_TRUE((*e)->Add(r).ok());
+        results[anchor] = Drain(**e)[r.id];
+      }
+      if (lock_root) {
+        EXPECT_EQ(results[1].features.data, results[0].features.data);
+        continue;
+      }
+      motion::Features expected = results[0].features;
+      ASSERT_TRUE(motion::AnchorToFloor(&expected, **floor).ok());
+      ASSERT_EQ(results[1].features.data.size(), expected.data.size());
+      for (size_t i = 0; i < expected.data.size(); ++i) ASSERT_NEAR(results[1].features.data[i], expected.data[i], 1e-6) << i;
+      auto contacts = motion::FindFootContacts(results[1].features);
+      ASSERT_TRUE(contacts.ok());
+      ASSERT_GT(contacts->num_planted(), results[1].features.num_frames / 4);
+      for (int f = 0; f < results[1].features.num_frames; ++f)
+        if (contacts->planted[f]) EXPECT_NEAR(contacts->height[f], **floor, 0.05) << "frame " << f;
+      auto decoded = motion::DecodeFeatures(results[1].features, r.placement);
+      ASSERT_TRUE(decoded.ok());
+      for (int f = 0; f < decoded->num_frames; ++f)
+        ASSERT_NEAR(results[1].motion.trans[3 * f + 2], decoded->trans[3 * f + 2], 1e-9) << f;
+    }
   }
 }
 

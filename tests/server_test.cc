@@ -458,7 +458,8 @@ TEST_F(ServerTest, TokensOverTlsAndOpenHealth) {
 }
 
 TEST_F(ServerTest, EnvironmentConfiguresFlagsButTheCommandLineWins) {
-  StartServer({"--max_active=3"}, {"MOTIONEDIT_MAX_QUEUE=7", "MOTIONEDIT_MAX_ACTIVE=9", "MOTIONEDIT_DEFAULT_SAMPLER=dpmpp2m"});
+  StartServer({"--max_active=3"}, {"MOTIONEDIT_MAX_QUEUE=7", "MOTIONEDIT_MAX_ACTIVE=9", "MOTIONEDIT_DEFAULT_SAMPLER=dpmpp2m",
+                                   "MOTIONEDIT_ANCHOR_TO_FLOOR=false"});
   grpc::ClientContext ctx;
   v1::ModelInfo info;
   ASSERT_TRUE(stub_->GetModelInfo(&ctx, {}, &info).ok());
@@ -466,6 +467,7 @@ TEST_F(ServerTest, EnvironmentConfiguresFlagsButTheCommandLineWins) {
   EXPECT_EQ(info.limits().max_active(), 3);
   EXPECT_EQ(info.default_sampler(), "dpmpp2m");
   EXPECT_THAT(server_.log(), HasSubstr("max_queue=7"));
+  EXPECT_THAT(server_.log(), HasSubstr("anchor_to_floor=false"));
   // A bad value is refused at start with the variable named.
   testing::ServerProcess bad;
   EXPECT_FALSE(bad.Start({"--model=" + Model()}, {"MOTIONEDIT_MAX_QUEUE=lots"}));

@@ -1,5 +1,6 @@
 #include "model/engine/engine.h"
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
 
@@ -7,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "model/diffusion/guidance.h"
+#include "model/motion/floor_contact.h"
 #include "model/motion/kinematics.h"
 
 namespace motionedit::engine {
@@ -319,6 +321,15 @@ absl::StatusOr<EditResult> Engine::Finish(Slot& s) {
   r.id = s.request.id;
   r.steps = s.sampler->num_steps();
   r.features = ToFeatures(s.x, kModelFps);
+  const bool root_locked = !s.request.locked_frames.empty() ||
+                           std::find(s.request.locked_joints.begin(), s.request.locked_joints.end(), 0) !=
+                               s.request.locked_joints.end();
+  if (options_.anchor_to_floor && !root_locked) {  // a lock keeps the source's own height
+    auto floor = motion::FloorHeight(s.request.source);
+    if (!floor.ok()) return floor.status();
+    if (*floor)
+      if (auto shifted = motion::AnchorToFloor(&r.features, **floor); !shifted.ok()) return shifted.status();
+  }
   auto m = motion::DecodeFeatures(r.features, s.request.placement);
   if (!m.ok()) return m.status();
   r.motion = *m;

@@ -46,6 +46,11 @@ struct EngineOptions {
   // Leave out the guidance branches a slot's scales give weight 0 (u when
   // s_m = 1, m when s_m = s_t); false runs all three for every slot (tests).
   bool skip_unused_branches = true;
+  // Re-anchor every edit's root height so that its planted feet stand on the
+  // source's floor (motion/floor_contact.h): the feature integrates the
+  // height, and a generated clip otherwise drifts up or down. Not where a
+  // request locks the root or frames (the lock keeps the source's height).
+  bool anchor_to_floor = true;
 };
 
 // What one Step produced for one slot.

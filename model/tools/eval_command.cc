@@ -24,6 +24,7 @@ ABSL_FLAG(std::string, model, "", "eval: checkpoint folder(s), comma-separated")
 ABSL_FLAG(int, limit, 0, "eval: evaluate the first N samples of the split (0 = all)");
 ABSL_FLAG(std::string, sampling, "dpmpp2m-20", "eval: sampler settings SAMPLER-STEPS[@TEXT:MOTION guidance], e.g. ddpm-300,dpmpp2m-20@2:1");
 ABSL_FLAG(int, max_slots, 32, "eval: edits denoised together");
+ABSL_FLAG(bool, anchor_to_floor, true, "eval: stand every edit on its source's floor (docs/engine.md)");
 ABSL_FLAG(std::string, motions, "", "eval: also write every source, target and edit as .npz under this folder");
 
 namespace motionedit::tools {
@@ -31,7 +32,7 @@ namespace motionedit::tools {
 const char kEvalUsage[] =
     "  eval --model DIR[,DIR...] --dataset DIR [--split test] [--limit N] [--sampling ddpm-300,dpmpp2m-20@2:1]\n"
     "       [--seed S] [--out DIR] [--device cpu|cuda] [--threads N] [--max_slots K]\n"
-    "       [--motions DIR]\n"
+    "       [--motions DIR] [--anchor_to_floor=false]\n"
     "      evaluate models against ground truth and identity (docs/evaluation.md)\n";
 
 int RunEvalCommand(const std::vector<std::string>& args) {
@@ -60,6 +61,7 @@ int RunEvalCommand(const std::vector<std::string>& args) {
   options.samplings = *samplings;
   options.engine.device = absl::GetFlag(FLAGS_device).empty() ? "cpu" : absl::GetFlag(FLAGS_device);
   options.engine.threads = absl::GetFlag(FLAGS_threads);
+  options.engine.anchor_to_floor = absl::GetFlag(FLAGS_anchor_to_floor);
   std::unique_ptr<ProgressBar> bar;
   if (absl::GetFlag(FLAGS_progress)) {
     options.progress = [&bar](int done, int total) {
