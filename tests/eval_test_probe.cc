@@ -1,11 +1,13 @@
 // Probes (model/eval/probe.h): each measure on motions with a known answer,
 // the samples' checks, and a probe run through the engine with a tiny model.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <string>
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "absl/strings/str_cat.h"
 #include "model/eval/probe.h"
 #include "model/motion/motion_file.h"
 #include "model/motion/resample.h"
@@ -95,11 +97,13 @@ TEST(ProbeChecksTest, TheSamplesCarryValidChecks) {
 
 TEST(ProbeRunTest, EditsEverySampleWithEverySeed) {
   const std::string samples = std::string(MOTIONEDIT_SOURCE_DIR) + "/assets/samples";
-  const std::string model = testing::WriteTinyCheckpoint(testing::MakeTempDir("probe-run") + "/ck", 128);
+  const std::string root = testing::MakeTempDir("probe-run");
+  const std::string model = testing::WriteTinyCheckpoint(root + "/ck", 128);
   ProbeOptions o;
   o.sampling.sampler = "ddim";
   o.sampling.steps = 2;
   o.seeds = 2;
+  o.motions_dir = root + "/motions";
   auto r = RunProbes(model, samples, o);
   ASSERT_TRUE(r.ok()) << r.status();
   auto checks = LoadProbeChecks(samples);
@@ -116,6 +120,15 @@ TEST(ProbeRunTest, EditsEverySampleWithEverySeed) {
     int passed = 0;
     for (double v : p.edited) passed += p.check.direction * (v - p.source) >= p.check.min_change;
     EXPECT_EQ(p.passed, passed);
+    // motions_dir: each seed's edit, whose measure is the one reported.
+    for (int seed = 1; seed <= 2; ++seed) {
+      std::string name = p.check.instruction;
+      std::replace(name.begin(), name.end(), ' ', '_');
+      const std::string stem = p.check.file.substr(0, p.check.file.rfind('.'));
+      auto edit = motion::ReadMotionFile(absl::StrCat(o.motions_dir, "/", stem, "/", name, "-seed", seed, ".npz"));
+      ASSERT_TRUE(edit.ok()) << edit.status();
+      EXPECT_NEAR(M(p.check.measure, *edit), p.edited[seed - 1], 1e-3) << name;
+    }
   }
   const std::string md = ProbesToMarkdown(*r, "tiny", "ddim-2");
   EXPECT_THAT(md, HasSubstr("| walk.npz | raise your left arm higher | left_wrist_height |"));

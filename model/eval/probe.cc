@@ -1,11 +1,14 @@
 #include "model/eval/probe.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <numeric>
 
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_replace.h"
+#include "model/eval/motion_dump.h"
 #include "model/motion/features.h"
 #include "model/motion/kinematics.h"
 #include "model/motion/motion_file.h"
@@ -188,6 +191,12 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
       auto v = Measure(r.check.measure, ev.result->motion);
       if (!v.ok()) return absl::InternalError(absl::StrFormat("%s: %s", ev.id, v.status().message()));
       r.edited[k % options.seeds] = *v;
+      if (!options.motions_dir.empty()) {
+        const std::string stem = std::filesystem::path(r.check.file).stem().string();
+        const std::string name = absl::StrFormat("%s-seed%d", absl::StrReplaceAll(r.check.instruction, {{" ", "_"}, {"/", "_"}}),
+                                                 k % options.seeds + 1);
+        if (absl::Status st = DumpMotion(options.motions_dir, stem, name, ev.result->features); !st.ok()) return st;
+      }
       r.passed += r.check.direction * (*v - r.source) >= r.check.min_change;
       ++finished;
     }

@@ -48,6 +48,9 @@ struct ProbeOptions {
   Sampling sampling;        // dpmpp2m-20 with the model's guidance by default
   int seeds = 3;            // edits per check (seeds 1..seeds)
   engine::EngineOptions engine;
+  // Non-empty: write every edit there as SAMPLE/INSTRUCTION-seedK.npz
+  // (spaces in the instruction made '_'; motion_dump.h).
+  std::string motions_dir;
 };
 
 struct ProbeResult {

@@ -25,7 +25,7 @@ ABSL_FLAG(int, limit, 0, "eval: evaluate the first N samples of the split (0 = a
 ABSL_FLAG(std::string, sampling, "dpmpp2m-20", "eval: sampler settings SAMPLER-STEPS[@TEXT:MOTION guidance], e.g. ddpm-300,dpmpp2m-20@2:1");
 ABSL_FLAG(int, max_slots, 32, "eval: edits denoised together");
 ABSL_FLAG(bool, anchor_to_floor, true, "eval: stand every edit on its source's floor (docs/engine.md)");
-ABSL_FLAG(std::string, motions, "", "eval: also write every source, target and edit as .npz under this folder");
+ABSL_FLAG(std::string, motions, "", "eval, probe: also write every edit (eval: and its source and target) as .npz under this folder");
 
 namespace motionedit::tools {
 

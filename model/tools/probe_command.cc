@@ -16,6 +16,7 @@ ABSL_DECLARE_FLAG(std::string, device);
 ABSL_DECLARE_FLAG(int, threads);
 
 ABSL_DECLARE_FLAG(bool, anchor_to_floor);  // eval_command.cc
+ABSL_DECLARE_FLAG(std::string, motions);   // eval_command.cc
 
 ABSL_FLAG(std::string, samples, "assets/samples", "probe: the samples folder with samples.json");
 ABSL_FLAG(int, seeds, 3, "probe: edits per check");
@@ -24,7 +25,7 @@ namespace motionedit::tools {
 
 const char kProbeUsage[] =
     "  probe --model DIR [--samples DIR] [--sampling dpmpp2m-20] [--seeds 3] [--out FILE.md]\n"
-    "        [--anchor_to_floor=false]\n"
+    "        [--motions DIR] [--anchor_to_floor=false]\n"
     "      edit the hand-written samples and check each edit moves its measure the expected way\n"
     "      (exit 0 all pass, 3 some fail)\n";
 
@@ -47,6 +48,7 @@ int RunProbeCommand(const std::vector<std::string>& args) {
   options.engine.device = absl::GetFlag(FLAGS_device).empty() ? "cpu" : absl::GetFlag(FLAGS_device);
   options.engine.threads = absl::GetFlag(FLAGS_threads);
   options.engine.anchor_to_floor = absl::GetFlag(FLAGS_anchor_to_floor);
+  options.motions_dir = absl::GetFlag(FLAGS_motions);
   auto results = eval::RunProbes(model, samples, options);
   if (!results.ok()) return fail(1, std::string(results.status().message()));
   auto config = nn::LoadModelConfig(model + "/config.json");
