@@ -52,8 +52,8 @@ def rodrigues(v):
     return np.eye(3) + math.sin(angle) * kx + (1 - math.cos(angle)) * kx @ kx
 
 
-def lowest_point(pose66, offsets):
-    """Lowest world z of the joints with the root at the origin (its own FK)."""
+def joint_positions(pose66, offsets):
+    """World joint positions with the root translation at the origin (its own FK)."""
     rots, pos = [None] * 22, [None] * 22
     for j in range(22):
         local = rodrigues(pose66[3 * j:3 * j + 3])
@@ -62,16 +62,31 @@ def lowest_point(pose66, offsets):
         else:
             rots[j] = rots[PARENTS[j]] @ local
             pos[j] = pos[PARENTS[j]] + rots[PARENTS[j]] @ offsets[j]
-    return min(p[2] for p in pos)
+    return np.array(pos)
 
 
-def plant_feet(poses, trans, clearance=0.02):
-    """Sets the height so that the lowest joint (a foot) is `clearance` above the floor."""
+FEET = [7, 8, 10, 11]  # ankles and feet
+
+
+def plant_feet(poses, trans, stance=None, clearance=0.02):
+    """Puts the body on the floor the way a real performer stands on it.
+
+    Height: the lowest joint (a foot) is `clearance` above the floor on every
+    frame. Ground: the stance foot of each frame (`stance[f]`, a joint index;
+    by default the lowest foot joint) does not slide, so the root travels as
+    far as the legs carry it (the input's ground translation is ignored after
+    frame 0): a walk's speed follows from its steps, and a squat's hips move
+    back over planted feet.
+    """
     here = os.path.dirname(os.path.abspath(__file__))
     with open(os.path.join(here, "..", "assets", "skeleton", "default.json")) as f:
         offsets = [np.array(j["offset"]) for j in json.load(f)["joints"]]
+    rel = [joint_positions(poses[f, :66], offsets) for f in range(poses.shape[0])]
     for f in range(poses.shape[0]):
-        trans[f, 2] = clearance - lowest_point(poses[f, :66], offsets)
+        trans[f, 2] = clearance - min(p[2] for p in rel[f])
+        if f > 0:
+            s = stance[f] if stance is not None else min(FEET, key=lambda j: rel[f][j][2])
+            trans[f, :2] = trans[f - 1, :2] + rel[f - 1][s][:2] - rel[f][s][:2]
 
 
 def frames(seconds):
@@ -96,7 +111,7 @@ def walk():
     poses = base(n)
     trans = np.zeros((n, 3))
     cadence = 1.8  # strides (left + right) per second
-    speed = 1.2    # m/s
+    stance = []
     for f in range(n):
         t = f / FPS
         ph = 2 * math.pi * cadence * t / 2
@@ -108,8 +123,10 @@ def walk():
         poses[f, 3 * J["l_shoulder"]] = 0.3 * math.sin(ph)   # arms swing against the legs
         poses[f, 3 * J["r_shoulder"]] = -0.3 * math.sin(ph)
         poses[f, 3 * J["spine1"]] = 0.05
-        trans[f] = [0.0, -speed * t, 0.93 + 0.02 * math.cos(2 * ph)]
-    return poses, trans
+        # A leg stands while its thigh swings back: the left while cos(ph) < 0.
+        stance.append(J["l_ankle"] if math.cos(ph) < 0 else J["r_ankle"])
+        # Height and path follow from the legs (plant_feet).
+    return poses, trans, stance
 
 
 def squat():
@@ -132,9 +149,25 @@ def squat():
         poses[f, 3 * J["l_ankle"]] = poses[f, 3 * J["r_ankle"]] = -0.45 * d
         poses[f, 3 * J["spine1"]] = 0.35 * d
         poses[f, 3 * J["l_shoulder"]] = poses[f, 3 * J["r_shoulder"]] = -0.9 * d  # arms forward for balance
-        trans[f] = [0.0, 0.08 * d, 0.865 - 0.142 * d]
-    return poses, trans
+        # Height and the hips' move back over the feet follow from the legs (plant_feet).
+    return poses, trans, None
 
+
+# The probes (docs/evaluation.md): what each edit should do to a measure.
+CHECKS = [
+    {"file": "walk.npz", "instruction": "raise your left arm higher", "measure": "left_wrist_height",
+     "direction": "+", "min_change": 0.03},
+    {"file": "walk.npz", "instruction": "take bigger steps", "measure": "path_length", "direction": "+",
+     "min_change": 0.2},
+    {"file": "walk.npz", "instruction": "turn left", "measure": "heading_change", "direction": "+",
+     "min_change": 15},
+    {"file": "squat.npz", "instruction": "squat deeper", "measure": "pelvis_min_height", "direction": "-",
+     "min_change": 0.03},
+    {"file": "squat.npz", "instruction": "do a shallower squat", "measure": "pelvis_min_height",
+     "direction": "+", "min_change": 0.03},
+    {"file": "squat.npz", "instruction": "keep your arms still", "measure": "arm_motion", "direction": "-",
+     "min_change": 0.01},
+]
 
 SAMPLES = [
     ("walk", walk, ["walk faster", "take bigger steps", "raise your left arm higher", "turn left"]),
@@ -147,15 +180,15 @@ def main():
     os.makedirs(out, exist_ok=True)
     index = []
     for name, make, instructions in SAMPLES:
-        poses, trans = make()
-        plant_feet(poses, trans)
+        poses, trans, stance = make()
+        plant_feet(poses, trans, stance)
         np.savez(os.path.join(out, name + ".npz"), poses=poses, trans=trans,
                  mocap_framerate=np.array(FPS), betas=np.zeros(16), gender=np.array("neutral"))
         index.append({"file": name + ".npz", "frames": int(poses.shape[0]), "fps": FPS,
                       "written_by": "scripts/make_samples.py (hand-written joint angles)",
                       "instructions": instructions})
     with open(os.path.join(out, "samples.json"), "w") as f:
-        json.dump({"samples": index}, f, indent=2)
+        json.dump({"samples": index, "checks": CHECKS}, f, indent=2)
         f.write("\n")
 
 

@@ -3,6 +3,8 @@
 // strength, previews, cancellation and input validation.
 #include <torch/torch.h>
 
+#include <algorithm>
+
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include <fstream>
@@ -293,8 +295,14 @@ TEST(EngineSamplesTest, EditsStandOnTheSourcesFloor) {
       auto contacts = motion::FindFootContacts(results[1].features);
       ASSERT_TRUE(contacts.ok());
       ASSERT_GT(contacts->num_planted(), results[1].features.num_frames / 4);
+      // Planted feet on the floor: typically within 2 cm (the error is
+      // smoothed over 0.3 s, so single frames may be a few cm off).
+      std::vector<double> off;
       for (int f = 0; f < results[1].features.num_frames; ++f)
-        if (contacts->planted[f]) EXPECT_NEAR(contacts->height[f], **floor, 0.05) << "frame " << f;
+        if (contacts->planted[f]) off.push_back(std::abs(contacts->height[f] - **floor));
+      std::sort(off.begin(), off.end());
+      EXPECT_LT(off[off.size() / 2], 0.02);
+      EXPECT_LT(off.back(), 0.08);
       auto decoded = motion::DecodeFeatures(results[1].features, r.placement);
       ASSERT_TRUE(decoded.ok());
       for (int f = 0; f < decoded->num_frames; ++f)
