@@ -144,6 +144,26 @@ TEST(LossesTest, MaskedMseIgnoresPadding) {
   EXPECT_NEAR(JointRegressionLoss(p, y, {}).item<double>(), 5.0, 1e-6);
 }
 
+TEST(LossesTest, TrajectoryLossGrowsWithDriftNotWithJitter) {
+  // Four real frames and a padding frame; an error of 0.1 m on the x delta of
+  // every frame (a bias) against the same size alternating in sign (jitter):
+  // equal MSE, but the running sums drift 0.1, 0.2, 0.3, 0.4 m in the first
+  // case (mean square 0.075) and 0.1, 0, 0.1, 0 in the second (0.005).
+  torch::Tensor target = torch::zeros({1, 5, 3});
+  target[0][4] = 100.0;  // padding
+  const torch::Tensor mask = torch::tensor({true, true, true, true, false}).view({1, 5});
+  torch::Tensor bias = target.clone(), jitter = target.clone();
+  for (int f = 0; f < 4; ++f) {
+    bias[0][f][0] = 0.1;
+    jitter[0][f][0] = f % 2 == 0 ? 0.1 : -0.1;
+  }
+  EXPECT_NEAR(TrajectoryLoss(bias, target, mask).item<double>(), 0.075, 1e-6);
+  EXPECT_NEAR(TrajectoryLoss(jitter, target, mask).item<double>(), 0.005, 1e-6);
+  EXPECT_NEAR(MaskedMse(bias, target, mask).item<double>(), MaskedMse(jitter, target, mask).item<double>(), 1e-7);
+  EXPECT_EQ(TrajectoryLoss(target, target, mask).item<double>(), 0.0);
+  EXPECT_EQ(TrajectoryLoss(bias, target, torch::zeros({1, 5}, torch::kBool)).item<double>(), 0.0);
+}
+
 TEST(TrainerTest, LossTermsFollowTheHeads) {
   int frames = 0;
   const std::string ds = MakeDataset("train-terms", &frames);
@@ -162,6 +182,26 @@ TEST(TrainerTest, LossTermsFollowTheHeads) {
     const double expect = l->diffusion.item<double>() + c.model.lambda_sim * l->similarity.item<double>() +
                           c.model.lambda_aux * l->aux.item<double>();
     EXPECT_NEAR(l->total.item<double>(), expect, 1e-5);
+    EXPECT_FALSE(l->trajectory.defined());  // lambda_traj 0: the paper's objective
+  }
+  for (const char* prediction : {"x0", "epsilon"}) {
+    // The trajectory term, on the de-standardised root channels of x0 (or of
+    // the x0 implied by a predicted epsilon).
+    TrainConfig d = c;
+    d.model.prediction = prediction;
+    d.model.lambda_traj = 0.5;
+    auto round = nn::ParseModelConfig(nn::ModelConfigToJson(d.model));
+    ASSERT_TRUE(round.ok()) << round.status();
+    EXPECT_EQ(round->lambda_traj, 0.5);
+    auto t = MakeTrainer(d, root + "/traj-" + prediction);
+    ASSERT_TRUE(t);
+    auto l = t->ComputeLoss(*t->NextBatch(), 1);
+    ASSERT_TRUE(l.ok()) << l.status();
+    ASSERT_TRUE(Finite(l->trajectory)) << prediction;
+    EXPECT_GT(l->trajectory.item<double>(), 0.0);
+    const double expect = l->diffusion.item<double>() + d.model.lambda_sim * l->similarity.item<double>() +
+                          d.model.lambda_aux * l->aux.item<double>() + 0.5 * l->trajectory.item<double>();
+    EXPECT_NEAR(l->total.item<double>(), expect, 1e-5) << prediction;
   }
   {
     TrainConfig d = c;

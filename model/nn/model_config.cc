@@ -103,7 +103,7 @@ std::string ModelConfigToJson(const ModelConfig& c) {
             {"prediction", c.prediction}, {"timesteps", c.timesteps}, {"similarity_head", c.similarity_head},
             {"similarity_on", c.similarity_on}, {"joint_head", c.joint_head}, {"joint_target", c.joint_target},
             {"sdtw_mode", c.sdtw_mode}, {"lambda_sim", c.lambda_sim}, {"lambda_aux", c.lambda_aux},
-            {"guidance_text", c.guidance_text}, {"guidance_motion", c.guidance_motion}};
+            {"lambda_traj", c.lambda_traj}, {"guidance_text", c.guidance_text}, {"guidance_motion", c.guidance_motion}};
   return j.dump(2);
 }
 
@@ -121,7 +121,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
         "preset", "name", "architecture", "d_model", "heads", "ff_mult", "dropout", "time_layers", "joint_layers",
         "cond_layers", "fusion_layers", "dit_layers", "max_frames", "text", "prediction", "timesteps",
         "similarity_head", "similarity_on", "joint_head", "joint_target", "sdtw_mode", "lambda_sim", "lambda_aux",
-        "guidance_text", "guidance_motion"};
+        "lambda_traj", "guidance_text", "guidance_motion"};
     for (const auto& [key, value] : j.items())
       if (std::find(kKnown.begin(), kKnown.end(), key) == kKnown.end())
         return absl::InvalidArgumentError(absl::StrFormat("model config: unknown key '%s'", key));
@@ -157,6 +157,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
     c.sdtw_mode = j.value("sdtw_mode", c.sdtw_mode);
     c.lambda_sim = j.value("lambda_sim", c.lambda_sim);
     c.lambda_aux = j.value("lambda_aux", c.lambda_aux);
+    c.lambda_traj = j.value("lambda_traj", c.lambda_traj);
     c.guidance_text = j.value("guidance_text", c.guidance_text);
     c.guidance_motion = j.value("guidance_motion", c.guidance_motion);
   } catch (const json::exception& e) {

@@ -42,6 +42,9 @@ struct ModelConfig {
   std::string sdtw_mode = "divergence"; // raw | divergence | debiased
   double lambda_sim = 0.05;
   double lambda_aux = 0.1;
+  // Not in the paper: weight of the root-trajectory loss (docs/training.md);
+  // 0 = off, the paper's objective.
+  double lambda_traj = 0.0;
   // Guidance defaults.
   double guidance_text = 2.0;
   double guidance_motion = 2.0;

@@ -95,6 +95,7 @@ int RunTrainCommand(const std::vector<std::string>& args) {
     std::string extra = absl::StrFormat("loss %.4f diff %.4f", l.loss, l.diffusion);
     if (l.similarity >= 0) extra += absl::StrFormat(" sim %.4f", l.similarity);
     if (l.aux >= 0) extra += absl::StrFormat(" aux %.4f", l.aux);
+    if (l.trajectory >= 0) extra += absl::StrFormat(" traj %.4f", l.trajectory);
     extra += absl::StrFormat(" %.1f samples/s", l.samples_per_s);
     bar.Update(l.step, total, extra);
   };

@@ -39,6 +39,15 @@ torch::Tensor JointRegressionLoss(const torch::Tensor& pred, const torch::Tensor
   return (per_row * w).sum() / count;
 }
 
+torch::Tensor TrajectoryLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask) {
+  const torch::Tensor m = mask.to(pred.device(), pred.scalar_type()).unsqueeze(-1);  // [B, N, 1]
+  const torch::Tensor y = target.to(pred.device(), pred.scalar_type());
+  const torch::Tensor diff = torch::cumsum((pred - y) * m, 1);                    // running sums' difference
+  const torch::Tensor count = m.sum();
+  if (count.item<double>() == 0.0) return pred.sum() * 0.0;
+  return (diff.pow(2).sum(-1, true) * m).sum() / count;
+}
+
 torch::Tensor PlainDistanceTargets(const torch::Tensor& source, const torch::Tensor& source_mask,
                                    const torch::Tensor& target, const torch::Tensor& target_mask) {
   torch::NoGradGuard no_grad;

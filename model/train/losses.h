@@ -27,6 +27,15 @@ torch::Tensor SimilarityLoss(const torch::Tensor& logits, const torch::Tensor& l
 // pred/target [B, 126]; keep [B] bool (undefined = all). 0 when none kept.
 torch::Tensor JointRegressionLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& keep);
 
+// Root-trajectory loss (not in the paper; docs/training.md): pred/target
+// [B, N, 3] are the de-standardised translation channels [0:3] (frame 0: the
+// root height; later frames: the per-frame change in the previous frame's
+// heading frame), mask [B, N] bool. The channels are summed over time (what
+// decoding integrates, without the turn) and the loss is the mean over valid
+// frames of the squared distance between the running sums, m^2: a small bias
+// per frame, which the diffusion loss barely sees, grows into drift here.
+torch::Tensor TrajectoryLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask);
+
 // The `joint_target = "l2"` ablation target [B, 126]: for each rotation
 // channel c, the mean over source frames of (x_c - y_c)^2, where y_c is the
 // target channel linearly resampled to the source length (no time warping).

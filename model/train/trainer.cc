@@ -59,6 +59,7 @@ nlohmann::ordered_json LogToJsonObject(const StepLog& l) {
   j["diffusion"] = l.diffusion;
   if (l.similarity >= 0) j["similarity"] = l.similarity;
   if (l.aux >= 0) j["aux"] = l.aux;
+  if (l.trajectory >= 0) j["trajectory"] = l.trajectory;
   j["lr"] = l.lr;
   j["samples_per_s"] = l.samples_per_s;
   j["elapsed_s"] = l.elapsed_s;
@@ -73,6 +74,7 @@ StepLog LogFromJson(const json& j) {
   l.diffusion = j.value("diffusion", 0.0);
   l.similarity = j.value("similarity", -1.0);
   l.aux = j.value("aux", -1.0);
+  l.trajectory = j.value("trajectory", -1.0);
   l.lr = j.value("lr", 0.0);
   l.samples_per_s = j.value("samples_per_s", 0.0);
   l.elapsed_s = j.value("elapsed_s", 0.0);
@@ -268,6 +270,19 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   auto sched = diffusion::Schedule::Create(so);
   if (!sched.ok()) return sched.status();
   t->schedule_ = *sched;
+  {
+    std::vector<float> mf, sf, m, sd;
+    for (int d = 0; d < data::kTranslationDims; ++d) {
+      mf.push_back(static_cast<float>(t->stats_.Mean(0, d)));
+      sf.push_back(static_cast<float>(t->stats_.Std(0, d)));
+      m.push_back(static_cast<float>(t->stats_.Mean(1, d)));
+      sd.push_back(static_cast<float>(t->stats_.Std(1, d)));
+    }
+    t->root_mean_first_ = torch::tensor(mf).to(t->device_);
+    t->root_std_first_ = torch::tensor(sf).to(t->device_);
+    t->root_mean_ = torch::tensor(m).to(t->device_);
+    t->root_std_ = torch::tensor(sd).to(t->device_);
+  }
 
   torch::manual_seed(MixSeed(config.seed, 0xC0FFEE));
   auto model = options.text_encoder ? nn::MakeEditModel(config.model, options.text_encoder)
@@ -433,7 +448,20 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
     out.aux = JointRegressionLoss(cond.joint_change, target, keep);
     out.total = out.total + config_.model.lambda_aux * out.aux;
   }
+  if (config_.model.lambda_traj > 0) {
+    const torch::Tensor x0_hat =
+        prediction_ == diffusion::Prediction::kX0 ? pred : diffusion::X0FromEpsilon(*schedule_, xt, t, pred);
+    out.trajectory = TrajectoryLoss(RootTranslation(x0_hat), RootTranslation(x0), tmask);
+    out.total = out.total + config_.model.lambda_traj * out.trajectory;
+  }
   return out;
+}
+
+torch::Tensor Trainer::RootTranslation(const torch::Tensor& normalised) const {
+  const torch::Tensor x = normalised.narrow(-1, 0, data::kTranslationDims);
+  torch::Tensor raw = x * root_std_ + root_mean_;
+  const torch::Tensor first = x.narrow(1, 0, 1) * root_std_first_ + root_mean_first_;
+  return torch::cat({first, raw.narrow(1, 1, raw.size(1) - 1)}, 1);
 }
 
 void Trainer::UpdateEma() {
@@ -472,6 +500,7 @@ absl::StatusOr<StepLog> Trainer::Step() {
   l.diffusion = loss->diffusion.item<double>();
   if (loss->similarity.defined()) l.similarity = loss->similarity.item<double>();
   if (loss->aux.defined()) l.aux = loss->aux.item<double>();
+  if (loss->trajectory.defined()) l.trajectory = loss->trajectory.item<double>();
   l.lr = lr;
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   l.elapsed_s = elapsed_before_ + run_s;
@@ -516,17 +545,20 @@ absl::Status Trainer::Run() {
 
 absl::Status Trainer::PlotHistory() const {
   // OUT/loss.png: every logged loss term against the step.
-  CurveSeries total{"total", {}}, diffusion{"diffusion", {}}, similarity{"similarity", {}}, aux{"aux", {}};
+  CurveSeries total{"total", {}}, diffusion{"diffusion", {}}, similarity{"similarity", {}}, aux{"aux", {}},
+      trajectory{"trajectory", {}};
   for (const StepLog& l : history_) {
     total.points.push_back({double(l.step), l.loss});
     diffusion.points.push_back({double(l.step), l.diffusion});
     if (l.similarity >= 0) similarity.points.push_back({double(l.step), l.similarity});
     if (l.aux >= 0) aux.points.push_back({double(l.step), l.aux});
+    if (l.trajectory >= 0) trajectory.points.push_back({double(l.step), l.trajectory});
   }
   if (total.points.empty()) return absl::OkStatus();
   std::vector<CurveSeries> series = {total, diffusion};
   if (!similarity.points.empty()) series.push_back(similarity);
   if (!aux.points.empty()) series.push_back(aux);
+  if (!trajectory.points.empty()) series.push_back(trajectory);
   PlotOptions po;
   po.title = "training loss (" + config_.model.name + ")";
   return PlotCurves((fs::path(options_.out_dir) / "loss.png").string(), series, po);

@@ -71,13 +71,13 @@ std::string TrainConfigToJson(const TrainConfig& config);
 
 // The loss of one batch, with each term (undefined tensors for absent terms).
 struct LossTerms {
-  torch::Tensor total, diffusion, similarity, aux;
+  torch::Tensor total, diffusion, similarity, aux, trajectory;
 };
 
 // What one logged step reports (also one JSON line of train_log.jsonl).
 struct StepLog {
   int64_t step = 0, epoch = 0;
-  double loss = 0, diffusion = 0, similarity = -1, aux = -1;  // -1: term absent
+  double loss = 0, diffusion = 0, similarity = -1, aux = -1, trajectory = -1;  // -1: term absent
   double lr = 0, samples_per_s = 0, elapsed_s = 0;
 };
 std::string StepLogToJson(const StepLog& log);
@@ -155,6 +155,10 @@ class Trainer {
   softdtw::TargetMode mode_ = softdtw::TargetMode::kDivergence;
   diffusion::Prediction prediction_ = diffusion::Prediction::kEpsilon;
   std::shared_ptr<const diffusion::Schedule> schedule_;
+  // De-standardisation of the translation channels [0:3], [N, 3] rows for
+  // frames 0 and >= 1 (the trajectory loss).
+  torch::Tensor root_mean_first_, root_std_first_, root_mean_, root_std_;
+  torch::Tensor RootTranslation(const torch::Tensor& normalised) const;  // [B, N, 207] -> [B, N, 3] raw
   nn::EditModel model_{nullptr};
   std::vector<torch::Tensor> params_;  // trainable parameters (optimizer order)
   std::vector<std::string> param_names_;
