@@ -54,8 +54,11 @@ TEST(FloorContactTest, WalkAndSquatStandOnOneFloorAndDriftIsRemoved) {
     EXPECT_GT(contacts->num_planted(), clean.num_frames / 2);
     auto floor = motion::FloorHeight(clean);
     ASSERT_TRUE(floor.ok() && floor->has_value());
-    for (int f = 0; f < clean.num_frames; ++f)
-      if (contacts->planted[f]) EXPECT_NEAR(contacts->height[f], **floor, 0.03) << "frame " << f;
+    for (int f = 0; f < clean.num_frames; ++f) {
+      if (contacts->planted[f]) {
+        EXPECT_NEAR(contacts->height[f], **floor, 0.03) << "frame " << f;
+      }
+    }
     // Already on the floor: anchoring moves it by less than a centimetre.
     motion::Features same = clean;
     auto none = motion::AnchorToFloor(&same, **floor);
@@ -71,9 +74,13 @@ TEST(FloorContactTest, WalkAndSquatStandOnOneFloorAndDriftIsRemoved) {
     EXPECT_GT(*shift, 0.3);
     EXPECT_LT(MaxAbsDiff(Heights(drifted), Heights(clean)), 0.02);
     // Only the height channel changed.
-    for (int f = 0; f < clean.num_frames; ++f)
-      for (int c = 0; c < motion::kFeatureDims; ++c)
-        if (c != motion::kTransDeltaOffset + 2) ASSERT_EQ(drifted.Frame(f)[c], clean.Frame(f)[c]);
+    for (int f = 0; f < clean.num_frames; ++f) {
+      for (int c = 0; c < motion::kFeatureDims; ++c) {
+        if (c != motion::kTransDeltaOffset + 2) {
+          ASSERT_EQ(drifted.Frame(f)[c], clean.Frame(f)[c]);
+        }
+      }
+    }
   }
 }
 
