@@ -78,17 +78,13 @@ absl::StatusOr<double> AnchorToFloor(Features* features, double floor, const Flo
     shift[f] = sum / count;
     known[f] = true;
   }
-  if (!known[0]) known[0] = true;  // shift 0: frame 0's stored height has no drift
-  // Bridge the frames in between linearly; hold the ends.
-  int prev = -1;
-  for (int f = 0; f <= n; ++f) {
+  known[0] = true;  // unplanted, it keeps shift 0: frame 0's stored height has no drift
+  // Bridge the frames in between linearly; hold the last known one to the end.
+  int prev = 0;
+  for (int f = 1; f <= n; ++f) {
     if (f < n && !known[f]) continue;
-    const int lo = prev < 0 ? 0 : prev + 1;
-    for (int g = lo; g < f; ++g) {
-      if (prev < 0) shift[g] = shift[f];
-      else if (f == n) shift[g] = shift[prev];
-      else shift[g] = shift[prev] + (shift[f] - shift[prev]) * (g - prev) / static_cast<double>(f - prev);
-    }
+    for (int g = prev + 1; g < f; ++g)
+      shift[g] = f == n ? shift[prev] : shift[prev] + (shift[f] - shift[prev]) * (g - prev) / double(f - prev);
     prev = f;
   }
   double largest = 0, before = 0;

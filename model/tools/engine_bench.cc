@@ -20,6 +20,7 @@
 #include "absl/strings/str_split.h"
 #include "model/data/synth.h"
 #include "model/engine/engine.h"
+#include "model/motion/floor_contact.h"
 #include "model/nn/edit_model.h"
 #include "model/text/learned_text_encoder.h"
 
@@ -175,6 +176,19 @@ void BenchConfig(const std::string& preset, int frames, const torch::Device& dev
     }
     std::printf("one edit, %s-%d: %.2f s with guidance 2:2, %.2f s with 1:1 (%.2fx)%s\n", sampler, steps, sec[0],
                 sec[1], sec[1] > 0 ? sec[0] / sec[1] : 0.0, estimate ? " (estimated from 20 steps)" : "");
+  }
+  // What finishing an edit adds (EngineOptions::anchor_to_floor): the
+  // source's floor and re-anchoring the edit, once per edit.
+  {
+    constexpr int kReps = 20;
+    auto start = Clock::now();
+    for (int i = 0; i < kReps; ++i) {
+      motion::Features edit = source;
+      auto floor = motion::FloorHeight(source);
+      if (floor.ok() && *floor) (void)motion::AnchorToFloor(&edit, **floor);
+    }
+    std::printf("floor re-anchoring of a finished edit: %.2f ms (once per edit, not per step)\n",
+                Seconds(start) / kReps * 1e3);
   }
 }
 

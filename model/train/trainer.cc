@@ -270,19 +270,16 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   auto sched = diffusion::Schedule::Create(so);
   if (!sched.ok()) return sched.status();
   t->schedule_ = *sched;
-  {
-    std::vector<float> mf, sf, m, sd;
-    for (int d = 0; d < data::kTranslationDims; ++d) {
-      mf.push_back(static_cast<float>(t->stats_.Mean(0, d)));
-      sf.push_back(static_cast<float>(t->stats_.Std(0, d)));
-      m.push_back(static_cast<float>(t->stats_.Mean(1, d)));
-      sd.push_back(static_cast<float>(t->stats_.Std(1, d)));
-    }
-    t->root_mean_first_ = torch::tensor(mf).to(t->device_);
-    t->root_std_first_ = torch::tensor(sf).to(t->device_);
-    t->root_mean_ = torch::tensor(m).to(t->device_);
-    t->root_std_ = torch::tensor(sd).to(t->device_);
-  }
+  // The translation channels' statistics on frame 0 and on later frames.
+  const auto root_stat = [&t](double (data::FeatureStats::*stat)(int, int) const, int frame) {
+    std::vector<float> v;
+    for (int d = 0; d < data::kTranslationDims; ++d) v.push_back(static_cast<float>((t->stats_.*stat)(frame, d)));
+    return torch::tensor(v).to(t->device_);
+  };
+  t->root_mean_first_ = root_stat(&data::FeatureStats::Mean, 0);
+  t->root_std_first_ = root_stat(&data::FeatureStats::Std, 0);
+  t->root_mean_ = root_stat(&data::FeatureStats::Mean, 1);
+  t->root_std_ = root_stat(&data::FeatureStats::Std, 1);
 
   torch::manual_seed(MixSeed(config.seed, 0xC0FFEE));
   auto model = options.text_encoder ? nn::MakeEditModel(config.model, options.text_encoder)

@@ -155,8 +155,8 @@ class Trainer {
   softdtw::TargetMode mode_ = softdtw::TargetMode::kDivergence;
   diffusion::Prediction prediction_ = diffusion::Prediction::kEpsilon;
   std::shared_ptr<const diffusion::Schedule> schedule_;
-  // De-standardisation of the translation channels [0:3], [N, 3] rows for
-  // frames 0 and >= 1 (the trajectory loss).
+  // De-standardisation of the translation channels [0:3] (3 values each) on
+  // frame 0 and on frames >= 1 (the trajectory loss).
   torch::Tensor root_mean_first_, root_std_first_, root_mean_, root_std_;
   torch::Tensor RootTranslation(const torch::Tensor& normalised) const;  // [B, N, 207] -> [B, N, 3] raw
   nn::EditModel model_{nullptr};
