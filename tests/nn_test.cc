@@ -3,6 +3,7 @@
 // and checkpoints.
 #include <torch/torch.h>
 
+#include <cctype>
 #include <filesystem>
 
 #include "gmock/gmock.h"
@@ -18,8 +19,11 @@ namespace {
 
 using ::testing::HasSubstr;
 
-ModelConfig Tiny(const std::string& arch) {
+// `arch` is an architecture, or "fusion+relative_time" for fusion with the
+// relative-time frame encoding.
+ModelConfig Tiny(std::string arch) {
   ModelConfig c = *PresetConfig("tiny");
+  if (arch == "fusion+relative_time") arch = "fusion", c.relative_time = true;
   c.architecture = arch;
   c.joint_head = arch == "fusion";
   c.similarity_head = arch != "tmed";
@@ -36,7 +40,9 @@ EditModel Make(const std::string& arch, uint64_t seed = 1) {
   // perturb them so the tests see the whole network.
   torch::NoGradGuard g;
   for (auto& p : (*m)->named_parameters())
-    if (p.key().find("ada") != std::string::npos || p.key().rfind("out.", 0) == 0) p.value().normal_(0, 0.05);
+    if (p.key().find("ada") != std::string::npos || p.key().rfind("out.", 0) == 0 ||
+        p.key().find("rel_time") != std::string::npos)
+      p.value().normal_(0, 0.05);
   return *m;
 }
 
@@ -83,7 +89,7 @@ TEST_P(ArchTest, ShapesHeadsAndMasks) {
   Condition c = m->EncodeCondition(source, smask, text);
   EXPECT_EQ(c.tokens.size(0), b);
   EXPECT_EQ(c.tokens.size(2), 32);
-  if (GetParam() == "fusion") {
+  if (Tiny(GetParam()).architecture == "fusion") {
     EXPECT_EQ(c.similarity_logits.sizes(), (std::vector<int64_t>{b, ns, 3}));
     EXPECT_EQ(c.joint_change.sizes(), (std::vector<int64_t>{b, 126}));
   } else if (GetParam() == "simmotionedit") {
@@ -178,7 +184,8 @@ TEST_P(ArchTest, GradientsReachTheEncoders) {
   auto loss = out.pow(2).mean();
   if (c.joint_change.defined()) loss = loss + c.joint_change.pow(2).mean();
   loss.backward();
-  const std::string enc = GetParam() == "fusion" ? "joint_anchored" : GetParam() == "simmotionedit" ? "condition_transformer" : "source_proj";
+  const std::string arch = Tiny(GetParam()).architecture;
+  const std::string enc = arch == "fusion" ? "joint_anchored" : arch == "simmotionedit" ? "condition_transformer" : "source_proj";
   bool reached = false;
   for (const auto& p : m->named_parameters())
     if (p.key().rfind(enc, 0) == 0 && p.value().grad().defined() && p.value().grad().abs().sum().item<float>() > 0)
@@ -186,7 +193,73 @@ TEST_P(ArchTest, GradientsReachTheEncoders) {
   EXPECT_TRUE(reached) << enc;
 }
 
-INSTANTIATE_TEST_SUITE_P(All, ArchTest, ::testing::Values("fusion", "simmotionedit", "tmed"));
+INSTANTIATE_TEST_SUITE_P(All, ArchTest,
+                         ::testing::Values("fusion", "simmotionedit", "tmed", "fusion+relative_time"),
+                         [](const auto& info) {
+                           std::string n = info.param;
+                           for (char& ch : n) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
+                           return n;
+                         });
+
+TEST(RelativeTimeTest, FramesAtTheSamePhaseOfTheirClipsGetTheSameRelativeTerm) {
+  torch::manual_seed(3);
+  const int64_t d = 32, max_frames = 41;
+  FrameEmbedding fe(d, /*relative_time=*/true, max_frames);
+  torch::NoGradGuard g;
+  for (auto& p : fe->named_parameters()) {
+    if (p.key().rfind("rel_time.", 0) == 0) {
+      EXPECT_EQ(p.value().abs().max().item<float>(), 0.0f) << p.key() << " starts at zero";
+      p.value().normal_(0, 0.2);
+    }
+  }
+  auto frames = torch::zeros({1, 21, 207});
+  auto e11 = fe(frames.narrow(1, 0, 11), torch::ones({1, 11}, torch::kBool));
+  auto e21 = fe(frames, torch::ones({1, 21}, torch::kBool));
+  // Zero frames: what is left is the bias, the index encoding and the
+  // relative term. Frame 5 of 11 and frame 10 of 21 are both half-way.
+  const auto index = Sinusoidal(torch::arange(21, torch::kFloat), d);
+  EXPECT_LT(((e11[0][5] - e21[0][10]) - (index[5] - index[10])).abs().max().item<float>(), 1e-5);
+  EXPECT_LT(((e11[0][10] - e21[0][20]) - (index[10] - index[20])).abs().max().item<float>(), 1e-5) << "both ends";
+  EXPECT_GT((e11[0][5] - e21[0][5]).abs().max().item<float>(), 1e-3) << "same index, another phase";
+  // The clip's length comes from the mask: padding does not move the phases.
+  auto padded = fe(frames, Mask(1, 21, {11}));
+  EXPECT_LT((padded[0].narrow(0, 0, 11) - e11[0]).abs().max().item<float>(), 1e-5);
+  // Without relative time the embedding ignores the clip's length.
+  FrameEmbedding plain(d, /*relative_time=*/false, max_frames);
+  EXPECT_EQ(plain->named_parameters().size(), 2u);
+  auto p11 = plain(frames.narrow(1, 0, 11), torch::ones({1, 11}, torch::kBool));
+  auto p21 = plain(frames, torch::ones({1, 21}, torch::kBool));
+  EXPECT_LT((p11[0] - p21[0].narrow(0, 0, 11)).abs().max().item<float>(), 1e-6);
+}
+
+TEST(RelativeTimeTest, AModelWithZeroRelativeTermsComputesWhatTheModelWithoutComputes) {
+  torch::manual_seed(5);
+  auto text = std::make_shared<testing::FakeTextEncoder>();
+  auto without = *MakeEditModel(Tiny("fusion"), text);
+  auto with = *MakeEditModel(Tiny("fusion+relative_time"), text);
+  without->eval();
+  with->eval();
+  auto from = CheckpointTensors(without);
+  auto to = CheckpointTensors(with);
+  EXPECT_EQ(to.size(), from.size() + 4) << "rel_time's weight and bias in the source's and the target's frame embeddings";
+  torch::NoGradGuard g;
+  for (auto& p : without->named_parameters())
+    if (p.key().find("ada") != std::string::npos || p.key().rfind("out.", 0) == 0) p.value().normal_(0, 0.05);
+  for (auto& [name, t] : to) {
+    if (name.find(".rel_time.") != std::string::npos) continue;
+    ASSERT_TRUE(from.count(name)) << name;
+    t.copy_(from.at(name));
+  }
+  auto src = torch::randn({1, 14, 207});
+  auto sm = torch::ones({1, 14}, torch::kBool);
+  auto tx = *without->EncodeText({"faster"});
+  auto x = torch::randn({1, 9, 207});
+  auto xm = torch::ones({1, 9}, torch::kBool);
+  auto a = without->Denoise(x, xm, torch::tensor({40}), without->EncodeCondition(src, sm, tx));
+  auto b = with->Denoise(x, xm, torch::tensor({40}), with->EncodeCondition(src, sm, tx));
+  EXPECT_GT(a.abs().max().item<float>(), 1e-3);
+  EXPECT_LT((a - b).abs().max().item<float>(), 1e-6);
+}
 
 TEST(FusionTest, LargerFusionBlockAblationBuilds) {
   ModelConfig c = Tiny("fusion");

@@ -377,6 +377,56 @@ TEST(TrainerTest, InitFromStartsANewRunFromACheckpoint) {
   EXPECT_NE(std::string(refused.status().message()).find("tensor '"), std::string::npos) << refused.status();
 }
 
+TEST(TrainerTest, InitFromAddsRelativeTimeToACheckpointWithoutIt) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-init-rel", &frames);
+  const std::string root = testing::MakeTempDir("train-init-rel-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.steps = 2;
+  auto a = MakeTrainer(c, root + "/a");
+  ASSERT_TRUE(a);
+  ASSERT_TRUE(a->Run().ok());
+  auto saved = nn::LoadCheckpoint(root + "/a/checkpoint", Text());
+  ASSERT_TRUE(saved.ok()) << saved.status();
+  const auto want = nn::CheckpointTensors(saved->model);
+
+  TrainConfig rel = c;
+  rel.model.relative_time = true;
+  rel.init_from = root + "/a/checkpoint";
+  auto b = MakeTrainer(rel, root + "/b");
+  ASSERT_TRUE(b);
+  const auto got = nn::CheckpointTensors(b->model());
+  int added = 0;
+  for (const auto& [name, tensor] : got) {
+    if (name.find(".rel_time.") != std::string::npos) {
+      ++added;
+      EXPECT_EQ(tensor.abs().max().item<float>(), 0.0f) << name << " starts at zero";
+    } else {
+      ASSERT_TRUE(want.count(name)) << name;
+      EXPECT_TRUE(torch::equal(tensor, want.at(name))) << name;
+    }
+  }
+  EXPECT_EQ(added, 4);
+  ASSERT_TRUE(b->Run().ok());
+  auto cb = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
+  ASSERT_TRUE(cb.ok()) << cb.status();
+  EXPECT_TRUE(cb->model->config().relative_time) << "the saved config keeps the switch";
+  float moved = 0;
+  for (const auto& [name, tensor] : nn::CheckpointTensors(cb->model))
+    if (name.find(".rel_time.") != std::string::npos) moved = std::max(moved, tensor.abs().max().item<float>());
+  EXPECT_GT(moved, 0.0f) << "training moves the new projections";
+
+  // The other way round is refused: the model would drop trained tensors.
+  TrainConfig back = c;
+  back.init_from = root + "/b/checkpoint";
+  TrainerOptions o;
+  o.out_dir = root + "/c";
+  o.text_encoder = Text();
+  auto refused = Trainer::Create(back, o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(std::string(refused.status().message()).find("tensors"), std::string::npos) << refused.status();
+}
+
 TEST(TrainerTest, EmaWarmsUp) {
   // After step 1 the EMA decay is min(0.999, 2/11): the checkpoint holds
   // 2/11 of the initial weights and 9/11 of the trained ones, not 99.9% init.

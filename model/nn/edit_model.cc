@@ -71,10 +71,10 @@ EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::Te
   } else if (config.architecture == "simmotionedit") {
     cond_tf_ = register_module("condition_transformer", TimeAnchored(config, config.cond_layers));
   } else {
-    source_proj_ = register_module("source_proj", FrameEmbedding(d));
+    source_proj_ = register_module("source_proj", FrameEmbedding(d, config.relative_time, config.max_frames));
   }
   if (config.similarity_head) sim_head_ = register_module("similarity_head", torch::nn::Linear(d, 3));
-  target_embed_ = register_module("target_embed", FrameEmbedding(d));
+  target_embed_ = register_module("target_embed", FrameEmbedding(d, config.relative_time, config.max_frames));
   t_embed_ = register_module("t_embed", TimestepEmbedding(d));
   blocks_ = register_module("blocks", torch::nn::ModuleList());
   for (int i = 0; i < config.dit_layers; ++i) blocks_->push_back(DiTBlock(d, config.heads, ff, config.dropout));
@@ -114,7 +114,7 @@ Condition EditModelImpl::EncodeCondition(const torch::Tensor& source, const torc
     c.tokens = cond_tf_(source, source_mask, tp);
     if (sim_head_) c.similarity_logits = sim_head_(c.tokens);
   } else {
-    c.tokens = torch::cat({tp.unsqueeze(1), source_proj_(source)}, 1);
+    c.tokens = torch::cat({tp.unsqueeze(1), source_proj_(source, source_mask)}, 1);
     mask = torch::cat({torch::ones({b, 1}, source_mask.options()), source_mask}, 1);
   }
   if (drop_source.defined()) {
@@ -144,7 +144,7 @@ torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tens
                                      const torch::Tensor& t, const Condition& cond) {
   const int64_t b = x_t.size(0), lc = cond.tokens.size(1), nt = x_t.size(1);
   auto c = t_embed_(t);
-  auto target = target_embed_(x_t) + target_type_;
+  auto target = target_embed_(x_t, target_mask) + target_type_;
   auto sep = (sep_ + sep_text_(cond.text)).unsqueeze(1);
   auto seq = torch::cat({cond.tokens, sep, target}, 1);
   auto mask = torch::cat({cond.mask, torch::ones({b, 1}, target_mask.options()), target_mask}, 1);

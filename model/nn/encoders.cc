@@ -21,24 +21,37 @@ std::pair<torch::Tensor, torch::Tensor> WithText(const torch::Tensor& tokens, co
 
 }  // namespace
 
-FrameEmbeddingImpl::FrameEmbeddingImpl(int64_t dim) : dim_(dim) {
+FrameEmbeddingImpl::FrameEmbeddingImpl(int64_t dim, bool relative_time, int64_t max_frames)
+    : dim_(dim), max_frames_(max_frames) {
   proj_ = register_module("proj", torch::nn::Linear(kFeat, dim));
+  if (relative_time) {
+    rel_time_ = register_module("rel_time", torch::nn::Linear(dim, dim));
+    torch::NoGradGuard no_grad;
+    rel_time_->weight.zero_();
+    rel_time_->bias.zero_();
+  }
 }
 
-torch::Tensor FrameEmbeddingImpl::forward(const torch::Tensor& frames) {
-  auto pos = torch::arange(frames.size(1), frames.options().dtype(torch::kLong));
-  return proj_(frames) + Sinusoidal(pos, dim_).unsqueeze(0);
+torch::Tensor FrameEmbeddingImpl::forward(const torch::Tensor& frames, const torch::Tensor& mask) {
+  auto index = torch::arange(frames.size(1), frames.options().dtype(torch::kFloat));
+  auto out = proj_(frames) + Sinusoidal(index, dim_).unsqueeze(0);
+  if (!rel_time_) return out;
+  // Frame i of a clip of n valid frames sits at i / (n - 1) of it; padded
+  // frames (i >= n) get positions past the end, which the masks ignore.
+  auto span = (mask.sum(1, /*keepdim=*/true).to(torch::kFloat) - 1).clamp_min(1);
+  auto relative = index.unsqueeze(0) / span * static_cast<double>(max_frames_ - 1);
+  return out + rel_time_(Sinusoidal(relative, dim_));
 }
 
 TimeAnchoredImpl::TimeAnchoredImpl(const ModelConfig& c, int layers) {
-  embed_ = register_module("embed", FrameEmbedding(c.d_model));
+  embed_ = register_module("embed", FrameEmbedding(c.d_model, c.relative_time, c.max_frames));
   text_type_ = register_parameter("text_type", torch::randn({c.d_model}) * 0.02);
   stack_ = register_module("stack", EncoderStack(layers, c.d_model, c.heads, Ff(c), c.dropout));
 }
 
 torch::Tensor TimeAnchoredImpl::forward(const torch::Tensor& source, const torch::Tensor& mask,
                                         const torch::Tensor& text) {
-  auto [tokens, m] = WithText(embed_(source), mask, text, text_type_);
+  auto [tokens, m] = WithText(embed_(source, mask), mask, text, text_type_);
   return stack_(tokens, m).narrow(1, 1, source.size(1));
 }
 

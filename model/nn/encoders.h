@@ -18,15 +18,22 @@
 
 namespace motionedit::nn {
 
-// Frame tokens: Linear(207 -> D) + sinusoidal position.
+// Frame tokens: Linear(207 -> D) + sinusoidal encoding of the frame index.
+// With relative_time (ModelConfig::relative_time), also + rel_time(sinusoidal
+// encoding of the frame's relative position in its clip, i / (n - 1) scaled to
+// max_frames - 1, n = the clip's valid frames from the mask); rel_time is a
+// Linear(D -> D) that starts at zero, so a model initialised from a checkpoint
+// without it computes what that checkpoint computed.
 class FrameEmbeddingImpl : public torch::nn::Module {
  public:
-  explicit FrameEmbeddingImpl(int64_t dim);
-  torch::Tensor forward(const torch::Tensor& frames);
+  FrameEmbeddingImpl(int64_t dim, bool relative_time, int64_t max_frames);
+  // frames [B, N, 207], mask [B, N] bool (true = valid) -> [B, N, D].
+  torch::Tensor forward(const torch::Tensor& frames, const torch::Tensor& mask);
 
  private:
-  int64_t dim_;
+  int64_t dim_, max_frames_;
   torch::nn::Linear proj_{nullptr};
+  torch::nn::Linear rel_time_{nullptr};  // only with relative_time
 };
 TORCH_MODULE(FrameEmbedding);
 

@@ -30,6 +30,12 @@ struct ModelConfig {
                             // ablation block: alternating self- and cross-attention
   int dit_layers = 4;
   int max_frames = 300;     // longest sequence (joint-anchored projection length)
+  // Not in the paper (docs/model.md, "Relative time"): every frame token (the
+  // source's and the noised target's) also carries its position relative to
+  // its own clip's length, through a zero-initialised projection, so that a
+  // target of another length can find the source frame at the same phase.
+  // false = only the absolute frame index (the paper's positional encoding).
+  bool relative_time = false;
   text::TextEncoderConfig text;
   // Diffusion.
   std::string prediction = "epsilon";  // "epsilon" (the paper) or "x0" (reference code)

@@ -8,14 +8,17 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <random>
 #include <sstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "model/diffusion/sampler.h"
 #include "model/nn/checkpoint.h"
 #include "model/train/losses.h"
@@ -334,8 +337,16 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
     o << t.sizes();
     return o.str();
   };
+  // The relative-time projections start at zero (a no-op): a checkpoint
+  // without them is a valid start for a model with them.
+  std::vector<std::string> added;
   for (const auto& [name, tensor] : to) {
     auto it = from.find(name);
+    if (it == from.end() && config_.model.relative_time && !ck->model->config().relative_time &&
+        absl::StrContains(name, ".rel_time.")) {
+      added.push_back(name);
+      continue;
+    }
     if (it == from.end())
       return absl::FailedPreconditionError(
           absl::StrFormat("init_from %s: the checkpoint has no tensor '%s' (another architecture?)", dir, name));
@@ -344,11 +355,15 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
           "init_from %s: tensor '%s' is %s there, %s in this model", dir, name,
           shape(it->second), shape(tensor)));
   }
-  if (from.size() != to.size())
+  if (from.size() + added.size() != to.size())
     return absl::FailedPreconditionError(
         absl::StrFormat("init_from %s: the checkpoint has %d tensors, this model %d", dir, from.size(), to.size()));
   torch::NoGradGuard ng;
-  for (auto& [name, tensor] : to) tensor.copy_(from.at(name));
+  for (auto& [name, tensor] : to)
+    if (auto it = from.find(name); it != from.end()) tensor.copy_(it->second);
+  if (!added.empty())
+    std::cerr << "init_from " << dir << ": " << added.size()
+              << " relative-time tensors are new and start at zero (" << absl::StrJoin(added, ", ") << ")\n";
   return absl::OkStatus();
 }
 
