@@ -19,11 +19,12 @@ namespace {
 
 using ::testing::HasSubstr;
 
-// `arch` is an architecture, or "fusion+relative_time" for fusion with the
-// relative-time frame encoding.
+// `arch` is an architecture, or "fusion+relative_time" / "fusion+target_on_
+// source_time" for fusion with that switch on.
 ModelConfig Tiny(std::string arch) {
   ModelConfig c = *PresetConfig("tiny");
   if (arch == "fusion+relative_time") arch = "fusion", c.relative_time = true;
+  if (arch == "fusion+target_on_source_time") arch = "fusion", c.target_on_source_time = true;
   c.architecture = arch;
   c.joint_head = arch == "fusion";
   c.similarity_head = arch != "tmed";
@@ -194,7 +195,8 @@ TEST_P(ArchTest, GradientsReachTheEncoders) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, ArchTest,
-                         ::testing::Values("fusion", "simmotionedit", "tmed", "fusion+relative_time"),
+                         ::testing::Values("fusion", "simmotionedit", "tmed", "fusion+relative_time",
+                                           "fusion+target_on_source_time"),
                          [](const auto& info) {
                            std::string n = info.param;
                            for (char& ch : n) ch = std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
@@ -230,6 +232,52 @@ TEST(RelativeTimeTest, FramesAtTheSamePhaseOfTheirClipsGetTheSameRelativeTerm) {
   auto p11 = plain(frames.narrow(1, 0, 11), torch::ones({1, 11}, torch::kBool));
   auto p21 = plain(frames, torch::ones({1, 21}, torch::kBool));
   EXPECT_LT((p11[0] - p21[0].narrow(0, 0, 11)).abs().max().item<float>(), 1e-6);
+}
+
+TEST(TargetOnSourceTimeTest, TheTargetsIndexCountsInSourceFrames) {
+  torch::manual_seed(8);
+  auto text = std::make_shared<testing::FakeTextEncoder>();
+  auto own = *MakeEditModel(Tiny("fusion"), text);
+  ModelConfig cfg = Tiny("fusion+target_on_source_time");
+  auto on_source = *MakeEditModel(cfg, text);
+  own->eval();
+  on_source->eval();
+  torch::NoGradGuard g;
+  for (auto& p : own->named_parameters())
+    if (p.key().find("ada") != std::string::npos || p.key().rfind("out.", 0) == 0) p.value().normal_(0, 0.05);
+  auto to = CheckpointTensors(on_source);
+  const auto from = CheckpointTensors(own);
+  ASSERT_EQ(to.size(), from.size()) << "no parameters of its own";
+  for (auto& [name, t] : to) t.copy_(from.at(name));
+  auto tx = *own->EncodeText({"faster"});
+  auto run = [&](EditModel& m, int64_t ns, int64_t nt, bool drop) {
+    torch::manual_seed(21);
+    auto src = torch::randn({1, ns, 207});
+    auto x = torch::randn({1, nt, 207});
+    auto cond = m->EncodeCondition(src, torch::ones({1, ns}, torch::kBool), tx, {},
+                                   drop ? torch::ones({1}, torch::kBool) : torch::Tensor());
+    return m->Denoise(x, torch::ones({1, nt}, torch::kBool), torch::tensor({60}), cond);
+  };
+  // Equal lengths and a dropped source: the target's own index, as without.
+  EXPECT_LT((run(own, 12, 12, false) - run(on_source, 12, 12, false)).abs().max().item<float>(), 1e-6);
+  EXPECT_LT((run(own, 12, 7, true) - run(on_source, 12, 7, true)).abs().max().item<float>(), 1e-6);
+  // Other lengths: the output differs (the embedding below shows where the
+  // target's frames now sit).
+  EXPECT_GT((run(own, 12, 7, false) - run(on_source, 12, 7, false)).abs().max().item<float>(), 1e-4);
+  EXPECT_EQ(on_source->NullCondition(2, 5).source_frames.sum().item<float>(), 0.0f);
+  auto c = on_source->EncodeCondition(torch::randn({2, 12, 207}), Mask(2, 12, {12, 9}), *own->EncodeText({"a", "b"}));
+  EXPECT_EQ(c.source_frames[0].item<float>(), 12.0f);
+  EXPECT_EQ(c.source_frames[1].item<float>(), 9.0f);
+  EXPECT_EQ(Condition::Cat({c.Select(torch::tensor({1})), on_source->NullCondition(1, 1)}).source_frames[0].item<float>(),
+            9.0f);
+  FrameEmbedding fe(32, false, 40);
+  auto frames = torch::zeros({1, 7, 207});
+  auto index = torch::arange(7, torch::kFloat).unsqueeze(0) * (11.0 / 6.0);
+  auto moved = fe(frames, torch::ones({1, 7}, torch::kBool), index);
+  auto plain = fe(frames, torch::ones({1, 7}, torch::kBool));
+  const auto sin = Sinusoidal(torch::arange(12, torch::kFloat), 32);
+  EXPECT_LT(((moved[0][6] - plain[0][0]) - (sin[11] - sin[0])).abs().max().item<float>(), 1e-5)
+      << "the last target frame sits at the last source frame";
 }
 
 TEST(RelativeTimeTest, AModelWithZeroRelativeTermsComputesWhatTheModelWithoutComputes) {

@@ -24,7 +24,7 @@ torch::Tensor PadTo(const torch::Tensor& x, int64_t len) {
 
 Condition Condition::Select(const torch::Tensor& index) const {
   auto pick = [&](const torch::Tensor& x) { return x.defined() ? x.index_select(0, index) : x; };
-  return {pick(tokens), pick(mask), pick(text), pick(similarity_logits), pick(joint_change)};
+  return {pick(tokens), pick(mask), pick(text), pick(similarity_logits), pick(joint_change), pick(source_frames)};
 }
 
 Condition Condition::Cat(const std::vector<Condition>& parts) {
@@ -33,8 +33,8 @@ Condition Condition::Cat(const std::vector<Condition>& parts) {
     lc = std::max(lc, p.tokens.size(1));
     if (p.similarity_logits.defined()) ns = std::max(ns, p.similarity_logits.size(1));
   }
-  std::vector<torch::Tensor> tok, mask, text, sim, joint;
-  bool has_sim = true, has_joint = true;
+  std::vector<torch::Tensor> tok, mask, text, sim, joint, frames;
+  bool has_sim = true, has_joint = true, has_frames = true;
   for (const auto& p : parts) {
     tok.push_back(PadTo(p.tokens, lc));
     mask.push_back(PadTo(p.mask, lc));
@@ -43,10 +43,13 @@ Condition Condition::Cat(const std::vector<Condition>& parts) {
     has_joint = has_joint && p.joint_change.defined();
     if (p.similarity_logits.defined()) sim.push_back(PadTo(p.similarity_logits, ns));
     if (p.joint_change.defined()) joint.push_back(p.joint_change);
+    has_frames = has_frames && p.source_frames.defined();
+    if (p.source_frames.defined()) frames.push_back(p.source_frames);
   }
   Condition c{torch::cat(tok), torch::cat(mask), torch::cat(text), {}, {}};
   if (has_sim && !sim.empty()) c.similarity_logits = torch::cat(sim);
   if (has_joint && !joint.empty()) c.joint_change = torch::cat(joint);
+  if (has_frames && !frames.empty()) c.source_frames = torch::cat(frames);
   return c;
 }
 
@@ -117,7 +120,9 @@ Condition EditModelImpl::EncodeCondition(const torch::Tensor& source, const torc
     c.tokens = torch::cat({tp.unsqueeze(1), source_proj_(source, source_mask)}, 1);
     mask = torch::cat({torch::ones({b, 1}, source_mask.options()), source_mask}, 1);
   }
+  c.source_frames = source_mask.sum(1).to(torch::kFloat);
   if (drop_source.defined()) {
+    c.source_frames = torch::where(drop_source, torch::zeros_like(c.source_frames), c.source_frames);
     // A dropped source leaves one valid token: the learned null source.
     auto null_tokens = torch::zeros_like(c.tokens);
     null_tokens.select(1, 0).copy_(null_source_.unsqueeze(0).expand({b, -1}));
@@ -137,6 +142,7 @@ Condition EditModelImpl::NullCondition(int64_t batch, int64_t source_frames) {
   c.tokens = (null_source_ + cond_type_).view({1, 1, -1}).expand({batch, 1, -1}).contiguous();
   c.mask = torch::ones({batch, 1}, torch::TensorOptions().dtype(torch::kBool).device(null_source_.device()));
   c.text = text_proj_(null_text_.unsqueeze(0)).expand({batch, -1}).contiguous();
+  c.source_frames = torch::zeros({batch}, null_source_.options());
   return c;
 }
 
@@ -144,7 +150,15 @@ torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tens
                                      const torch::Tensor& t, const Condition& cond) {
   const int64_t b = x_t.size(0), lc = cond.tokens.size(1), nt = x_t.size(1);
   auto c = t_embed_(t);
-  auto target = target_embed_(x_t, target_mask) + target_type_;
+  torch::Tensor position;  // the target's frame-index encoding counts in source frames
+  if (config_.target_on_source_time && cond.source_frames.defined()) {
+    const auto ns = cond.source_frames.to(x_t.device());
+    const auto valid = target_mask.sum(1).to(torch::kFloat);
+    const auto scale = torch::where((ns > 0) & (valid > 1), (ns - 1).clamp_min(0) / (valid - 1).clamp_min(1),
+                                    torch::ones_like(ns));
+    position = torch::arange(nt, x_t.options().dtype(torch::kFloat)).unsqueeze(0) * scale.unsqueeze(1);
+  }
+  auto target = target_embed_(x_t, target_mask, position) + target_type_;
   auto sep = (sep_ + sep_text_(cond.text)).unsqueeze(1);
   auto seq = torch::cat({cond.tokens, sep, target}, 1);
   auto mask = torch::cat({cond.mask, torch::ones({b, 1}, target_mask.options()), target_mask}, 1);

@@ -34,6 +34,7 @@ struct Condition {
   torch::Tensor text;               // [B, D] projected text (or null text)
   torch::Tensor similarity_logits;  // [B, Ns, 3] or undefined (no head)
   torch::Tensor joint_change;       // [B, 126] standardised Soft-DTW predictions, or undefined
+  torch::Tensor source_frames;      // [B] float: the source's valid frames, 0 = no source (dropped, null)
 
   // Rows `index` of every tensor (used to slice and to batch conditions).
   Condition Select(const torch::Tensor& index) const;

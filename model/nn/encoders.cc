@@ -32,9 +32,10 @@ FrameEmbeddingImpl::FrameEmbeddingImpl(int64_t dim, bool relative_time, int64_t 
   }
 }
 
-torch::Tensor FrameEmbeddingImpl::forward(const torch::Tensor& frames, const torch::Tensor& mask) {
+torch::Tensor FrameEmbeddingImpl::forward(const torch::Tensor& frames, const torch::Tensor& mask,
+                                          const torch::Tensor& position) {
   auto index = torch::arange(frames.size(1), frames.options().dtype(torch::kFloat));
-  auto out = proj_(frames) + Sinusoidal(index, dim_).unsqueeze(0);
+  auto out = proj_(frames) + (position.defined() ? Sinusoidal(position, dim_) : Sinusoidal(index, dim_).unsqueeze(0));
   if (!rel_time_) return out;
   // Frame i of a clip of n valid frames sits at i / (n - 1) of it; padded
   // frames (i >= n) get positions past the end, which the masks ignore.

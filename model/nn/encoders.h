@@ -28,7 +28,10 @@ class FrameEmbeddingImpl : public torch::nn::Module {
  public:
   FrameEmbeddingImpl(int64_t dim, bool relative_time, int64_t max_frames);
   // frames [B, N, 207], mask [B, N] bool (true = valid) -> [B, N, D].
-  torch::Tensor forward(const torch::Tensor& frames, const torch::Tensor& mask);
+  // `index` [B, N] float replaces the frame index 0..N-1 in its encoding
+  // (undefined = the frame index).
+  torch::Tensor forward(const torch::Tensor& frames, const torch::Tensor& mask,
+                        const torch::Tensor& index = {});
 
  private:
   int64_t dim_, max_frames_;

@@ -36,6 +36,13 @@ struct ModelConfig {
   // target of another length can find the source frame at the same phase.
   // false = only the absolute frame index (the paper's positional encoding).
   bool relative_time = false;
+  // Not in the paper (docs/model.md, "Target on the source's time axis"): the
+  // noised target's frame-index encoding counts in source frames, frame i of
+  // an Nt-frame target at i (Ns - 1) / (Nt - 1), so that a target of another
+  // length lines up with the source at the same phase. No parameters; equal
+  // lengths and a dropped source are unchanged. false = the target's own
+  // frame index (the paper).
+  bool target_on_source_time = false;
   text::TextEncoderConfig text;
   // Diffusion.
   std::string prediction = "epsilon";  // "epsilon" (the paper) or "x0" (reference code)
