@@ -333,17 +333,31 @@ TEST(TrainerTest, LengthBucketsCutPaddingAndKeepEverySample) {
   EXPECT_EQ(EpochLengths(*again), b);
 }
 
+// Runs config `c` into root/a; returns its checkpoint's tensors (empty on failure).
+std::map<std::string, torch::Tensor> TrainedTensors(const TrainConfig& c, const std::string& root) {
+  auto a = MakeTrainer(c, root + "/a");
+  if (!a || !a->Run().ok()) return {};
+  auto saved = nn::LoadCheckpoint(root + "/a/checkpoint", Text());
+  EXPECT_TRUE(saved.ok()) << saved.status();
+  return saved.ok() ? nn::CheckpointTensors(saved->model) : std::map<std::string, torch::Tensor>{};
+}
+
+// Why a trainer for `c` cannot be created in `out` ("" if it can).
+std::string RefusalOf(const TrainConfig& c, const std::string& out) {
+  TrainerOptions o;
+  o.out_dir = out;
+  o.text_encoder = Text();
+  auto t = Trainer::Create(c, o);
+  return t.ok() ? "" : std::string(t.status().message());
+}
+
 TEST(TrainerTest, InitFromStartsANewRunFromACheckpoint) {
   int frames = 0;
   const std::string ds = MakeDataset("train-init", &frames);
   const std::string root = testing::MakeTempDir("train-init-out");
   TrainConfig c = TinyConfig(ds, frames);
-  auto a = MakeTrainer(c, root + "/a");
-  ASSERT_TRUE(a);
-  ASSERT_TRUE(a->Run().ok());
-  auto saved = nn::LoadCheckpoint(root + "/a/checkpoint", Text());
-  ASSERT_TRUE(saved.ok()) << saved.status();
-  const auto want = nn::CheckpointTensors(saved->model);
+  const auto want = TrainedTensors(c, root);
+  ASSERT_FALSE(want.empty());
 
   TrainConfig fine = c;
   fine.init_from = root + "/a/checkpoint";
@@ -368,13 +382,9 @@ TEST(TrainerTest, InitFromStartsANewRunFromACheckpoint) {
   // A checkpoint of another architecture is refused, naming a tensor.
   TrainConfig other = fine;
   other.model.d_model *= 2;
-  TrainerOptions o;
-  o.out_dir = root + "/c";
-  o.text_encoder = Text();
-  auto refused = Trainer::Create(other, o);
-  ASSERT_FALSE(refused.ok());
-  EXPECT_NE(std::string(refused.status().message()).find("init_from"), std::string::npos) << refused.status();
-  EXPECT_NE(std::string(refused.status().message()).find("tensor '"), std::string::npos) << refused.status();
+  const std::string refused = RefusalOf(other, root + "/c");
+  EXPECT_NE(refused.find("init_from"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("tensor '"), std::string::npos) << refused;
 }
 
 TEST(TrainerTest, InitFromAddsRelativeTimeToACheckpointWithoutIt) {
@@ -383,12 +393,8 @@ TEST(TrainerTest, InitFromAddsRelativeTimeToACheckpointWithoutIt) {
   const std::string root = testing::MakeTempDir("train-init-rel-out");
   TrainConfig c = TinyConfig(ds, frames);
   c.steps = 2;
-  auto a = MakeTrainer(c, root + "/a");
-  ASSERT_TRUE(a);
-  ASSERT_TRUE(a->Run().ok());
-  auto saved = nn::LoadCheckpoint(root + "/a/checkpoint", Text());
-  ASSERT_TRUE(saved.ok()) << saved.status();
-  const auto want = nn::CheckpointTensors(saved->model);
+  const auto want = TrainedTensors(c, root);
+  ASSERT_FALSE(want.empty());
 
   TrainConfig rel = c;
   rel.model.relative_time = true;
@@ -419,12 +425,8 @@ TEST(TrainerTest, InitFromAddsRelativeTimeToACheckpointWithoutIt) {
   // The other way round is refused: the model would drop trained tensors.
   TrainConfig back = c;
   back.init_from = root + "/b/checkpoint";
-  TrainerOptions o;
-  o.out_dir = root + "/c";
-  o.text_encoder = Text();
-  auto refused = Trainer::Create(back, o);
-  ASSERT_FALSE(refused.ok());
-  EXPECT_NE(std::string(refused.status().message()).find("tensors"), std::string::npos) << refused.status();
+  const std::string refused = RefusalOf(back, root + "/c");
+  EXPECT_NE(refused.find("tensors"), std::string::npos) << refused;
 }
 
 TEST(TrainerTest, EmaWarmsUp) {
