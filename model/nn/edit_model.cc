@@ -150,15 +150,15 @@ torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tens
                                      const torch::Tensor& t, const Condition& cond) {
   const int64_t b = x_t.size(0), lc = cond.tokens.size(1), nt = x_t.size(1);
   auto c = t_embed_(t);
-  torch::Tensor position;  // the target's frame-index encoding counts in source frames
+  torch::Tensor index;  // the target's frame-index encoding, counted in source frames
   if (config_.target_on_source_time && cond.source_frames.defined()) {
     const auto ns = cond.source_frames.to(x_t.device());
     const auto valid = target_mask.sum(1).to(torch::kFloat);
     const auto scale = torch::where((ns > 0) & (valid > 1), (ns - 1).clamp_min(0) / (valid - 1).clamp_min(1),
                                     torch::ones_like(ns));
-    position = torch::arange(nt, x_t.options().dtype(torch::kFloat)).unsqueeze(0) * scale.unsqueeze(1);
+    index = torch::arange(nt, x_t.options().dtype(torch::kFloat)).unsqueeze(0) * scale.unsqueeze(1);
   }
-  auto target = target_embed_(x_t, target_mask, position) + target_type_;
+  auto target = target_embed_(x_t, target_mask, index) + target_type_;
   auto sep = (sep_ + sep_text_(cond.text)).unsqueeze(1);
   auto seq = torch::cat({cond.tokens, sep, target}, 1);
   auto mask = torch::cat({cond.mask, torch::ones({b, 1}, target_mask.options()), target_mask}, 1);

@@ -33,14 +33,14 @@ FrameEmbeddingImpl::FrameEmbeddingImpl(int64_t dim, bool relative_time, int64_t 
 }
 
 torch::Tensor FrameEmbeddingImpl::forward(const torch::Tensor& frames, const torch::Tensor& mask,
-                                          const torch::Tensor& position) {
-  auto index = torch::arange(frames.size(1), frames.options().dtype(torch::kFloat));
-  auto out = proj_(frames) + (position.defined() ? Sinusoidal(position, dim_) : Sinusoidal(index, dim_).unsqueeze(0));
+                                          const torch::Tensor& index) {
+  auto frame = torch::arange(frames.size(1), frames.options().dtype(torch::kFloat));
+  auto out = proj_(frames) + (index.defined() ? Sinusoidal(index, dim_) : Sinusoidal(frame, dim_).unsqueeze(0));
   if (!rel_time_) return out;
   // Frame i of a clip of n valid frames sits at i / (n - 1) of it; padded
   // frames (i >= n) get positions past the end, which the masks ignore.
   auto span = (mask.sum(1, /*keepdim=*/true).to(torch::kFloat) - 1).clamp_min(1);
-  auto relative = index.unsqueeze(0) / span * static_cast<double>(max_frames_ - 1);
+  auto relative = frame.unsqueeze(0) / span * static_cast<double>(max_frames_ - 1);
   return out + rel_time_(Sinusoidal(relative, dim_));
 }
 
