@@ -33,24 +33,19 @@ Condition Condition::Cat(const std::vector<Condition>& parts) {
     lc = std::max(lc, p.tokens.size(1));
     if (p.similarity_logits.defined()) ns = std::max(ns, p.similarity_logits.size(1));
   }
-  std::vector<torch::Tensor> tok, mask, text, sim, joint, frames;
-  bool has_sim = true, has_joint = true, has_frames = true;
-  for (const auto& p : parts) {
-    tok.push_back(PadTo(p.tokens, lc));
-    mask.push_back(PadTo(p.mask, lc));
-    text.push_back(p.text);
-    has_sim = has_sim && p.similarity_logits.defined();
-    has_joint = has_joint && p.joint_change.defined();
-    if (p.similarity_logits.defined()) sim.push_back(PadTo(p.similarity_logits, ns));
-    if (p.joint_change.defined()) joint.push_back(p.joint_change);
-    has_frames = has_frames && p.source_frames.defined();
-    if (p.source_frames.defined()) frames.push_back(p.source_frames);
-  }
-  Condition c{torch::cat(tok), torch::cat(mask), torch::cat(text), {}, {}};
-  if (has_sim && !sim.empty()) c.similarity_logits = torch::cat(sim);
-  if (has_joint && !joint.empty()) c.joint_change = torch::cat(joint);
-  if (has_frames && !frames.empty()) c.source_frames = torch::cat(frames);
-  return c;
+  // One member over all parts (padded along dim 1 to `len` when > 0);
+  // undefined unless every part has it.
+  const auto cat = [&parts](torch::Tensor Condition::*member, int64_t len) -> torch::Tensor {
+    std::vector<torch::Tensor> xs;
+    for (const auto& p : parts) {
+      if (!(p.*member).defined()) return {};
+      xs.push_back(len > 0 ? PadTo(p.*member, len) : p.*member);
+    }
+    return xs.empty() ? torch::Tensor() : torch::cat(xs);
+  };
+  return {cat(&Condition::tokens, lc),        cat(&Condition::mask, lc),
+          cat(&Condition::text, 0),           cat(&Condition::similarity_logits, ns),
+          cat(&Condition::joint_change, 0),   cat(&Condition::source_frames, 0)};
 }
 
 EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::TextEncoderImpl> text_encoder)
