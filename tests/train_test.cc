@@ -113,6 +113,29 @@ TEST(TrainConfigTest, ParsesAndRejects) {
   EXPECT_EQ(fine_round->warmup_steps, 50);
 }
 
+TEST(TrainConfigTest, CosineScheduleDecaysFromLrToLrFinal) {
+  auto c = ParseTrainConfig(R"({"lr": 0.001, "steps": 110, "warmup_steps": 10, "lr_schedule": "cosine", "lr_final": 0.0001})");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_NEAR(ScheduledLearningRate(*c, 5), 0.0005, 1e-12) << "the warm-up is unchanged";
+  EXPECT_NEAR(ScheduledLearningRate(*c, 10), 0.001, 1e-12) << "the decay starts at the end of the warm-up";
+  EXPECT_NEAR(ScheduledLearningRate(*c, 60), 0.00055, 1e-12) << "half way: the mean of lr and lr_final";
+  EXPECT_NEAR(ScheduledLearningRate(*c, 110), 0.0001, 1e-12) << "the last step runs at lr_final";
+  EXPECT_NEAR(ScheduledLearningRate(*c, 500), 0.0001, 1e-12) << "steps past the end stay at lr_final";
+  EXPECT_GT(ScheduledLearningRate(*c, 30), ScheduledLearningRate(*c, 31)) << "it falls monotonically";
+  auto round = ParseTrainConfig(TrainConfigToJson(*c));
+  ASSERT_TRUE(round.ok()) << round.status();
+  EXPECT_EQ(round->lr_schedule, "cosine");
+  EXPECT_DOUBLE_EQ(round->lr_final, 0.0001);
+  c->lr_schedule = "constant";
+  EXPECT_NEAR(ScheduledLearningRate(*c, 100), 0.001, 1e-12) << "constant: lr after the warm-up";
+
+  auto bad = ParseTrainConfig(R"({"lr_schedule": "step"})");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(std::string(bad.status().message()).find("'step'"), std::string::npos) << bad.status();
+  EXPECT_FALSE(ParseTrainConfig(R"({"lr": 0.001, "lr_final": 0.002, "lr_schedule": "cosine"})").ok())
+      << "lr_final above lr";
+}
+
 TEST(LossesTest, ConditionDropoutRates) {
   at::Generator gen = diffusion::MakeGenerator(42);
   const int64_t n = 200000;

@@ -158,6 +158,10 @@ absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const
         c.init_from = resolve(v.get<std::string>());
       } else if (k == "warmup_steps") {
         c.warmup_steps = v.get<int64_t>();
+      } else if (k == "lr_schedule") {
+        c.lr_schedule = v.get<std::string>();
+      } else if (k == "lr_final") {
+        c.lr_final = v.get<double>();
       } else {
         return absl::InvalidArgumentError(absl::StrFormat("training config: unknown key '%s'", k));
       }
@@ -175,6 +179,11 @@ absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const
   if (c.lr <= 0) return absl::InvalidArgumentError("training config: lr must be > 0");
   if (c.ema < 0 || c.ema >= 1) return absl::InvalidArgumentError("training config: ema must be in [0, 1)");
   if (c.warmup_steps < 0) return absl::InvalidArgumentError("training config: warmup_steps must be >= 0");
+  if (c.lr_schedule != "constant" && c.lr_schedule != "cosine")
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "training config: unknown lr_schedule '%s' (constant or cosine)", c.lr_schedule));
+  if (c.lr_final < 0 || c.lr_final >= c.lr)
+    return absl::InvalidArgumentError("training config: lr_final must be in [0, lr)");
   if (c.checkpoint_every < 1 || c.log_every < 1)
     return absl::InvalidArgumentError("training config: checkpoint_every and log_every must be >= 1");
   if (c.device != "cpu" && c.device != "cuda")
@@ -212,6 +221,8 @@ std::string TrainConfigToJson(const TrainConfig& c) {
   j["bucket_by_length"] = c.bucket_by_length;
   if (!c.init_from.empty()) j["init_from"] = c.init_from;
   j["warmup_steps"] = c.warmup_steps;
+  j["lr_schedule"] = c.lr_schedule;
+  j["lr_final"] = c.lr_final;
   return j.dump(2);
 }
 
@@ -367,9 +378,12 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
   return absl::OkStatus();
 }
 
-double Trainer::LearningRate(int64_t step) const {
-  if (config_.warmup_steps <= 0 || step >= config_.warmup_steps) return config_.lr;
-  return config_.lr * static_cast<double>(step) / static_cast<double>(config_.warmup_steps);
+double ScheduledLearningRate(const TrainConfig& c, int64_t step) {
+  if (c.warmup_steps > 0 && step < c.warmup_steps)
+    return c.lr * static_cast<double>(step) / static_cast<double>(c.warmup_steps);
+  if (c.lr_schedule != "cosine" || c.steps <= c.warmup_steps) return c.lr;
+  const double t = std::clamp(static_cast<double>(step - c.warmup_steps) / static_cast<double>(c.steps - c.warmup_steps), 0.0, 1.0);
+  return c.lr_final + (c.lr - c.lr_final) * 0.5 * (1.0 + std::cos(M_PI * t));
 }
 
 std::vector<size_t> Trainer::EpochOrder(int64_t epoch) const {
@@ -493,7 +507,7 @@ absl::StatusOr<StepLog> Trainer::Step() {
   const uint64_t seed = MixSeed(config_.seed, static_cast<uint64_t>(s));
   torch::manual_seed(seed);
   model_->train();
-  const double lr = LearningRate(s);
+  const double lr = ScheduledLearningRate(config_, s);
   for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
   optimizer_->zero_grad();
   auto loss = ComputeLoss(*batch, seed);

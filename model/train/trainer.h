@@ -60,7 +60,14 @@ struct TrainConfig {
   // Learning rate warm-up: linear from lr/warmup_steps at step 1 to lr at
   // step warmup_steps, then constant. 0 = constant from the start.
   int64_t warmup_steps = 0;
+  // After the warm-up: "constant" (lr to the end) or "cosine" (a half cosine
+  // from lr at step warmup_steps down to lr_final at step `steps`; a changed
+  // `steps` therefore reshapes the rest of the curve).
+  std::string lr_schedule = "constant";
+  double lr_final = 0.0;  // cosine: the lr of the last step (< lr)
 };
+// The learning rate of optimizer step `step` (1-based) under `config`.
+double ScheduledLearningRate(const TrainConfig& config, int64_t step);
 inline constexpr int kBucketWindow = 16;
 
 // Parses the JSON text; relative "dataset" paths are resolved against base_dir
@@ -141,7 +148,6 @@ class Trainer {
   absl::Status Restore();
   // Copies the weights of the checkpoint in `dir` into the model.
   absl::Status InitFrom(const std::string& dir);
-  double LearningRate(int64_t step) const;
   std::vector<size_t> EpochOrder(int64_t epoch) const;
   void UpdateEma();
 
