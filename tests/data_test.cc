@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "gmock/gmock.h"
+#include "absl/strings/ascii.h"
 #include "gtest/gtest.h"
 #include "model/data/actions.h"
 #include "model/data/dataset.h"
@@ -92,6 +93,13 @@ TEST(SynthTest, CoversTheRequiredActionsAndFamilies) {
     EXPECT_GE(f.phrasings.size(), 4u) << f.name;
     EXPECT_GE(f.held_out_phrasings.size(), 2u) << f.name;
     EXPECT_FALSE(f.actions.empty()) << f.name;
+    // The held-out phrasings test wording the model never saw: none is a
+    // seen phrasing or a part of one, and no phrasing is listed twice.
+    std::set<std::string> seen(f.phrasings.begin(), f.phrasings.end());
+    EXPECT_EQ(seen.size(), f.phrasings.size()) << f.name << ": a seen phrasing is listed twice";
+    for (const std::string& h : f.held_out_phrasings)
+      for (const std::string& p : f.phrasings)
+        EXPECT_EQ(p.find(h), std::string::npos) << f.name << ": held-out '" << h << "' inside seen '" << p << "'";
   }
   for (const char* want : {"raise_arm", "lower_arm", "other_side", "faster", "slower", "bigger_steps",
                            "smaller_steps", "squat_deeper", "squat_shallower", "jump_higher", "turn_left",
@@ -189,7 +197,7 @@ TEST(EditTest, ArmEditsMoveTheNamedArm) {
     const EditInstance up = EditOn("raise_arm", action);
     const auto [s, t] = Perform(up);
     const char* wrist = up.source.raise_side == Side::kLeft ? "left_wrist" : "right_wrist";
-    EXPECT_THAT(up.instruction, HasSubstr(SideName(up.source.raise_side)));
+    EXPECT_THAT(absl::AsciiStrToLower(up.instruction), HasSubstr(SideName(up.source.raise_side)));  // may be capitalised
     EXPECT_GT(MaxOver(Fk(t), wrist, 2), MaxOver(Fk(s), wrist, 2) + 0.05) << ActionName(action);
     const EditInstance down = EditOn("lower_arm", action);
     const auto [s2, t2] = Perform(down);

@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include "absl/strings/str_split.h"
 #include "model/data/dataset.h"
 #include "model/data/stats.h"
 #include "model/data/synth.h"
@@ -24,6 +25,7 @@
 #include "model/nn/checkpoint.h"
 #include "model/train/losses.h"
 #include "model/train/trainer.h"
+#include "model/train/word_dropout.h"
 #include "tests/nn_test_fake_text.h"
 #include "tests/test_util.h"
 
@@ -134,6 +136,36 @@ TEST(TrainConfigTest, CosineScheduleDecaysFromLrToLrFinal) {
   EXPECT_NE(std::string(bad.status().message()).find("'step'"), std::string::npos) << bad.status();
   EXPECT_FALSE(ParseTrainConfig(R"({"lr": 0.001, "lr_final": 0.002, "lr_schedule": "cosine"})").ok())
       << "lr_final above lr";
+}
+
+TEST(WordDropoutTest, DropsWordsInOrderAtTheRateAndNeverEmpties) {
+  const std::vector<std::string> in(400, "raise your left arm a lot higher");  // 7 words each
+  EXPECT_EQ(DropWords(in, 0.0, 1), in) << "p = 0 leaves the instructions alone";
+  const auto a = DropWords(in, 0.3, 7);
+  EXPECT_EQ(a, DropWords(in, 0.3, 7)) << "the same seed drops the same words";
+  EXPECT_NE(a, DropWords(in, 0.3, 8));
+  ASSERT_EQ(a.size(), in.size());
+  size_t kept = 0;
+  for (const std::string& s : a) {
+    ASSERT_FALSE(s.empty());
+    // What is kept is a subsequence of the original words.
+    std::vector<std::string> got = absl::StrSplit(s, ' '), all = absl::StrSplit(in[0], ' ');
+    size_t j = 0;
+    for (const std::string& w : got) {
+      while (j < all.size() && all[j] != w) ++j;
+      ASSERT_LT(j, all.size()) << "'" << s << "' is not the original words in order";
+      ++j;
+    }
+    kept += got.size();
+  }
+  EXPECT_NEAR(static_cast<double>(kept) / (7.0 * in.size()), 0.7, 0.03) << "about 1 - p of the words stay";
+  EXPECT_EQ(DropWords({"faster"}, 0.9, 3), std::vector<std::string>{"faster"}) << "a lone word is never dropped";
+  EXPECT_FALSE(ParseTrainConfig(R"({"word_dropout": 1.0})").ok());
+  auto c = ParseTrainConfig(R"({"word_dropout": 0.1})");
+  ASSERT_TRUE(c.ok()) << c.status();
+  auto round = ParseTrainConfig(TrainConfigToJson(*c));
+  ASSERT_TRUE(round.ok()) << round.status();
+  EXPECT_DOUBLE_EQ(round->word_dropout, 0.1);
 }
 
 TEST(LossesTest, ConditionDropoutRates) {

@@ -22,6 +22,7 @@
 #include "model/diffusion/sampler.h"
 #include "model/nn/checkpoint.h"
 #include "model/train/losses.h"
+#include "model/train/word_dropout.h"
 
 namespace motionedit::train {
 namespace {
@@ -162,6 +163,8 @@ absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const
         c.lr_schedule = v.get<std::string>();
       } else if (k == "lr_final") {
         c.lr_final = v.get<double>();
+      } else if (k == "word_dropout") {
+        c.word_dropout = v.get<double>();
       } else {
         return absl::InvalidArgumentError(absl::StrFormat("training config: unknown key '%s'", k));
       }
@@ -182,6 +185,8 @@ absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const
   if (c.lr_schedule != "constant" && c.lr_schedule != "cosine")
     return absl::InvalidArgumentError(absl::StrFormat(
         "training config: unknown lr_schedule '%s' (constant or cosine)", c.lr_schedule));
+  if (c.word_dropout < 0 || c.word_dropout >= 1)
+    return absl::InvalidArgumentError("training config: word_dropout must be in [0, 1)");
   if (c.lr_final < 0 || c.lr_final >= c.lr)
     return absl::InvalidArgumentError("training config: lr_final must be in [0, lr)");
   if (c.checkpoint_every < 1 || c.log_every < 1)
@@ -223,6 +228,7 @@ std::string TrainConfigToJson(const TrainConfig& c) {
   j["warmup_steps"] = c.warmup_steps;
   j["lr_schedule"] = c.lr_schedule;
   j["lr_final"] = c.lr_final;
+  j["word_dropout"] = c.word_dropout;
   return j.dump(2);
 }
 
@@ -448,7 +454,7 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
       torch::randn(batch.target.sizes(), gen, torch::TensorOptions().dtype(torch::kFloat32)).to(device_);
   const torch::Tensor src = batch.source.to(device_), smask = batch.source_mask.to(device_);
   const torch::Tensor x0 = batch.target.to(device_), tmask = batch.target_mask.to(device_);
-  auto text = model_->EncodeText(batch.instructions);
+  auto text = model_->EncodeText(DropWords(batch.instructions, config_.word_dropout, MixSeed(step_seed, 0x770d)));
   if (!text.ok()) return text.status();
   const torch::Tensor drop_text = drops.drop_text.to(device_), drop_source = drops.drop_source.to(device_);
   const nn::Condition cond = model_->EncodeCondition(src, smask, *text, drop_text, drop_source);

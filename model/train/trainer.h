@@ -65,6 +65,9 @@ struct TrainConfig {
   // `steps` therefore reshapes the rest of the curve).
   std::string lr_schedule = "constant";
   double lr_final = 0.0;  // cosine: the lr of the last step (< lr)
+  // Probability of leaving out each word of a training instruction
+  // (DropWords, word_dropout.h); 0 = off. Evaluation never drops words.
+  double word_dropout = 0.0;
 };
 // The learning rate of optimizer step `step` (1-based) under `config`.
 double ScheduledLearningRate(const TrainConfig& config, int64_t step);
