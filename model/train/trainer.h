@@ -58,7 +58,7 @@ struct TrainConfig {
   // saved state holds the weights). The optimizer starts afresh.
   std::string init_from;
   // Learning rate warm-up: linear from lr/warmup_steps at step 1 to lr at
-  // step warmup_steps, then constant. 0 = constant from the start.
+  // step warmup_steps, then lr_schedule. 0 = no warm-up.
   int64_t warmup_steps = 0;
   // After the warm-up: "constant" (lr to the end) or "cosine" (a half cosine
   // from lr at step warmup_steps down to lr_final at step `steps`; a changed
