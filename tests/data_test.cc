@@ -10,6 +10,7 @@
 
 #include "gmock/gmock.h"
 #include "absl/strings/ascii.h"
+#include "absl/strings/str_split.h"
 #include "gtest/gtest.h"
 #include "model/data/actions.h"
 #include "model/data/dataset.h"
@@ -81,6 +82,41 @@ double MaxOver(const Joints& j, const char* joint, int axis) {
     best = std::max(best, axis == 0 ? p.x : axis == 1 ? p.y : p.z);
   }
   return best;
+}
+
+// Content words of a phrasing: lower-case words split at spaces and commas,
+// less the fillers that say nothing about the edit.
+std::set<std::string> ContentWords(const std::string& phrasing) {
+  static const std::set<std::string> kFillers = {"it", "the", "your", "a", "please", "to", "of",
+                                                 "with", "on", "each", "you", "do"};
+  std::set<std::string> words;
+  for (absl::string_view w : absl::StrSplit(absl::AsciiStrToLower(phrasing), absl::ByAnyChar(" ,"),
+                                            absl::SkipEmpty()))
+    if (!kFillers.count(std::string(w))) words.insert(std::string(w));
+  return words;
+}
+
+TEST(SynthTest, NoTrainingPhrasingNearlyMatchesAHeldOutOneOfAnyFamily) {
+  // Held-out wording must stay unseen across families too: no training
+  // phrasing contains a held-out one, and none of three or more content
+  // words shares 60 % or more of them with one (the rule the session-8
+  // phrasings were filtered by; two-word basics such as "lean forward" are
+  // the families' own words, not near-copies).
+  for (const auto& held_family : AllEditFamilies())
+    for (const std::string& h : held_family.held_out_phrasings) {
+      const std::set<std::string> hw = ContentWords(h);
+      for (const auto& f : AllEditFamilies())
+        for (const std::string& p : f.phrasings) {
+          EXPECT_EQ(p.find(h), std::string::npos) << f.name << ": '" << p << "' contains held-out '" << h << "'";
+          const std::set<std::string> pw = ContentWords(p);
+          if (pw.size() < 3) continue;
+          std::set<std::string> all = pw;
+          all.insert(hw.begin(), hw.end());
+          const size_t shared = pw.size() + hw.size() - all.size();
+          EXPECT_LT(10 * shared, 6 * all.size())
+              << f.name << ": '" << p << "' nearly matches held-out '" << h << "' of " << held_family.name;
+        }
+    }
 }
 
 TEST(SynthTest, CoversTheRequiredActionsAndFamilies) {
