@@ -115,6 +115,46 @@ TEST(TrainConfigTest, ParsesAndRejects) {
   EXPECT_EQ(fine_round->warmup_steps, 50);
 }
 
+TEST(TrainConfigTest, EveryKeyRoundTripsAndAWrongTypeNamesItsKey) {
+  // Every field away from its default, written and read back unchanged.
+  auto c = ParseTrainConfig(R"({"model": "tiny", "dataset": "ds", "batch_size": 5, "steps": 70, "epochs": 3,
+      "lr": 0.003, "weight_decay": 0.01, "grad_clip": 0.5, "ema": 0.9, "checkpoint_every": 7,
+      "log_every": 2, "seed": 11, "threads": 2, "device": "cuda", "drop_source": 0.1, "drop_text": 0.2,
+      "drop_both": 0.3, "bucket_by_length": true, "init_from": "ck", "warmup_steps": 4,
+      "lr_schedule": "cosine", "lr_final": 0.0002, "word_dropout": 0.15})", "/base");
+  ASSERT_TRUE(c.ok()) << c.status();
+  auto r = ParseTrainConfig(TrainConfigToJson(*c));
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->model.d_model, 32);
+  EXPECT_EQ(r->dataset, "/base/ds");
+  EXPECT_EQ(r->batch_size, 5);
+  EXPECT_EQ(r->steps, 70);
+  EXPECT_EQ(r->epochs, 3);
+  EXPECT_DOUBLE_EQ(r->lr, 0.003);
+  EXPECT_DOUBLE_EQ(r->weight_decay, 0.01);
+  EXPECT_DOUBLE_EQ(r->grad_clip, 0.5);
+  EXPECT_DOUBLE_EQ(r->ema, 0.9);
+  EXPECT_EQ(r->checkpoint_every, 7);
+  EXPECT_EQ(r->log_every, 2);
+  EXPECT_EQ(r->seed, 11u);
+  EXPECT_EQ(r->threads, 2);
+  EXPECT_EQ(r->device, "cuda");
+  EXPECT_DOUBLE_EQ(r->drop_source, 0.1);
+  EXPECT_DOUBLE_EQ(r->drop_text, 0.2);
+  EXPECT_DOUBLE_EQ(r->drop_both, 0.3);
+  EXPECT_TRUE(r->bucket_by_length);
+  EXPECT_EQ(r->init_from, "/base/ck");
+  EXPECT_EQ(r->warmup_steps, 4);
+  EXPECT_EQ(r->lr_schedule, LrSchedule::kCosine);
+  EXPECT_DOUBLE_EQ(r->lr_final, 0.0002);
+  EXPECT_DOUBLE_EQ(r->word_dropout, 0.15);
+
+  auto wrong = ParseTrainConfig(R"({"steps": "many"})");
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_NE(std::string(wrong.status().message()).find("'steps'"), std::string::npos) << wrong.status();
+  EXPECT_FALSE(ParseTrainConfig(R"({"model": 3})").ok());
+}
+
 TEST(TrainConfigTest, CosineScheduleDecaysFromLrToLrFinal) {
   auto c = ParseTrainConfig(R"({"lr": 0.001, "steps": 110, "warmup_steps": 10, "lr_schedule": "cosine", "lr_final": 0.0001})");
   ASSERT_TRUE(c.ok()) << c.status();
@@ -126,9 +166,9 @@ TEST(TrainConfigTest, CosineScheduleDecaysFromLrToLrFinal) {
   EXPECT_GT(ScheduledLearningRate(*c, 30), ScheduledLearningRate(*c, 31)) << "it falls monotonically";
   auto round = ParseTrainConfig(TrainConfigToJson(*c));
   ASSERT_TRUE(round.ok()) << round.status();
-  EXPECT_EQ(round->lr_schedule, "cosine");
+  EXPECT_EQ(round->lr_schedule, LrSchedule::kCosine);
   EXPECT_DOUBLE_EQ(round->lr_final, 0.0001);
-  c->lr_schedule = "constant";
+  c->lr_schedule = LrSchedule::kConstant;
   EXPECT_NEAR(ScheduledLearningRate(*c, 100), 0.001, 1e-12) << "constant: lr after the warm-up";
 
   auto bad = ParseTrainConfig(R"({"lr_schedule": "step"})");

@@ -20,6 +20,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "model/diffusion/sampler.h"
+#include "model/motion/npy.h"
 #include "model/nn/checkpoint.h"
 #include "model/train/losses.h"
 #include "model/train/word_dropout.h"
@@ -32,28 +33,6 @@ using json = nlohmann::json;
 
 constexpr const char* kStateFormat = "motionedit-trainer-state";
 constexpr size_t kHistoryTail = 100;
-
-absl::StatusOr<std::string> ReadFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return absl::NotFoundError(absl::StrFormat("cannot read %s", path));
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-absl::Status WriteFileAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = absl::StrCat(path, ".tmp-", getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) return absl::InternalError(absl::StrFormat("cannot write %s", tmp));
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) return absl::InternalError(absl::StrFormat("cannot rename %s: %s", tmp, ec.message()));
-  return absl::OkStatus();
-}
 
 nlohmann::ordered_json LogToJsonObject(const StepLog& l) {
   nlohmann::ordered_json j;
@@ -88,149 +67,6 @@ StepLog LogFromJson(const json& j) {
 }  // namespace
 
 std::string StepLogToJson(const StepLog& log) { return LogToJsonObject(log).dump(); }
-
-absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const std::string& base_dir) {
-  json j;
-  try {
-    j = json::parse(json_text);
-  } catch (const std::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat("training config: invalid JSON: ", e.what()));
-  }
-  if (!j.is_object()) return absl::InvalidArgumentError("training config: expected a JSON object");
-  TrainConfig c;
-  auto resolve = [&](const std::string& p) {
-    if (p.empty() || base_dir.empty() || fs::path(p).is_absolute()) return p;
-    return (fs::path(base_dir) / p).string();
-  };
-  bool have_model = false;
-  try {
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      const std::string& k = it.key();
-      const json& v = it.value();
-      if (k == "model") {
-        absl::StatusOr<nn::ModelConfig> m;
-        if (v.is_object()) {
-          m = nn::ParseModelConfig(v.dump());
-        } else if (v.is_string()) {
-          m = nn::PresetConfig(v.get<std::string>());
-          if (!m.ok()) m = nn::LoadModelConfig(resolve(v.get<std::string>()));
-        } else {
-          return absl::InvalidArgumentError("training config: 'model' must be an object, a preset or a path");
-        }
-        if (!m.ok()) return absl::InvalidArgumentError(absl::StrCat("training config: model: ", m.status().message()));
-        c.model = *m;
-        c.model.text.path = resolve(c.model.text.path);  // a word table or CLIP folder next to the config
-        have_model = true;
-      } else if (k == "dataset") {
-        c.dataset = resolve(v.get<std::string>());
-      } else if (k == "batch_size") {
-        c.batch_size = v.get<int>();
-      } else if (k == "steps") {
-        c.steps = v.get<int64_t>();
-      } else if (k == "epochs") {
-        c.epochs = v.get<int64_t>();
-      } else if (k == "lr") {
-        c.lr = v.get<double>();
-      } else if (k == "weight_decay") {
-        c.weight_decay = v.get<double>();
-      } else if (k == "grad_clip") {
-        c.grad_clip = v.get<double>();
-      } else if (k == "ema") {
-        c.ema = v.get<double>();
-      } else if (k == "checkpoint_every") {
-        c.checkpoint_every = v.get<int64_t>();
-      } else if (k == "log_every") {
-        c.log_every = v.get<int64_t>();
-      } else if (k == "seed") {
-        c.seed = v.get<uint64_t>();
-      } else if (k == "threads") {
-        c.threads = v.get<int>();
-      } else if (k == "device") {
-        c.device = v.get<std::string>();
-      } else if (k == "drop_source") {
-        c.drop_source = v.get<double>();
-      } else if (k == "drop_text") {
-        c.drop_text = v.get<double>();
-      } else if (k == "drop_both") {
-        c.drop_both = v.get<double>();
-      } else if (k == "bucket_by_length") {
-        c.bucket_by_length = v.get<bool>();
-      } else if (k == "init_from") {
-        c.init_from = resolve(v.get<std::string>());
-      } else if (k == "warmup_steps") {
-        c.warmup_steps = v.get<int64_t>();
-      } else if (k == "lr_schedule") {
-        c.lr_schedule = v.get<std::string>();
-      } else if (k == "lr_final") {
-        c.lr_final = v.get<double>();
-      } else if (k == "word_dropout") {
-        c.word_dropout = v.get<double>();
-      } else {
-        return absl::InvalidArgumentError(absl::StrFormat("training config: unknown key '%s'", k));
-      }
-    }
-  } catch (const json::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat("training config: wrong value type: ", e.what()));
-  }
-  if (!have_model) {
-    auto m = nn::PresetConfig("small");
-    if (!m.ok()) return m.status();
-    c.model = *m;
-  }
-  if (c.batch_size < 1) return absl::InvalidArgumentError("training config: batch_size must be >= 1");
-  if (c.steps < 0) return absl::InvalidArgumentError("training config: steps must be >= 0");
-  if (c.lr <= 0) return absl::InvalidArgumentError("training config: lr must be > 0");
-  if (c.ema < 0 || c.ema >= 1) return absl::InvalidArgumentError("training config: ema must be in [0, 1)");
-  if (c.warmup_steps < 0) return absl::InvalidArgumentError("training config: warmup_steps must be >= 0");
-  if (c.lr_schedule != "constant" && c.lr_schedule != "cosine")
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "training config: unknown lr_schedule '%s' (constant or cosine)", c.lr_schedule));
-  if (c.word_dropout < 0 || c.word_dropout >= 1)
-    return absl::InvalidArgumentError("training config: word_dropout must be in [0, 1)");
-  if (c.lr_final < 0 || c.lr_final >= c.lr)
-    return absl::InvalidArgumentError("training config: lr_final must be in [0, lr)");
-  if (c.checkpoint_every < 1 || c.log_every < 1)
-    return absl::InvalidArgumentError("training config: checkpoint_every and log_every must be >= 1");
-  if (c.device != "cpu" && c.device != "cuda")
-    return absl::InvalidArgumentError(absl::StrFormat("training config: unknown device '%s'", c.device));
-  if (c.drop_source < 0 || c.drop_text < 0 || c.drop_both < 0 || c.drop_source + c.drop_text + c.drop_both > 1)
-    return absl::InvalidArgumentError("training config: dropout rates must be >= 0 and sum to <= 1");
-  return c;
-}
-
-absl::StatusOr<TrainConfig> LoadTrainConfig(const std::string& path) {
-  auto text = ReadFile(path);
-  if (!text.ok()) return text.status();
-  return ParseTrainConfig(*text, fs::path(path).parent_path().string());
-}
-
-std::string TrainConfigToJson(const TrainConfig& c) {
-  json j;
-  j["model"] = json::parse(nn::ModelConfigToJson(c.model));
-  j["dataset"] = c.dataset;
-  j["batch_size"] = c.batch_size;
-  j["steps"] = c.steps;
-  j["epochs"] = c.epochs;
-  j["lr"] = c.lr;
-  j["weight_decay"] = c.weight_decay;
-  j["grad_clip"] = c.grad_clip;
-  j["ema"] = c.ema;
-  j["checkpoint_every"] = c.checkpoint_every;
-  j["log_every"] = c.log_every;
-  j["seed"] = c.seed;
-  j["threads"] = c.threads;
-  j["device"] = c.device;
-  j["drop_source"] = c.drop_source;
-  j["drop_text"] = c.drop_text;
-  j["drop_both"] = c.drop_both;
-  j["bucket_by_length"] = c.bucket_by_length;
-  if (!c.init_from.empty()) j["init_from"] = c.init_from;
-  j["warmup_steps"] = c.warmup_steps;
-  j["lr_schedule"] = c.lr_schedule;
-  j["lr_final"] = c.lr_final;
-  j["word_dropout"] = c.word_dropout;
-  return j.dump(2);
-}
 
 Trainer::~Trainer() = default;
 
@@ -336,7 +172,7 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   } else {
     std::ofstream(fs::path(options.out_dir) / "train_log.jsonl", std::ios::trunc);
   }
-  if (absl::Status s = WriteFileAtomic((fs::path(options.out_dir) / "train_config.json").string(),
+  if (absl::Status s = motion::WriteFileBytesAtomic((fs::path(options.out_dir) / "train_config.json").string(),
                                        TrainConfigToJson(config) + "\n");
       !s.ok())
     return s;
@@ -382,14 +218,6 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
     std::cerr << "init_from " << dir << ": " << added.size()
               << " relative-time tensors are new and start at zero (" << absl::StrJoin(added, ", ") << ")\n";
   return absl::OkStatus();
-}
-
-double ScheduledLearningRate(const TrainConfig& c, int64_t step) {
-  if (c.warmup_steps > 0 && step < c.warmup_steps)
-    return c.lr * static_cast<double>(step) / static_cast<double>(c.warmup_steps);
-  if (c.lr_schedule != "cosine" || c.steps <= c.warmup_steps) return c.lr;
-  const double t = std::clamp(static_cast<double>(step - c.warmup_steps) / static_cast<double>(c.steps - c.warmup_steps), 0.0, 1.0);
-  return c.lr_final + (c.lr - c.lr_final) * 0.5 * (1.0 + std::cos(M_PI * t));
 }
 
 std::vector<size_t> Trainer::EpochOrder(int64_t epoch) const {
@@ -662,7 +490,7 @@ absl::Status Trainer::Save() {
   fs::remove_all(out / name, ec);
   fs::rename(tmp, out / name, ec);
   if (ec) return absl::InternalError(absl::StrFormat("cannot rename %s: %s", tmp.string(), ec.message()));
-  if (absl::Status s = WriteFileAtomic((out / "latest").string(), name + "\n"); !s.ok()) return s;
+  if (absl::Status s = motion::WriteFileBytesAtomic((out / "latest").string(), name + "\n"); !s.ok()) return s;
   for (const auto& entry : fs::directory_iterator(out, ec)) {
     const std::string n = entry.path().filename().string();
     if (n.rfind("state-", 0) == 0 && n != name) fs::remove_all(entry.path(), ec);
@@ -673,12 +501,12 @@ absl::Status Trainer::Save() {
 
 absl::Status Trainer::Restore() {
   const fs::path out(options_.out_dir);
-  auto latest = ReadFile((out / "latest").string());
+  auto latest = motion::ReadFileBytes((out / "latest").string());
   if (!latest.ok()) return latest.status();
   std::string name = *latest;
   while (!name.empty() && (name.back() == '\n' || name.back() == ' ')) name.pop_back();
   const fs::path dir = out / name;
-  auto text = ReadFile((dir / "trainer_state.json").string());
+  auto text = motion::ReadFileBytes((dir / "trainer_state.json").string());
   if (!text.ok()) return text.status();
   try {
     const json st = json::parse(*text);
@@ -753,7 +581,7 @@ absl::Status Trainer::Restore() {
       kept += line + "\n";
     }
   }
-  return WriteFileAtomic(log_path, kept);
+  return motion::WriteFileBytesAtomic(log_path, kept);
 }
 
 }  // namespace motionedit::train

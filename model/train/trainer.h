@@ -28,56 +28,12 @@
 #include "model/diffusion/schedule.h"
 #include "model/nn/edit_model.h"
 #include "model/nn/model_config.h"
+#include "model/train/train_config.h"
 
 namespace motionedit::train {
 
-struct TrainConfig {
-  nn::ModelConfig model;      // "model": a model config object or a preset name
-  std::string dataset;        // dataset directory
-  int batch_size = 32;
-  int64_t steps = 1000;       // optimizer steps in total
-  int64_t epochs = 0;         // > 0: also stop after this many epochs
-  double lr = 1e-4;
-  double weight_decay = 0.0;
-  double grad_clip = 1.0;     // max global grad norm; <= 0 = off
-  double ema = 0.0;           // EMA decay (e.g. 0.999); 0 = off
-  int64_t checkpoint_every = 100;
-  int64_t log_every = 10;
-  uint64_t seed = 1;
-  int threads = 0;            // LibTorch intra-op threads; 0 = automatic (1 on the CPU)
-  std::string device = "cpu"; // "cpu" or "cuda"
-  double drop_source = 0.05, drop_text = 0.05, drop_both = 0.15;
-  // Length-bucketed batches: each epoch's shuffled order is cut into windows
-  // of kBucketWindow batches, each window sorted by length and cut into
-  // batches, and the batches shuffled; batches never cross an epoch (the
-  // last may be smaller). Less padding, same samples per epoch.
-  bool bucket_by_length = false;
-  // A checkpoint folder whose weights a new run starts from (fine-tuning, a
-  // run moved to a new dataset) instead of random ones; the model's tensors
-  // must match it by name and shape. "" = random. Ignored on resume (the
-  // saved state holds the weights). The optimizer starts afresh.
-  std::string init_from;
-  // Learning rate warm-up: linear from lr/warmup_steps at step 1 to lr at
-  // step warmup_steps, then lr_schedule. 0 = no warm-up.
-  int64_t warmup_steps = 0;
-  // After the warm-up: "constant" (lr to the end) or "cosine" (a half cosine
-  // from lr at step warmup_steps down to lr_final at step `steps`; a changed
-  // `steps` therefore reshapes the rest of the curve).
-  std::string lr_schedule = "constant";
-  double lr_final = 0.0;  // cosine: the lr of the last step (< lr)
-  // Probability of leaving out each word of a training instruction
-  // (DropWords, word_dropout.h); 0 = off. Evaluation never drops words.
-  double word_dropout = 0.0;
-};
-// The learning rate of optimizer step `step` (1-based) under `config`.
-double ScheduledLearningRate(const TrainConfig& config, int64_t step);
+// Batches per length-sorted window (TrainConfig::bucket_by_length).
 inline constexpr int kBucketWindow = 16;
-
-// Parses the JSON text; relative "dataset" paths are resolved against base_dir
-// (when not empty). Unknown keys are an error naming the key.
-absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const std::string& base_dir = "");
-absl::StatusOr<TrainConfig> LoadTrainConfig(const std::string& path);
-std::string TrainConfigToJson(const TrainConfig& config);
 
 // The loss of one batch, with each term (undefined tensors for absent terms).
 struct LossTerms {

@@ -1,0 +1,72 @@
+// The training configuration (docs/training.md): its fields, the JSON form
+// read from a config file and written beside each run, and the learning-rate
+// schedule it describes. Plain values; no state, thread-compatible.
+#ifndef MOTIONEDIT_MODEL_TRAIN_TRAIN_CONFIG_H_
+#define MOTIONEDIT_MODEL_TRAIN_TRAIN_CONFIG_H_
+
+#include <cstdint>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "model/nn/model_config.h"
+
+namespace motionedit::train {
+
+// What the learning rate does after the warm-up (JSON: "constant", "cosine").
+enum class LrSchedule {
+  kConstant,  // lr to the end
+  kCosine,    // a half cosine from lr at step warmup_steps to lr_final at step `steps`
+};
+
+struct TrainConfig {
+  nn::ModelConfig model;      // "model": a model config object or a preset name
+  std::string dataset;        // dataset directory
+  int batch_size = 32;
+  int64_t steps = 1000;       // optimizer steps in total
+  int64_t epochs = 0;         // > 0: also stop after this many epochs
+  double lr = 1e-4;
+  double weight_decay = 0.0;
+  double grad_clip = 1.0;     // max global grad norm; <= 0 = off
+  double ema = 0.0;           // EMA decay (e.g. 0.999); 0 = off
+  int64_t checkpoint_every = 100;
+  int64_t log_every = 10;
+  uint64_t seed = 1;
+  int threads = 0;            // LibTorch intra-op threads; 0 = automatic (1 on the CPU)
+  std::string device = "cpu"; // "cpu" or "cuda"
+  double drop_source = 0.05, drop_text = 0.05, drop_both = 0.15;
+  // Length-bucketed batches: each epoch's shuffled order is cut into windows
+  // of kBucketWindow batches (trainer.h), each window sorted by length and
+  // cut into batches, and the batches shuffled; batches never cross an epoch
+  // (the last may be smaller). Less padding, same samples per epoch.
+  bool bucket_by_length = false;
+  // A checkpoint folder whose weights a new run starts from (fine-tuning, a
+  // run moved to a new dataset) instead of random ones; the model's tensors
+  // must match it by name and shape. "" = random. Ignored on resume (the
+  // saved state holds the weights). The optimizer starts afresh.
+  std::string init_from;
+  // Learning rate warm-up: linear from lr/warmup_steps at step 1 to lr at
+  // step warmup_steps, then lr_schedule. 0 = no warm-up.
+  int64_t warmup_steps = 0;
+  // After the warm-up; for kCosine a changed `steps` reshapes the rest of
+  // the curve.
+  LrSchedule lr_schedule = LrSchedule::kConstant;
+  double lr_final = 0.0;  // cosine: the lr of the last step (< lr)
+  // Probability of leaving out each word of a training instruction
+  // (DropWords, word_dropout.h); 0 = off. Evaluation never drops words.
+  double word_dropout = 0.0;
+};
+
+// The learning rate of optimizer step `step` (1-based) under `config`.
+double ScheduledLearningRate(const TrainConfig& config, int64_t step);
+
+// Parses the JSON text; relative "dataset", "init_from" and model text paths
+// are resolved against base_dir (when not empty). Unknown keys, wrong value
+// types and out-of-range values are errors naming the key.
+absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const std::string& base_dir = "");
+absl::StatusOr<TrainConfig> LoadTrainConfig(const std::string& path);
+// The JSON form ParseTrainConfig reads back to the same config.
+std::string TrainConfigToJson(const TrainConfig& config);
+
+}  // namespace motionedit::train
+
+#endif  // MOTIONEDIT_MODEL_TRAIN_TRAIN_CONFIG_H_
