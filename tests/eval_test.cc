@@ -298,6 +298,30 @@ TEST(ParseSamplingsTest, GuidanceScalesAreOptional) {
     EXPECT_THAT(std::string(ParseSamplings(bad).status().message()), HasSubstr(std::string("'") + bad + "'")) << bad;
 }
 
+TEST_F(EvaluateTest, SkipEvaluatesALaterSliceWithTheSameSeeds) {
+  ASSERT_GE(test_count_, 3);
+  EvalOptions o;
+  o.samplings = *ParseSamplings("dpmpp2m-3");
+  o.engine.threads = 1;
+  o.max_slots = 1;  // one edit at a time, so both runs batch alike
+  auto all = Evaluate({model_}, root_ + "/ds", o);
+  ASSERT_TRUE(all.ok()) << all.status();
+  o.skip = 1;
+  o.limit = test_count_ - 2;
+  auto part = Evaluate({model_}, root_ + "/ds", o);
+  ASSERT_TRUE(part.ok()) << part.status();
+  ASSERT_EQ(part->sample_ids.size(), static_cast<size_t>(test_count_ - 2));
+  for (size_t i = 0; i < part->sample_ids.size(); ++i) {
+    EXPECT_EQ(part->sample_ids[i], all->sample_ids[i + 1]);
+    // The same triplet gets the same sampling seed, so the same edit.
+    EXPECT_DOUBLE_EQ(part->rows[2].changed_cm[i], all->rows[2].changed_cm[i + 1]) << part->sample_ids[i];
+  }
+  EXPECT_THAT(ReportToMarkdown(*part), HasSubstr("(after the first 1)"));
+  EXPECT_EQ(nlohmann::json::parse(ReportToJson(*part))["skip"], 1);
+  o.skip = test_count_;
+  EXPECT_THAT(std::string(Evaluate({model_}, root_ + "/ds", o).status().message()), HasSubstr("leaves none"));
+}
+
 TEST_F(EvaluateTest, ErrorsNameTheProblem) {
   EXPECT_THAT(std::string(ParseSamplings("ddpm-0").status().message()), HasSubstr("ddpm-0"));
   EXPECT_THAT(std::string(ParseSamplings("euler-10").status().message()), HasSubstr("euler-10"));

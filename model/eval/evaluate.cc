@@ -113,7 +113,7 @@ absl::Status Generate(engine::Engine& eng, const std::vector<Sample>& samples, c
       r.steps = sampling.steps;
       r.guidance_text = sampling.guidance_text;
       r.guidance_motion = sampling.guidance_motion;
-      r.seed = options.seed * 1000003ULL + next;
+      r.seed = options.seed * 1000003ULL + static_cast<uint64_t>(options.skip) + next;  // by place in the split
       auto slot = eng.Add(r);
       if (!slot.ok())
         return absl::Status(slot.status().code(),
@@ -182,6 +182,11 @@ absl::StatusOr<EvalReport> Evaluate(const std::vector<std::string>& model_dirs, 
   if (!ds.ok()) return ds.status();
   std::vector<size_t> idx = ds->Split(options.split);
   if (idx.empty()) return absl::InvalidArgumentError(absl::StrFormat("%s has no '%s' samples", dataset_dir, options.split));
+  if (options.skip < 0) return absl::InvalidArgumentError("skip must be >= 0");
+  if (static_cast<size_t>(options.skip) >= idx.size())
+    return absl::InvalidArgumentError(absl::StrFormat("skipping %d of the %d '%s' samples of %s leaves none",
+                                                      options.skip, idx.size(), options.split, dataset_dir));
+  idx.erase(idx.begin(), idx.begin() + options.skip);
   if (options.limit > 0 && static_cast<size_t>(options.limit) < idx.size()) idx.resize(options.limit);
   const double fps = ds->meta().fps;
   std::vector<Sample> samples;
@@ -313,7 +318,7 @@ std::string ReportToJson(const EvalReport& r) {
   std::vector<std::string> samplings;
   for (const Sampling& s : r.options.samplings) samplings.push_back(s.Name());
   json out = {{"format", "motionedit-eval/1"}, {"dataset", r.dataset}, {"split", r.split},
-              {"samples", r.samples}, {"embedder", r.embedder}, {"samplings", samplings},
+              {"samples", r.samples}, {"skip", r.options.skip}, {"embedder", r.embedder}, {"samplings", samplings},
               {"retrieval_batch", r.options.retrieval_batch}, {"seed", r.options.seed},
               {"alignment_band_frames", r.options.band}, {"rows", rows}};
   json per = json::array();
@@ -325,9 +330,10 @@ std::string ReportToJson(const EvalReport& r) {
 
 std::string ReportToMarkdown(const EvalReport& r) {
   std::string md = absl::StrFormat(
-      "Split `%s` of `%s`: %d triplets; embedder `%s`; retrieval within shuffled batches of %d (seed %d) "
+      "Split `%s` of `%s`: %d triplets%s; embedder `%s`; retrieval within shuffled batches of %d (seed %d) "
       "and over all %d; alignment band ±%d frames.\n\n",
-      r.split, r.dataset, r.samples, r.embedder, r.options.retrieval_batch, r.options.seed, r.samples, r.options.band);
+      r.split, r.dataset, r.samples,
+      r.options.skip > 0 ? absl::StrFormat(" (after the first %d)", r.options.skip) : "", r.embedder, r.options.retrieval_batch, r.options.seed, r.samples, r.options.band);
   auto label = [](const MetricRow& m) { return m.sampling.empty() ? m.name : m.name + " (" + m.sampling + ")"; };
   md += "| | G2T R@1 | R@2 | R@3 | AvgR | G2S R@1 | R@2 | R@3 | AvgR | FID | edit success % | preservation cm | joint AUC |\n";
   md += "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";

@@ -38,7 +38,8 @@ absl::StatusOr<std::vector<Sampling>> ParseSamplings(const std::string& list);
 
 struct EvalOptions {
   std::string split = "test";
-  int limit = 0;                 // > 0: the first `limit` samples of the split
+  int skip = 0;                  // leave out the split's first `skip` samples (a disjoint slice)
+  int limit = 0;                 // > 0: the first `limit` samples of the split (after `skip`)
   std::vector<Sampling> samplings = {Sampling{}};
   int retrieval_batch = 32;
   uint64_t seed = 1;             // sampling seeds (seed ^ sample index) and batch shuffles

@@ -21,7 +21,8 @@ ABSL_DECLARE_FLAG(std::string, split);
 ABSL_DECLARE_FLAG(uint64_t, seed);
 
 ABSL_FLAG(std::string, model, "", "eval: checkpoint folder(s), comma-separated");
-ABSL_FLAG(int, limit, 0, "eval: evaluate the first N samples of the split (0 = all)");
+ABSL_FLAG(int, skip, 0, "eval: leave out the first N samples of the split (a slice disjoint from --limit N)");
+ABSL_FLAG(int, limit, 0, "eval: evaluate the first N samples of the split, after --skip (0 = all)");
 ABSL_FLAG(std::string, sampling, "dpmpp2m-20", "eval: sampler settings SAMPLER-STEPS[@TEXT:MOTION guidance], e.g. ddpm-300,dpmpp2m-20@2:1");
 ABSL_FLAG(int, max_slots, 32, "eval: edits denoised together");
 ABSL_FLAG(bool, anchor_to_floor, true, "eval: stand every edit on its source's floor (docs/engine.md)");
@@ -30,7 +31,7 @@ ABSL_FLAG(std::string, motions, "", "eval, probe: also write every edit (eval: a
 namespace motionedit::tools {
 
 const char kEvalUsage[] =
-    "  eval --model DIR[,DIR...] --dataset DIR [--split test] [--limit N] [--sampling ddpm-300,dpmpp2m-20@2:1]\n"
+    "  eval --model DIR[,DIR...] --dataset DIR [--split test] [--skip N] [--limit N] [--sampling ddpm-300,dpmpp2m-20@2:1]\n"
     "       [--seed S] [--out DIR] [--device cpu|cuda] [--threads N] [--max_slots K]\n"
     "       [--motions DIR] [--anchor_to_floor=false]\n"
     "      evaluate models against ground truth and identity (docs/evaluation.md)\n";
@@ -50,11 +51,13 @@ int RunEvalCommand(const std::vector<std::string>& args) {
   if (models.empty() || dataset.empty()) return usage("--model and --dataset are required");
   eval::EvalOptions options;
   options.split = absl::GetFlag(FLAGS_split).empty() ? "test" : absl::GetFlag(FLAGS_split);
+  options.skip = absl::GetFlag(FLAGS_skip);
   options.limit = absl::GetFlag(FLAGS_limit);
   options.seed = absl::GetFlag(FLAGS_seed);
   options.max_slots = absl::GetFlag(FLAGS_max_slots);
   options.motions_dir = absl::GetFlag(FLAGS_motions);
   if (options.limit < 0) return usage("--limit must be >= 0");
+  if (options.skip < 0) return usage("--skip must be >= 0");
   if (options.max_slots < 1) return usage("--max_slots must be >= 1");
   auto samplings = eval::ParseSamplings(absl::GetFlag(FLAGS_sampling));
   if (!samplings.ok()) return usage(std::string(samplings.status().message()));
