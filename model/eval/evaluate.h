@@ -42,7 +42,7 @@ struct EvalOptions {
   int limit = 0;                 // > 0: the first `limit` samples of the split (after `skip`)
   std::vector<Sampling> samplings = {Sampling{}};
   int retrieval_batch = 32;
-  uint64_t seed = 1;             // sampling seeds (seed ^ sample index) and batch shuffles
+  uint64_t seed = 1;             // sampling seeds (seed * 1000003 + place in the split) and batch shuffles
   int band = 8;                  // alignment band, frames (0.27 s at 30 fps)
   int max_slots = 32;            // edits denoised together
   engine::EngineOptions engine;

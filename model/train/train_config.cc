@@ -18,14 +18,15 @@ namespace {
 namespace fs = std::filesystem;
 using json = nlohmann::json;
 
+// Makes a path from the config file absolute against the config's folder.
+using Resolver = std::function<std::string(const std::string&)>;
+
 // One key of the config file: how its value is read (paths resolved by
 // `resolve`) and written back. "model" is not in the table (it has three
 // forms); every other key is.
 struct Field {
   const char* key;
-  std::function<void(const json&, const std::function<std::string(const std::string&)>& resolve,
-                     TrainConfig&)>
-      read;
+  std::function<void(const json&, const Resolver& resolve, TrainConfig&)> read;
   std::function<void(const TrainConfig&, json&)> write;
 };
 
@@ -95,7 +96,7 @@ const std::vector<Field>& Fields() {
   return *kFields;
 }
 
-absl::StatusOr<nn::ModelConfig> ReadModel(const json& v, const std::function<std::string(const std::string&)>& resolve) {
+absl::StatusOr<nn::ModelConfig> ReadModel(const json& v, const Resolver& resolve) {
   absl::StatusOr<nn::ModelConfig> m;
   if (v.is_object()) {
     m = nn::ParseModelConfig(v.dump());
@@ -144,7 +145,7 @@ absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const
     return absl::InvalidArgumentError(absl::StrCat("training config: invalid JSON: ", e.what()));
   }
   if (!j.is_object()) return absl::InvalidArgumentError("training config: expected a JSON object");
-  const std::function<std::string(const std::string&)> resolve = [&](const std::string& p) {
+  const Resolver resolve = [&](const std::string& p) {
     if (p.empty() || base_dir.empty() || fs::path(p).is_absolute()) return p;
     return (fs::path(base_dir) / p).string();
   };
