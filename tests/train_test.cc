@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -121,7 +122,8 @@ TEST(TrainConfigTest, EveryKeyRoundTripsAndAWrongTypeNamesItsKey) {
       "lr": 0.003, "weight_decay": 0.01, "grad_clip": 0.5, "ema": 0.9, "checkpoint_every": 7,
       "log_every": 2, "seed": 11, "threads": 2, "device": "cuda", "drop_source": 0.1, "drop_text": 0.2,
       "drop_both": 0.3, "bucket_by_length": true, "init_from": "ck", "warmup_steps": 4,
-      "lr_schedule": "cosine", "lr_final": 0.0002, "word_dropout": 0.15})", "/base");
+      "lr_schedule": "cosine", "lr_final": 0.0002, "word_dropout": 0.15,
+      "family_repeat": {"faster": 2, "slower": 3}})", "/base");
   ASSERT_TRUE(c.ok()) << c.status();
   auto r = ParseTrainConfig(TrainConfigToJson(*c));
   ASSERT_TRUE(r.ok()) << r.status();
@@ -148,6 +150,7 @@ TEST(TrainConfigTest, EveryKeyRoundTripsAndAWrongTypeNamesItsKey) {
   EXPECT_EQ(r->lr_schedule, LrSchedule::kCosine);
   EXPECT_DOUBLE_EQ(r->lr_final, 0.0002);
   EXPECT_DOUBLE_EQ(r->word_dropout, 0.15);
+  EXPECT_EQ(r->family_repeat, (std::map<std::string, int>{{"faster", 2}, {"slower", 3}}));
 
   auto wrong = ParseTrainConfig(R"({"steps": "many"})");
   ASSERT_FALSE(wrong.ok());
@@ -444,6 +447,52 @@ std::string RefusalOf(const TrainConfig& c, const std::string& out) {
   o.text_encoder = Text();
   auto t = Trainer::Create(c, o);
   return t.ok() ? "" : std::string(t.status().message());
+}
+
+// One epoch's instructions, batch after batch (bucketed, so the epoch ends exactly).
+std::multiset<std::string> EpochInstructions(Trainer& t) {
+  std::multiset<std::string> out;
+  while (t.epoch() == 0) {
+    auto b = t.NextBatch();
+    EXPECT_TRUE(b.ok()) << b.status();
+    if (!b.ok()) break;
+    out.insert(b->instructions.begin(), b->instructions.end());
+  }
+  return out;
+}
+
+TEST(TrainerTest, FamilyRepeatOversamplesANamedFamily) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-repeat", &frames);
+  const std::string root = testing::MakeTempDir("train-repeat-out");
+  auto dataset = data::Dataset::Load(ds);
+  ASSERT_TRUE(dataset.ok()) << dataset.status();
+  const std::vector<size_t> train = dataset->Split("train");
+  ASSERT_GE(train.size(), 4u);
+  const std::string family = dataset->info(train[0]).family;
+  TrainConfig c = TinyConfig(ds, frames);
+  c.batch_size = 3;
+  c.bucket_by_length = true;
+  c.family_repeat = {{family, 3}};
+  auto t = MakeTrainer(c, root + "/repeat");
+  ASSERT_TRUE(t);
+  // Each train triplet of `family` comes three times per epoch, every other one once.
+  std::multiset<std::string> expected;
+  int named = 0;
+  for (size_t i : train) {
+    const bool in_family = dataset->info(i).family == family;
+    named += in_family;
+    for (int k = 0; k < (in_family ? 3 : 1); ++k) expected.insert(dataset->info(i).instruction);
+  }
+  ASSERT_GE(named, 1);
+  EXPECT_EQ(EpochInstructions(*t), expected);
+  EXPECT_EQ(expected.size(), train.size() + 2u * named);
+
+  c.family_repeat = {{"no_such_family", 2}};
+  EXPECT_NE(RefusalOf(c, root + "/unknown").find("'no_such_family'"), std::string::npos);
+  auto zero = ParseTrainConfig(R"({"family_repeat": {"faster": 0}})");
+  ASSERT_FALSE(zero.ok());
+  EXPECT_NE(std::string(zero.status().message()).find("family_repeat['faster']"), std::string::npos);
 }
 
 TEST(TrainerTest, InitFromStartsANewRunFromACheckpoint) {

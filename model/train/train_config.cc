@@ -92,6 +92,7 @@ const std::vector<Field>& Fields() {
       Schedule(),
       Value("lr_final", &C::lr_final),
       Value("word_dropout", &C::word_dropout),
+      Value("family_repeat", &C::family_repeat),
   };
   return *kFields;
 }
@@ -120,6 +121,8 @@ absl::Status Validate(const TrainConfig& c) {
   if (c.warmup_steps < 0) return bad("warmup_steps must be >= 0");
   if (c.lr_final < 0 || c.lr_final >= c.lr) return bad("lr_final must be in [0, lr)");
   if (c.word_dropout < 0 || c.word_dropout >= 1) return bad("word_dropout must be in [0, 1)");
+  for (const auto& [family, repeat] : c.family_repeat)
+    if (repeat < 1) return bad(absl::StrFormat("family_repeat['%s'] must be >= 1", family));
   if (c.checkpoint_every < 1 || c.log_every < 1) return bad("checkpoint_every and log_every must be >= 1");
   if (c.device != "cpu" && c.device != "cuda") return bad(absl::StrFormat("unknown device '%s'", c.device));
   if (c.drop_source < 0 || c.drop_text < 0 || c.drop_both < 0 || c.drop_source + c.drop_text + c.drop_both > 1)

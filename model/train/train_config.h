@@ -5,6 +5,7 @@
 #define MOTIONEDIT_MODEL_TRAIN_TRAIN_CONFIG_H_
 
 #include <cstdint>
+#include <map>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -54,6 +55,10 @@ struct TrainConfig {
   // Probability of leaving out each word of a training instruction
   // (DropWords, word_dropout.h); 0 = off. Evaluation never drops words.
   double word_dropout = 0.0;
+  // Oversampling by edit family: each train triplet of family F appears
+  // family_repeat[F] times in every epoch (>= 1; families not named: once).
+  // Every named family must have train triplets. Empty = off.
+  std::map<std::string, int> family_repeat;
 };
 
 // The learning rate of optimizer step `step` (1-based) under `config`.

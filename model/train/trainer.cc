@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <random>
 #include <sstream>
 #include <thread>
@@ -99,6 +100,7 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
           "sample '%s' has %d/%d frames, more than the model's max_frames %d", info.id, info.source_frames,
           info.target_frames, config.model.max_frames));
   }
+  if (absl::Status s = t->RepeatFamilies(); !s.ok()) return s;
   auto stats = data::ComputeFeatureStats(*t->dataset_, "train");
   if (!stats.ok()) return stats.status();
   t->stats_ = *stats;
@@ -217,6 +219,25 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
   if (!added.empty())
     std::cerr << "init_from " << dir << ": " << added.size()
               << " relative-time tensors are new and start at zero (" << absl::StrJoin(added, ", ") << ")\n";
+  return absl::OkStatus();
+}
+
+absl::Status Trainer::RepeatFamilies() {
+  if (config_.family_repeat.empty()) return absl::OkStatus();
+  std::map<std::string, int> found;
+  std::vector<size_t> repeated;
+  for (size_t i : train_) {
+    const auto it = config_.family_repeat.find(dataset_->info(i).family);
+    const int n = it == config_.family_repeat.end() ? 1 : it->second;
+    if (it != config_.family_repeat.end()) ++found[it->first];
+    repeated.insert(repeated.end(), static_cast<size_t>(n), i);
+  }
+  for (const auto& [family, repeat] : config_.family_repeat)
+    if (found.count(family) == 0)
+      return absl::InvalidArgumentError(
+          absl::StrFormat("training config: family_repeat names '%s', a family with no train triplet in %s", family,
+                          config_.dataset));
+  train_ = std::move(repeated);
   return absl::OkStatus();
 }
 

@@ -108,13 +108,15 @@ class Trainer {
   // Copies the weights of the checkpoint in `dir` into the model.
   absl::Status InitFrom(const std::string& dir);
   std::vector<size_t> EpochOrder(int64_t epoch) const;
+  // Repeats train_'s entries per config_.family_repeat.
+  absl::Status RepeatFamilies();
   void UpdateEma();
 
   TrainConfig config_;
   TrainerOptions options_;
   torch::Device device_{torch::kCPU};
   std::unique_ptr<data::Dataset> dataset_;
-  std::vector<size_t> train_;
+  std::vector<size_t> train_;  // the train split, each triplet repeated per family_repeat
   data::FeatureStats stats_;
   std::unique_ptr<data::TargetStats> target_stats_;
   softdtw::TargetMode mode_ = softdtw::TargetMode::kDivergence;
