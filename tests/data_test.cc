@@ -16,6 +16,7 @@
 #include "model/data/dataset.h"
 #include "model/data/edits.h"
 #include "model/data/ground_truth.h"
+#include "model/data/retime_source.h"
 #include "model/data/stats.h"
 #include "model/data/synth.h"
 #include "model/motion/kinematics.h"
@@ -258,6 +259,53 @@ TEST(EditTest, TempoEditsChangeTheLength) {
     const auto [s2, t2] = Perform(EditOn("slower", a));
     EXPECT_GT(t2.num_frames, s2.num_frames * 1.3) << ActionName(a);
   }
+}
+
+// A generated triplet of `family` on `action` (the first such index).
+Triplet FindTriplet(const std::string& family, const std::string& action) {
+  SynthOptions opt;
+  opt.compute_softdtw = false;
+  for (int i = 0; i < 5000; ++i) {
+    auto t = GenerateTriplet(opt, i);
+    EXPECT_TRUE(t.ok()) << t.status();
+    if (t.ok() && t->info.family == family && t->info.action == action) return *t;
+  }
+  ADD_FAILURE() << "no " << family << " " << action;
+  return {};
+}
+
+// Mean absolute difference of the joint-position channels, frame by frame over the shorter.
+double PositionGap(const motion::Features& a, const motion::Features& b) {
+  double sum = 0;
+  const int n = std::min(a.num_frames, b.num_frames);
+  for (int f = 0; f < n; ++f)
+    for (int c = motion::kJointPosOffset; c < motion::kFeatureDims; ++c) sum += std::abs(a.Frame(f)[c] - b.Frame(f)[c]);
+  return sum / (n * 66.0);
+}
+
+TEST(RetimeSourceTest, PutsATempoEditsSourceOnTheTargetsFrames) {
+  for (const char* family : {"faster", "slower"}) {
+    const Triplet t = FindTriplet(family, "walk");
+    ASSERT_NE(t.source.num_frames, t.target.num_frames);
+    Triplet r = t;
+    ASSERT_TRUE(RetimeSourceToTarget(r).ok());
+    const int from = t.source.num_frames, to = t.target.num_frames;
+    ASSERT_EQ(r.source.num_frames, to);
+    ASSERT_EQ(r.frame_similarity.size(), static_cast<size_t>(to));
+    ASSERT_EQ(r.source_frame_changed.size(), static_cast<size_t>(to));
+    for (int k = 0; k < to; ++k) EXPECT_EQ(r.frame_similarity[k], t.frame_similarity[RetimedSourceFrame(k, from, to)]);
+    // A tempo edit's target is its source played in another time: retimed,
+    // the source lies on the target pose for pose; as it was, it does not.
+    EXPECT_LT(PositionGap(r.source, t.target), 0.02) << family;
+    EXPECT_GT(PositionGap(t.source, t.target), 2 * PositionGap(r.source, t.target)) << family;
+  }
+  EXPECT_EQ(RetimedSourceFrame(0, 40, 30), 0);
+  EXPECT_EQ(RetimedSourceFrame(29, 40, 30), 39);
+  EXPECT_EQ(RetimedSourceFrame(5, 7, 1), 0);
+  Triplet same = FindTriplet("raise_arm", "walk");
+  const std::vector<float> before = same.source.data;
+  ASSERT_TRUE(RetimeSourceToTarget(same).ok());
+  EXPECT_EQ(same.source.data, before);
 }
 
 double PathLength(const Motion& m) {

@@ -9,6 +9,7 @@
 #include "gtest/gtest.h"
 #include <fstream>
 
+#include "model/data/retime_source.h"
 #include "model/data/synth.h"
 #include "model/engine/engine.h"
 #include "model/nn/checkpoint.h"
@@ -216,6 +217,37 @@ TEST_P(LockTest, LocksKeepJointsAndFramesEqualToTheSource) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Statistics, LockTest, ::testing::Values(false, true));
+
+// retime_source: an edit of another length sees the source retimed to it, the
+// same edit as of a source retimed beforehand; the frame similarity stays per
+// frame of the request's source.
+TEST(EngineTest, RetimeSourceEditsOnTheTargetsTimeAxis) {
+  nn::Checkpoint on = TinyCheckpoint("fusion");
+  on.config.retime_source = true;
+  auto a = Engine::Create(std::move(on), {});
+  auto b = Engine::Create(TinyCheckpoint("fusion"), {});
+  ASSERT_TRUE(a.ok() && b.ok());
+  EditRequest r = Request(3, "ddim", 5);
+  const int from = r.source.num_frames, to = from * 2 / 3;
+  r.target_frames = to;
+  EditRequest pre = r;
+  auto retimed = motion::RetimeFeatures(r.source, to, motion::Skeleton::Default());
+  ASSERT_TRUE(retimed.ok()) << retimed.status();
+  pre.source = *retimed;
+  ASSERT_TRUE((*a)->Add(r).ok());
+  ASSERT_TRUE((*b)->Add(pre).ok());
+  const EditResult ra = Drain(**a)["r3"], rb = Drain(**b)["r3"];
+  ASSERT_EQ(ra.features.num_frames, to);
+  EXPECT_EQ(ra.features.data, rb.features.data);
+  ASSERT_EQ(ra.frame_similarity.size(), static_cast<size_t>(from));
+  ASSERT_EQ(rb.frame_similarity.size(), static_cast<size_t>(to));
+  for (int i = 0; i < from; ++i)
+    EXPECT_EQ(ra.frame_similarity[i], rb.frame_similarity[data::RetimedSourceFrame(i, to, from)]) << i;
+  // Without it the same request edits another source: the results differ.
+  auto c = Engine::Create(TinyCheckpoint("fusion"), {});
+  ASSERT_TRUE(c.ok() && (*c)->Add(r).ok());
+  EXPECT_NE(Drain(**c)["r3"].features.data, ra.features.data);
+}
 
 // A slot runs only the guidance branches its scales weigh (u unless s_m = 1,
 // m unless s_m = s_t), with the same result as running all three.

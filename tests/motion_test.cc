@@ -351,5 +351,54 @@ TEST(ResampleTest, UpsamplingSlerpsBetweenFrames) {
   EXPECT_THAT(std::string(Resample(m, -1).status().message()), HasSubstr("target frame rate"));
 }
 
+TEST(RetimeTest, PlaysTheMotionInAnotherFrameCountKeepingBothEnds) {
+  Motion m = Motion::Zeros(11, 30);
+  for (int f = 0; f < 11; ++f) {
+    m.SetRotation(f, 18, {0, 0, 0.1 * f});
+    m.SetTranslation(f, {0.2 * f, 0, 0.9});
+  }
+  auto fast = Retime(m, 6);  // twice as fast: every other frame
+  ASSERT_TRUE(fast.ok()) << fast.status();
+  ASSERT_EQ(fast->num_frames, 6);
+  EXPECT_EQ(fast->fps, 30.0);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_NEAR(fast->Translation(k).x, 0.4 * k, 1e-12) << k;
+    EXPECT_NEAR(fast->Rotation(k, 18).z, 0.2 * k, 1e-9) << k;
+  }
+  auto slow = Retime(m, 21);  // twice as slow: half-way frames slerped
+  ASSERT_TRUE(slow.ok());
+  ASSERT_EQ(slow->num_frames, 21);
+  EXPECT_NEAR(slow->Translation(3).x, 0.3, 1e-12);
+  EXPECT_NEAR(slow->Rotation(3, 18).z, 0.15, 1e-9);
+  EXPECT_NEAR(slow->Translation(20).x, 2.0, 1e-12);
+  auto one = Retime(m, 1);
+  ASSERT_TRUE(one.ok());
+  EXPECT_NEAR(one->Translation(0).x, 0.0, 1e-12);
+  EXPECT_THAT(std::string(Retime(m, 0).status().message()), HasSubstr("frame count 0"));
+}
+
+TEST(RetimeTest, RetimedFeaturesDecodeToTheRetimedMotion) {
+  const Motion m = RandomMotion(40, 9);
+  auto f = EncodeFeatures(m, Skeleton::Default());
+  ASSERT_TRUE(f.ok());
+  auto same = RetimeFeatures(*f, 40, Skeleton::Default());
+  ASSERT_TRUE(same.ok());
+  EXPECT_EQ(same->data, f->data);
+  auto r = RetimeFeatures(*f, 27, Skeleton::Default());
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->num_frames, 27);
+  auto decoded = DecodeFeatures(*f);
+  ASSERT_TRUE(decoded.ok());
+  auto expect = Retime(*decoded, 27);
+  auto got = DecodeFeatures(*r);
+  ASSERT_TRUE(expect.ok() && got.ok());
+  for (int k = 0; k < 27; ++k) {
+    EXPECT_LT((got->Translation(k) - expect->Translation(k)).Norm(), 1e-4) << k;
+    for (int j = 0; j < kNumJoints; ++j)
+      EXPECT_LT(AxisAngleToMatrix(got->Rotation(k, j)).MaxAbsDiff(AxisAngleToMatrix(expect->Rotation(k, j))), 1e-4)
+          << k << " " << j;
+  }
+}
+
 }  // namespace
 }  // namespace motionedit::motion

@@ -62,6 +62,11 @@ TEST(ConfigTest, PresetsValidateAndRoundTrip) {
     ASSERT_TRUE(back.ok()) << back.status();
     EXPECT_EQ(ModelConfigToJson(*back), ModelConfigToJson(*c));
   }
+  auto retimed = ParseModelConfig(R"({"preset":"small","retime_source":true})");
+  ASSERT_TRUE(retimed.ok()) << retimed.status();
+  EXPECT_TRUE(retimed->retime_source);
+  EXPECT_FALSE(PresetConfig("small")->retime_source);
+  EXPECT_TRUE(ParseModelConfig(ModelConfigToJson(*retimed))->retime_source);
   auto paper = *PresetConfig("paper");
   EXPECT_EQ(paper.d_model, 512);
   EXPECT_EQ(paper.time_layers, 4);

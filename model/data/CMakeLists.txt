@@ -7,6 +7,7 @@ add_library(motionedit_data STATIC
   synth.cc
   dataset.cc
   stats.cc
+  retime_source.cc
 )
 target_link_libraries(motionedit_data
   PUBLIC motionedit_motion motionedit_softdtw absl::status absl::statusor

@@ -7,9 +7,11 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "model/data/retime_source.h"
 #include "model/diffusion/guidance.h"
 #include "model/motion/floor_contact.h"
 #include "model/motion/kinematics.h"
+#include "model/motion/resample.h"
 
 namespace motionedit::engine {
 namespace {
@@ -125,8 +127,18 @@ absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
   auto slot = std::make_unique<Slot>();
   slot->id = next_id_++;
   slot->request = r;
-  const int64_t ns = r.source.num_frames, nt = r.target_frames > 0 ? r.target_frames : ns;
-  auto raw = torch::from_blob(const_cast<float*>(r.source.data.data()), {ns, motion::kFeatureDims}, torch::kFloat)
+  const int64_t nt = r.target_frames > 0 ? r.target_frames : r.source.num_frames;
+  // retime_source: the model sees the source on the target's time axis.
+  const motion::Features* source = &r.source;
+  motion::Features retimed;
+  if (checkpoint_.config.retime_source && nt != r.source.num_frames) {
+    auto rt = motion::RetimeFeatures(r.source, static_cast<int>(nt), motion::Skeleton::Default());
+    if (!rt.ok()) return Invalid(absl::StrFormat("source: %s", rt.status().message()));
+    retimed = *std::move(rt);
+    source = &retimed;
+  }
+  const int64_t ns = source->num_frames;
+  auto raw = torch::from_blob(const_cast<float*>(source->data.data()), {ns, motion::kFeatureDims}, torch::kFloat)
                  .to(device_);
   slot->source = (raw - mean_) / std_;
   if (first_mean_.defined())  // frame 0's translation slot has statistics of its own
@@ -348,9 +360,15 @@ absl::StatusOr<EditResult> Engine::Finish(Slot& s) {
   }
   if (tm.similarity_logits.defined()) {
     auto probs = torch::softmax(tm.similarity_logits[1], -1).to(torch::kCPU, torch::kFloat).contiguous();
-    const int64_t ns = s.source.size(0);
+    // Per frame of the request's source; a retimed source's frame k shows
+    // source frame RetimedSourceFrame(k), so source frame i reads the retimed
+    // frame nearest to it.
+    const int ns = s.request.source.num_frames, seen = static_cast<int>(s.source.size(0));
     auto acc = probs.accessor<float, 2>();
-    for (int64_t i = 0; i < ns; ++i) r.frame_similarity.push_back(acc[i][0] + 0.5f * acc[i][1]);
+    for (int i = 0; i < ns; ++i) {
+      const int k = data::RetimedSourceFrame(i, seen, ns);
+      r.frame_similarity.push_back(acc[k][0] + 0.5f * acc[k][1]);
+    }
   }
   return r;
 }

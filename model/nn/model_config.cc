@@ -97,7 +97,7 @@ std::string ModelConfigToJson(const ModelConfig& c) {
             {"ff_mult", c.ff_mult}, {"dropout", c.dropout}, {"time_layers", c.time_layers},
             {"joint_layers", c.joint_layers}, {"cond_layers", c.cond_layers}, {"fusion_layers", c.fusion_layers},
             {"dit_layers", c.dit_layers}, {"max_frames", c.max_frames}, {"relative_time", c.relative_time},
-            {"target_on_source_time", c.target_on_source_time},
+            {"target_on_source_time", c.target_on_source_time}, {"retime_source", c.retime_source},
             {"text", {{"kind", c.text.kind}, {"path", c.text.path}, {"hash", c.text.hash},
                       {"max_tokens", c.text.max_tokens}, {"width", c.text.width}, {"layers", c.text.layers},
                       {"heads", c.text.heads}, {"dropout", c.text.dropout}}},
@@ -120,7 +120,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
   try {
     static const std::vector<std::string> kKnown = {
         "preset", "name", "architecture", "d_model", "heads", "ff_mult", "dropout", "time_layers", "joint_layers",
-        "cond_layers", "fusion_layers", "dit_layers", "max_frames", "relative_time", "target_on_source_time", "text", "prediction", "timesteps",
+        "cond_layers", "fusion_layers", "dit_layers", "max_frames", "relative_time", "target_on_source_time", "retime_source", "text", "prediction", "timesteps",
         "similarity_head", "similarity_on", "joint_head", "joint_target", "sdtw_mode", "lambda_sim", "lambda_aux",
         "lambda_traj", "guidance_text", "guidance_motion"};
     for (const auto& [key, value] : j.items())
@@ -140,6 +140,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
     c.max_frames = j.value("max_frames", c.max_frames);
     c.relative_time = j.value("relative_time", c.relative_time);
     c.target_on_source_time = j.value("target_on_source_time", c.target_on_source_time);
+    c.retime_source = j.value("retime_source", c.retime_source);
     if (j.contains("text")) {
       const auto& t = j["text"];
       c.text.kind = t.value("kind", c.text.kind);

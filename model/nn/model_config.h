@@ -43,6 +43,14 @@ struct ModelConfig {
   // lengths and a dropped source are unchanged. false = the target's own
   // frame index (the paper).
   bool target_on_source_time = false;
+  // Not in the paper's code, but its setting (docs/model.md, "The source on
+  // the target's time axis"): the paper writes source and target as N frames
+  // each; when a request's target length differs from the source's, the
+  // engine and the trainer retime the source to the target's frame count
+  // (motion::RetimeFeatures) before the model sees it, so frame i of both is
+  // the same phase. No parameters; equal lengths are unchanged. false = the
+  // source at its own length.
+  bool retime_source = false;
   text::TextEncoderConfig text;
   // Diffusion.
   std::string prediction = "epsilon";  // "epsilon" (the paper) or "x0" (reference code)

@@ -20,6 +20,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "model/data/retime_source.h"
 #include "model/diffusion/sampler.h"
 #include "model/motion/npy.h"
 #include "model/nn/checkpoint.h"
@@ -279,6 +280,8 @@ absl::StatusOr<data::Batch> Trainer::NextBatch() {
       order_ = EpochOrder(epoch_);
     }
     items.push_back(dataset_->Get(order_[position_++]));
+    if (config_.model.retime_source)
+      if (absl::Status s = data::RetimeSourceToTarget(items.back()); !s.ok()) return s;
   }
   if (position_ >= static_cast<int64_t>(order_.size())) {  // roll over: the epoch is complete
     ++epoch_;

@@ -1,0 +1,35 @@
+#include "model/data/retime_source.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "model/motion/resample.h"
+#include "model/motion/skeleton.h"
+
+namespace motionedit::data {
+
+int RetimedSourceFrame(int k, int from, int to) {
+  if (to <= 1) return 0;
+  const int f = static_cast<int>(std::lround(static_cast<double>(k) * (from - 1) / (to - 1)));
+  return std::clamp(f, 0, from - 1);
+}
+
+absl::Status RetimeSourceToTarget(Triplet& t) {
+  const int from = t.source.num_frames, to = t.target.num_frames;
+  if (from == to) return absl::OkStatus();
+  auto retimed = motion::RetimeFeatures(t.source, to, motion::Skeleton::Default());
+  if (!retimed.ok())
+    return absl::Status(retimed.status().code(), absl::StrCat("triplet '", t.info.id, "': retime source: ",
+                                                               retimed.status().message()));
+  t.source = *std::move(retimed);
+  for (std::vector<uint8_t>* labels : {&t.source_frame_changed, &t.frame_similarity}) {
+    if (static_cast<int>(labels->size()) != from) continue;  // absent
+    std::vector<uint8_t> out(static_cast<size_t>(to));
+    for (int k = 0; k < to; ++k) out[k] = (*labels)[RetimedSourceFrame(k, from, to)];
+    *labels = std::move(out);
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace motionedit::data

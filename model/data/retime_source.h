@@ -1,0 +1,27 @@
+// The source of a triplet on the target's time axis (ModelConfig::retime_source,
+// docs/model.md): the source features retimed to the target's frame count and
+// its per-frame labels carried along. Pure function; thread-safe.
+#ifndef MOTIONEDIT_MODEL_DATA_RETIME_SOURCE_H_
+#define MOTIONEDIT_MODEL_DATA_RETIME_SOURCE_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "model/data/dataset.h"
+
+namespace motionedit::data {
+
+// Source frame (of `from`) that retimed frame k (of `to`) shows, rounded:
+// k (from - 1) / (to - 1).
+int RetimedSourceFrame(int k, int from, int to);
+
+// Retimes t.source to t.target.num_frames (motion::RetimeFeatures on the
+// default skeleton) and resamples the per-source-frame labels
+// (source_frame_changed, frame_similarity) to the new frames by
+// RetimedSourceFrame. Equal lengths: nothing changes.
+absl::Status RetimeSourceToTarget(Triplet& t);
+
+}  // namespace motionedit::data
+
+#endif  // MOTIONEDIT_MODEL_DATA_RETIME_SOURCE_H_
