@@ -200,6 +200,14 @@ class EvaluateTest : public ::testing::Test {
   void SetUp() override {
     root_ = testing::MakeTempDir("eval_protocol");
     auto trips = Triplets(40, 21);
+    // A tempo edit of a gait moved into the test split (this seed's has
+    // none), for the retimed-identity reference row.
+    auto tempo = std::find_if(trips.begin(), trips.end(), [](const data::Triplet& t) {
+      return t.info.split != "test" && (t.info.family == "faster" || t.info.family == "slower") &&
+             (t.info.action == "walk" || t.info.action == "jog");
+    });
+    ASSERT_NE(tempo, trips.end());
+    tempo->info.split = "test";
     ASSERT_TRUE(data::WriteDataset(root_ + "/ds", trips, {}).ok());
     model_ = TinyCheckpoint(root_ + "/model", trips);
     auto ds = data::Dataset::Load(root_ + "/ds");
@@ -225,8 +233,8 @@ TEST_F(EvaluateTest, ReferenceRowsAndAModelRow) {
   EXPECT_EQ(calls, 2 * test_count_);
   EXPECT_EQ(r->samples, test_count_);
   EXPECT_EQ(r->embedder, "kinematic-dct-v1");
-  ASSERT_EQ(r->rows.size(), 4u);
-  const MetricRow &gt = r->rows[0], &id = r->rows[1], &m = r->rows[2];
+  ASSERT_EQ(r->rows.size(), 5u);
+  const MetricRow &gt = r->rows[0], &id = r->rows[1], &rt = r->rows[2], &m = r->rows[3];
   // Ground truth: perfect target retrieval, FID 0, every edit a success, no
   // preservation error. Identity: perfect source retrieval, no edit succeeds.
   EXPECT_EQ(gt.name, "ground truth");
@@ -244,7 +252,7 @@ TEST_F(EvaluateTest, ReferenceRowsAndAModelRow) {
   // The random model: a row per sampling, with its joint-head AUC.
   EXPECT_EQ(m.kind, "model");
   EXPECT_EQ(m.sampling, "dpmpp2m-3");
-  EXPECT_EQ(r->rows[3].sampling, "ddim-2");
+  EXPECT_EQ(r->rows[4].sampling, "ddim-2");
   ASSERT_TRUE(m.joint_auc.has_value());
   EXPECT_GE(*m.joint_auc, 0.0);
   EXPECT_LE(*m.joint_auc, 1.0);
@@ -264,15 +272,32 @@ TEST_F(EvaluateTest, ReferenceRowsAndAModelRow) {
     closer += m.changed_cm[i] < id.changed_cm[i];
   }
   EXPECT_EQ(with_changed, m.edit_success_n);
+  // Identity retimed: the source itself where source and target have one
+  // length; retimed to the target's length, a tempo edit's source lies closer
+  // to its target than the source as it is.
+  EXPECT_EQ(rt.name, "identity retimed (source at the target's length)");
+  EXPECT_EQ(rt.kind, "reference");
+  int retimed = 0;
+  for (size_t i = 0; i < r->sample_ids.size(); ++i) {
+    if (id.changed_cm[i] < 0) continue;
+    if (r->sample_families[i] == "faster" || r->sample_families[i] == "slower") {
+      ++retimed;
+      EXPECT_LT(rt.changed_cm[i], id.changed_cm[i]) << r->sample_ids[i];
+    } else {
+      EXPECT_DOUBLE_EQ(rt.changed_cm[i], id.changed_cm[i]) << r->sample_ids[i];
+    }
+  }
+  EXPECT_GT(retimed, 0);
+  EXPECT_GT(rt.edit_success, 0.0);
   EXPECT_NEAR(m.edit_success, 100.0 * closer / with_changed, 1e-9);
   // JSON and Markdown carry every row.
   auto j = nlohmann::json::parse(ReportToJson(*r));
   EXPECT_EQ(j["format"], "motionedit-eval/1");
-  EXPECT_EQ(j["rows"].size(), 4u);
-  EXPECT_EQ(j["rows"][2]["sampling"], "dpmpp2m-3");
-  EXPECT_TRUE(j["rows"][2]["joint_auc"].is_number());
+  EXPECT_EQ(j["rows"].size(), 5u);
+  EXPECT_EQ(j["rows"][3]["sampling"], "dpmpp2m-3");
+  EXPECT_TRUE(j["rows"][3]["joint_auc"].is_number());
   EXPECT_TRUE(j["rows"][0]["joint_auc"].is_null());
-  EXPECT_EQ(j["rows"][2]["changed_cm"].size(), r->sample_ids.size());
+  EXPECT_EQ(j["rows"][3]["changed_cm"].size(), r->sample_ids.size());
   ASSERT_EQ(j["triplets"].size(), r->sample_ids.size());
   EXPECT_EQ(j["triplets"][0]["id"], r->sample_ids[0]);
   const std::string md = ReportToMarkdown(*r);
@@ -314,7 +339,7 @@ TEST_F(EvaluateTest, SkipEvaluatesALaterSliceWithTheSameSeeds) {
   for (size_t i = 0; i < part->sample_ids.size(); ++i) {
     EXPECT_EQ(part->sample_ids[i], all->sample_ids[i + 1]);
     // The same triplet gets the same sampling seed, so the same edit.
-    EXPECT_DOUBLE_EQ(part->rows[2].changed_cm[i], all->rows[2].changed_cm[i + 1]) << part->sample_ids[i];
+    EXPECT_DOUBLE_EQ(part->rows[3].changed_cm[i], all->rows[3].changed_cm[i + 1]) << part->sample_ids[i];
   }
   EXPECT_THAT(ReportToMarkdown(*part), HasSubstr("(after the first 1)"));
   EXPECT_EQ(nlohmann::json::parse(ReportToJson(*part))["skip"], 1);

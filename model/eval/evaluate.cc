@@ -11,6 +11,7 @@
 #include "model/eval/alignment.h"
 #include "model/eval/eval_joints.h"
 #include "model/eval/motion_dump.h"
+#include "model/motion/resample.h"
 #include "model/nn/checkpoint.h"
 #include "nlohmann/json.hpp"
 
@@ -239,17 +240,33 @@ absl::StatusOr<EvalReport> Evaluate(const std::vector<std::string>& model_dirs, 
     report.sample_instructions.push_back(s.triplet.info.instruction);
   }
   report.options = options;
-  // Reference rows: generated = target, generated = source.
-  for (int ref = 0; ref < 2; ++ref) {
+  // Reference rows: generated = target; generated = source; generated = the
+  // source retimed to the target's frame count (what a model with
+  // retime_source returns when it copies its input: the ceiling of a pure
+  // tempo change, and the same as identity where the lengths agree).
+  const char* kReferenceNames[] = {"ground truth", "identity (source)", "identity retimed (source at the target's length)"};
+  for (int ref = 0; ref < 3; ++ref) {
     std::vector<EvalJoints> joints;
     Embeddings emb;
     for (const Sample& s : samples) {
+      if (ref == 2 && s.triplet.source.num_frames != s.triplet.target.num_frames) {
+        auto rt = motion::RetimeFeatures(s.triplet.source, s.triplet.target.num_frames, motion::Skeleton::Default());
+        if (!rt.ok()) return absl::Status(rt.status().code(), absl::StrFormat("sample %s: %s", s.triplet.info.id, rt.status().message()));
+        auto j = ComputeEvalJoints(*rt);
+        auto e = embedder->Embed(*rt, fps);
+        if (!j.ok() || !e.ok())
+          return absl::InternalError(absl::StrFormat("sample %s: the retimed source does not decode: %s", s.triplet.info.id,
+                                                     (!j.ok() ? j.status() : e.status()).message()));
+        joints.push_back(*std::move(j));
+        emb.push_back(*std::move(e));
+        continue;
+      }
       joints.push_back(ref == 0 ? s.target : s.source);
       emb.push_back(ref == 0 ? s.target_emb : s.source_emb);
     }
     auto row = Score(samples, joints, emb, {}, options);
     if (!row.ok()) return row.status();
-    row->name = ref == 0 ? "ground truth" : "identity (source)";
+    row->name = kReferenceNames[ref];
     row->kind = "reference";
     report.rows.push_back(*row);
   }
