@@ -11,6 +11,7 @@
 #include <iostream>
 #include <map>
 #include <random>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -225,12 +226,12 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
 
 absl::Status Trainer::RepeatFamilies() {
   if (config_.family_repeat.empty()) return absl::OkStatus();
-  std::map<std::string, int> found;
+  std::set<std::string> found;  // the named families that have train triplets
   std::vector<size_t> repeated;
   for (size_t i : train_) {
     const auto it = config_.family_repeat.find(dataset_->info(i).family);
     const int n = it == config_.family_repeat.end() ? 1 : it->second;
-    if (it != config_.family_repeat.end()) ++found[it->first];
+    if (it != config_.family_repeat.end()) found.insert(it->first);
     repeated.insert(repeated.end(), static_cast<size_t>(n), i);
   }
   for (const auto& [family, repeat] : config_.family_repeat)
