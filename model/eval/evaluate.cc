@@ -244,14 +244,18 @@ absl::StatusOr<EvalReport> Evaluate(const std::vector<std::string>& model_dirs, 
   // source retimed to the target's frame count (what a model with
   // retime_source returns when it copies its input: the ceiling of a pure
   // tempo change, and the same as identity where the lengths agree).
-  const char* kReferenceNames[] = {"ground truth", "identity (source)", "identity retimed (source at the target's length)"};
+  const char* kReferenceNames[] = {"ground truth", "identity (source)",
+                                   "identity retimed (source at the target's length)"};
   for (int ref = 0; ref < 3; ++ref) {
     std::vector<EvalJoints> joints;
     Embeddings emb;
     for (const Sample& s : samples) {
       if (ref == 2 && s.triplet.source.num_frames != s.triplet.target.num_frames) {
-        auto rt = motion::RetimeFeatures(s.triplet.source, s.triplet.target.num_frames, motion::Skeleton::Default());
-        if (!rt.ok()) return absl::Status(rt.status().code(), absl::StrFormat("sample %s: %s", s.triplet.info.id, rt.status().message()));
+        auto rt = motion::RetimeFeatures(s.triplet.source, s.triplet.target.num_frames,
+                                         motion::Skeleton::Default());
+        if (!rt.ok())
+          return absl::Status(rt.status().code(),
+                              absl::StrFormat("sample %s: %s", s.triplet.info.id, rt.status().message()));
         auto j = ComputeEvalJoints(*rt);
         auto e = embedder->Embed(*rt, fps);
         if (!j.ok() || !e.ok())
