@@ -31,6 +31,20 @@ struct Sample {
 
 double Mean(double sum, int n) { return n > 0 ? sum / n : 0.0; }
 
+// What every row scores a motion by: its evaluation points and its embedding.
+struct Measured {
+  EvalJoints joints;
+  std::vector<float> emb;
+};
+
+absl::StatusOr<Measured> Measure(const motion::Features& f, const MotionEmbedder& embedder, double fps) {
+  auto joints = ComputeEvalJoints(f);
+  if (!joints.ok()) return joints.status();
+  auto emb = embedder.Embed(f, fps);
+  if (!emb.ok()) return emb.status();
+  return Measured{*std::move(joints), *std::move(emb)};
+}
+
 // Scores one set of generated motions (one per sample, same order).
 absl::StatusOr<MetricRow> Score(const std::vector<Sample>& samples, const std::vector<EvalJoints>& gen_joints,
                                 const Embeddings& gen_emb, const std::vector<std::vector<float>>& joint_change,
@@ -194,13 +208,12 @@ absl::StatusOr<EvalReport> Evaluate(const std::vector<std::string>& model_dirs, 
   for (size_t i : idx) {
     Sample s;
     s.triplet = ds->Get(i);
-    auto src = ComputeEvalJoints(s.triplet.source);
-    auto tgt = ComputeEvalJoints(s.triplet.target);
-    auto se = embedder->Embed(s.triplet.source, fps);
-    auto te = embedder->Embed(s.triplet.target, fps);
-    for (const absl::Status& st : {src.status(), tgt.status(), se.status(), te.status()})
+    auto src = Measure(s.triplet.source, *embedder, fps);
+    auto tgt = Measure(s.triplet.target, *embedder, fps);
+    for (const absl::Status& st : {src.status(), tgt.status()})
       if (!st.ok()) return absl::Status(st.code(), absl::StrFormat("sample %s: %s", s.triplet.info.id, st.message()));
-    s.source = *src, s.target = *tgt, s.source_emb = *se, s.target_emb = *te;
+    s.source = std::move(src->joints), s.source_emb = std::move(src->emb);
+    s.target = std::move(tgt->joints), s.target_emb = std::move(tgt->emb);
     if (s.triplet.has_labels) {
       // A changed rotation moves the joints below it, not the joint itself:
       // the local points of the changed body joints and their descendants
@@ -253,16 +266,12 @@ absl::StatusOr<EvalReport> Evaluate(const std::vector<std::string>& model_dirs, 
       if (ref == 2 && s.triplet.source.num_frames != s.triplet.target.num_frames) {
         auto rt = motion::RetimeFeatures(s.triplet.source, s.triplet.target.num_frames,
                                          motion::Skeleton::Default());
-        if (!rt.ok())
-          return absl::Status(rt.status().code(),
-                              absl::StrFormat("sample %s: %s", s.triplet.info.id, rt.status().message()));
-        auto j = ComputeEvalJoints(*rt);
-        auto e = embedder->Embed(*rt, fps);
-        if (!j.ok() || !e.ok())
-          return absl::InternalError(absl::StrFormat("sample %s: the retimed source does not decode: %s", s.triplet.info.id,
-                                                     (!j.ok() ? j.status() : e.status()).message()));
-        joints.push_back(*std::move(j));
-        emb.push_back(*std::move(e));
+        auto m = rt.ok() ? Measure(*rt, *embedder, fps) : rt.status();
+        if (!m.ok())
+          return absl::Status(m.status().code(), absl::StrFormat("sample %s: the retimed source: %s",
+                                                                 s.triplet.info.id, m.status().message()));
+        joints.push_back(std::move(m->joints));
+        emb.push_back(std::move(m->emb));
         continue;
       }
       joints.push_back(ref == 0 ? s.target : s.source);
@@ -293,14 +302,12 @@ absl::StatusOr<EvalReport> Evaluate(const std::vector<std::string>& model_dirs, 
       Embeddings emb;
       std::vector<std::vector<float>> change;
       for (size_t i = 0; i < results.size(); ++i) {
-        auto j = ComputeEvalJoints(results[i].features);
-        auto e = embedder->Embed(results[i].features, fps);
-        if (!j.ok() || !e.ok())
+        auto m = Measure(results[i].features, *embedder, fps);
+        if (!m.ok())
           return absl::InternalError(absl::StrFormat("%s on sample %s produced an undecodable motion: %s", name,
-                                                     samples[i].triplet.info.id,
-                                                     (!j.ok() ? j.status() : e.status()).message()));
-        joints.push_back(*std::move(j));
-        emb.push_back(*std::move(e));
+                                                     samples[i].triplet.info.id, m.status().message()));
+        joints.push_back(std::move(m->joints));
+        emb.push_back(std::move(m->emb));
         change.push_back(results[i].joint_change);
         if (!options.motions_dir.empty())
           if (absl::Status st = DumpMotion(options.motions_dir, RowFolderName(model_number, sampling.Name()),
