@@ -252,6 +252,23 @@ TEST(EditTest, OtherSideSwapsTheWavingHand) {
   EXPECT_GT(MaxOver(jt, left ? "right_wrist" : "left_wrist", 2), MaxOver(jt, left ? "left_wrist" : "right_wrist", 2) + 0.3);
 }
 
+// "swap {limb}s" on a kick reads "swap feet"; no instruction says "foots".
+TEST(EditTest, PluralLimbsAreSpelledRight) {
+  const int f = *EditFamilyIndex("other_side");
+  int feet = 0, legs = 0;
+  for (uint64_t k = 0; k < 4000; ++k) {
+    Rng rng = Rng::For(3, 7, k);
+    const EditInstance e = MakeEdit(f, false, rng);
+    const std::string text = absl::AsciiStrToLower(e.instruction);
+    EXPECT_EQ(text.find("foots"), std::string::npos) << e.instruction;
+    EXPECT_EQ(text.find("{"), std::string::npos) << e.instruction;
+    if (text.find("feet") != std::string::npos) ++feet;
+    if (text.find("legs") != std::string::npos) ++legs;
+  }
+  EXPECT_GT(feet, 0);
+  EXPECT_GT(legs, 0);
+}
+
 TEST(EditTest, TempoEditsChangeTheLength) {
   for (Action a : {Action::kWalk, Action::kWave, Action::kSquat}) {
     const auto [s, t] = Perform(EditOn("faster", a));

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_replace.h"
 
@@ -275,8 +276,11 @@ const std::vector<EditFamily>& Table() {
   return *kTable;
 }
 
+// "{limb}s" is the plural ("swap {limb}s"): "feet", not "foots". absl's
+// StrReplaceAll prefers the longer key at a position, so it wins over "{limb}".
 std::string Fill(const std::string& tmpl, Side side, const char* limb) {
-  return absl::StrReplaceAll(tmpl, {{"{side}", SideName(side)}, {"{limb}", limb}});
+  const std::string plural = std::string(limb) == "foot" ? "feet" : absl::StrCat(limb, "s");
+  return absl::StrReplaceAll(tmpl, {{"{side}", SideName(side)}, {"{limb}s", plural}, {"{limb}", limb}});
 }
 
 // Casing and punctuation vary the way people type.
