@@ -211,6 +211,20 @@ TEST(WordDropoutTest, DropsWordsInOrderAtTheRateAndNeverEmpties) {
   EXPECT_DOUBLE_EQ(round->word_dropout, 0.1);
 }
 
+TEST(TrainConfigTest, RootWeightRoundTripsAndMustBePositive) {
+  EXPECT_DOUBLE_EQ(ParseTrainConfig("{}")->root_weight, 1.0) << "the plain MSE by default";
+  for (const char* bad : {R"({"root_weight": 0})", R"({"root_weight": -2})"}) {
+    auto c = ParseTrainConfig(bad);
+    ASSERT_FALSE(c.ok()) << bad;
+    EXPECT_NE(std::string(c.status().message()).find("root_weight"), std::string::npos) << c.status();
+  }
+  auto c = ParseTrainConfig(R"({"root_weight": 8})");
+  ASSERT_TRUE(c.ok()) << c.status();
+  auto round = ParseTrainConfig(TrainConfigToJson(*c));
+  ASSERT_TRUE(round.ok()) << round.status();
+  EXPECT_DOUBLE_EQ(round->root_weight, 8.0);
+}
+
 TEST(LossesTest, ConditionDropoutRates) {
   at::Generator gen = diffusion::MakeGenerator(42);
   const int64_t n = 200000;
@@ -230,6 +244,12 @@ TEST(LossesTest, MaskedMseIgnoresPadding) {
   target[0][0][0] = 2.0;
   torch::Tensor mask = torch::tensor({true, true, false}).view({1, 3});
   EXPECT_NEAR(MaskedMse(pred, target, mask).item<double>(), 4.0 / 4.0, 1e-6);
+  // Channel weights scale each channel's squared errors; the denominator
+  // (valid frames x channels) does not change.
+  target[0][1][1] = 1.0;
+  EXPECT_NEAR(MaskedMse(pred, target, mask).item<double>(), 5.0 / 4.0, 1e-6);
+  EXPECT_NEAR(MaskedMse(pred, target, mask, torch::tensor({3.0f, 1.0f})).item<double>(), 13.0 / 4.0, 1e-6);
+  EXPECT_NEAR(MaskedMse(pred, target, mask, torch::tensor({1.0f, 0.5f})).item<double>(), 4.5 / 4.0, 1e-6);
   // Similarity: all rows dropped -> 0; labels -1 ignored.
   torch::Tensor logits = torch::randn({2, 3, 3});
   torch::Tensor labels = torch::tensor({0, 1, -1, 2, -1, -1}, torch::kInt64).view({2, 3});
@@ -300,6 +320,20 @@ TEST(TrainerTest, LossTermsFollowTheHeads) {
     const double expect = l->diffusion.item<double>() + d.model.lambda_sim * l->similarity.item<double>() +
                           d.model.lambda_aux * l->aux.item<double>() + 0.5 * l->trajectory.item<double>();
     EXPECT_NEAR(l->total.item<double>(), expect, 1e-5) << prediction;
+  }
+  {
+    // root_weight > 1 adds (w - 1) x the root channels' share to L_diff only.
+    auto plain = MakeTrainer(c, root + "/rw1");
+    TrainConfig d = c;
+    d.root_weight = 6.0;
+    auto weighted = MakeTrainer(d, root + "/rw6");
+    ASSERT_TRUE(plain && weighted);
+    auto l1 = plain->ComputeLoss(*plain->NextBatch(), 1);
+    auto l6 = weighted->ComputeLoss(*weighted->NextBatch(), 1);
+    ASSERT_TRUE(l1.ok() && l6.ok());
+    EXPECT_GT(l6->diffusion.item<double>(), l1->diffusion.item<double>() * (1 + 1e-4));
+    EXPECT_LT(l6->diffusion.item<double>(), 6.0 * l1->diffusion.item<double>());
+    EXPECT_NEAR(l6->aux.item<double>(), l1->aux.item<double>(), 1e-6);
   }
   {
     TrainConfig d = c;

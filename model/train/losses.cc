@@ -7,9 +7,11 @@
 
 namespace motionedit::train {
 
-torch::Tensor MaskedMse(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask) {
+torch::Tensor MaskedMse(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask,
+                        const torch::Tensor& channel_weight) {
   const torch::Tensor m = mask.to(pred.scalar_type()).unsqueeze(-1);  // [B, N, 1]
-  const torch::Tensor se = (pred - target).pow(2) * m;
+  torch::Tensor se = (pred - target).pow(2) * m;
+  if (channel_weight.defined()) se = se * channel_weight.to(se.device(), se.scalar_type()).view({1, 1, -1});
   const torch::Tensor denom = (m.sum() * pred.size(-1)).clamp_min(1.0);
   return se.sum() / denom;
 }

@@ -15,8 +15,11 @@
 namespace motionedit::train {
 
 // MSE of pred vs target over the valid frames only: pred/target [B, N, D],
-// mask [B, N] bool (true = real frame). Mean over valid frames x D.
-torch::Tensor MaskedMse(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask);
+// mask [B, N] bool (true = real frame). Mean over valid frames x D. With
+// channel_weight [D] (defined), channel c's squared errors are multiplied by
+// channel_weight[c] before the sum; the denominator stays valid frames x D.
+torch::Tensor MaskedMse(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask,
+                        const torch::Tensor& channel_weight = {});
 
 // Cross-entropy of logits [B, Ns, C] vs labels [B, Ns] int64 (-1 = ignore),
 // counting only rows with keep[b] (undefined = all rows). 0 (with a graph to

@@ -93,6 +93,7 @@ const std::vector<Field>& Fields() {
       Value("lr_final", &C::lr_final),
       Value("word_dropout", &C::word_dropout),
       Value("family_repeat", &C::family_repeat),
+      Value("root_weight", &C::root_weight),
   };
   return *kFields;
 }
@@ -121,6 +122,7 @@ absl::Status Validate(const TrainConfig& c) {
   if (c.warmup_steps < 0) return bad("warmup_steps must be >= 0");
   if (c.lr_final < 0 || c.lr_final >= c.lr) return bad("lr_final must be in [0, lr)");
   if (c.word_dropout < 0 || c.word_dropout >= 1) return bad("word_dropout must be in [0, 1)");
+  if (!(c.root_weight > 0)) return bad("root_weight must be > 0");
   for (const auto& [family, repeat] : c.family_repeat)
     if (repeat < 1) return bad(absl::StrFormat("family_repeat['%s'] must be >= 1", family));
   if (c.checkpoint_every < 1 || c.log_every < 1) return bad("checkpoint_every and log_every must be >= 1");

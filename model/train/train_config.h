@@ -59,6 +59,10 @@ struct TrainConfig {
   // family_repeat[F] times in every epoch (>= 1; families not named: once).
   // Every named family must have train triplets. Empty = off.
   std::map<std::string, int> family_repeat;
+  // Weight of the root-translation channels [0:3] in L_diff (not in the
+  // paper; docs/training.md): their squared errors count this many times,
+  // every other channel once, over the same denominator. 1 = the plain MSE.
+  double root_weight = 1.0;
 };
 
 // The learning rate of optimizer step `step` (1-based) under `config`.

@@ -314,7 +314,12 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
   const torch::Tensor xt = schedule_->QSample(x0, t, eps);
   const torch::Tensor pred = model_->Denoise(xt, tmask, t, cond);
   LossTerms out;
-  out.diffusion = MaskedMse(pred, diffusion::TrainingTarget(prediction_, x0, eps), tmask);
+  torch::Tensor channel_weight;
+  if (config_.root_weight != 1.0) {
+    channel_weight = torch::ones({pred.size(-1)}, torch::TensorOptions().dtype(torch::kFloat32));
+    channel_weight.narrow(0, 0, 3).fill_(config_.root_weight);
+  }
+  out.diffusion = MaskedMse(pred, diffusion::TrainingTarget(prediction_, x0, eps), tmask, channel_weight);
   out.total = out.diffusion;
   const torch::Tensor keep = ~drop_source;
   if (cond.similarity_logits.defined() && batch.similarity.defined() && batch.similarity.numel() > 0) {
