@@ -23,6 +23,7 @@
 #include "absl/strings/str_join.h"
 #include "model/data/retime_source.h"
 #include "model/diffusion/sampler.h"
+#include "model/motion/features.h"
 #include "model/motion/npy.h"
 #include "model/nn/checkpoint.h"
 #include "model/train/losses.h"
@@ -140,6 +141,11 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   t->root_std_first_ = root_stat(&data::FeatureStats::Std, 0);
   t->root_mean_ = root_stat(&data::FeatureStats::Mean, 1);
   t->root_std_ = root_stat(&data::FeatureStats::Std, 1);
+  if (config.root_weight != 1.0) {
+    torch::Tensor w = torch::ones({motion::kFeatureDims});
+    w.narrow(0, 0, data::kTranslationDims).fill_(config.root_weight);
+    t->diffusion_weight_ = w.to(t->device_);
+  }
 
   torch::manual_seed(MixSeed(config.seed, 0xC0FFEE));
   auto model = options.text_encoder ? nn::MakeEditModel(config.model, options.text_encoder)
@@ -314,12 +320,7 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
   const torch::Tensor xt = schedule_->QSample(x0, t, eps);
   const torch::Tensor pred = model_->Denoise(xt, tmask, t, cond);
   LossTerms out;
-  torch::Tensor channel_weight;
-  if (config_.root_weight != 1.0) {
-    channel_weight = torch::ones({pred.size(-1)}, torch::TensorOptions().dtype(torch::kFloat32));
-    channel_weight.narrow(0, 0, 3).fill_(config_.root_weight);
-  }
-  out.diffusion = MaskedMse(pred, diffusion::TrainingTarget(prediction_, x0, eps), tmask, channel_weight);
+  out.diffusion = MaskedMse(pred, diffusion::TrainingTarget(prediction_, x0, eps), tmask, diffusion_weight_);
   out.total = out.diffusion;
   const torch::Tensor keep = ~drop_source;
   if (cond.similarity_logits.defined() && batch.similarity.defined() && batch.similarity.numel() > 0) {
