@@ -8,10 +8,13 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "model/eval/probe.h"
+#include "model/motion/features.h"
 #include "model/motion/motion_file.h"
 #include "model/motion/resample.h"
 #include "model/motion/rotation.h"
+#include "model/nn/checkpoint.h"
 #include "tests/test_util.h"
 #include "tests/tiny_checkpoint.h"
 
@@ -133,6 +136,24 @@ TEST(ProbeRunTest, EditsEverySampleWithEverySeed) {
   const std::string md = ProbesToMarkdown(*r, "tiny", "ddim-2");
   EXPECT_THAT(md, HasSubstr("| walk.npz | raise your left arm higher | left_wrist_height |"));
   EXPECT_THAT(md, HasSubstr("checks pass."));
+  // Each source's farthest feature, recomputed from the model's statistics.
+  auto ck = nn::LoadCheckpoint(model);
+  ASSERT_TRUE(ck.ok());
+  for (const ProbeResult& p : *r) {
+    auto m = motion::ReadMotionFile(samples + "/" + p.check.file);
+    auto f = motion::EncodeFeatures(*motion::Resample(*m, 30.0), motion::Skeleton::Default());
+    ASSERT_TRUE(f.ok());
+    ASSERT_GE(p.source_deviation.dim, 0);
+    const int d = p.source_deviation.dim, t = p.source_deviation.frame;
+    EXPECT_NEAR(p.source_deviation.z, std::fabs((f->Frame(t)[d] - ck->stats.Mean(t, d)) / ck->stats.Std(t, d)), 1e-6);
+    double largest = 0;
+    for (int i = 0; i < f->num_frames; ++i)
+      for (int k = 0; k < motion::kFeatureDims; ++k)
+        largest = std::max(largest, std::fabs((f->Frame(i)[k] - ck->stats.Mean(i, k)) / ck->stats.Std(i, k)));
+    EXPECT_NEAR(p.source_deviation.z, largest, 1e-6);
+    EXPECT_THAT(md, HasSubstr(absl::StrFormat("%s %.1f (%s, frame %d)", p.check.file, p.source_deviation.z,
+                                              motion::FeatureDimName(d), t)));
+  }
   o.seeds = 0;
   EXPECT_FALSE(RunProbes(model, samples, o).ok());
 }

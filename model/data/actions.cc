@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string_view>
 
 #include "absl/strings/str_format.h"
 #include "model/motion/kinematics.h"
@@ -49,6 +50,9 @@ class ActionProgram {
       pose->SetArm(side, s_.arm_hang + p_.arm_spread, 0, s_.elbow_rest);
       pose->SetLeg(side, 0, s_.stance_width, 0.04, 0);
     }
+    pose->swing_twist_mix = s_.swing_twist_mix;
+    pose->arm_twist = s_.arm_twist;
+    pose->spine_share = s_.spine_share;
     pose->SetSpine(s_.posture + p_.lean);
     pose->SetHead(0);
     switch (p_.action) {
@@ -129,13 +133,16 @@ class ActionProgram {
     const double d = 0.5 * (1 - std::cos(kTwoPi * ph));
     const double k = p_.squat_depth * d;
     const double alpha = 0.55 * k, beta = 0.45 * k;
-    pose->pitch = 0.45 * alpha;
+    // The forward lean: the pelvis pitches (squat_pitch_share of it), the
+    // spine bends by the rest.
+    const double lean = 0.45 * alpha;
+    pose->pitch = lean * s_.squat_pitch_share;
     const double trunk = s_.posture + p_.lean;
     for (Side side : {Side::kLeft, Side::kRight}) {
       pose->SetLeg(side, alpha + pose->pitch + trunk, s_.stance_width + 0.12 * d, k, -beta);
-      pose->SetArm(side, ArmRest(), p_.arm_swing * 1.3 * d * p_.amplitude + 0.2 * k, s_.elbow_rest);
+      pose->SetArm(side, ArmRest(), p_.arm_swing * 1.3 * d * p_.amplitude + s_.squat_reach * k, s_.elbow_rest);
     }
-    pose->SetSpine(trunk);
+    pose->SetSpine(trunk + lean * (1.0 - s_.squat_pitch_share));
     pose->SetHead(-0.3 * d);
   }
 
@@ -253,9 +260,10 @@ void AddWobble(const Style& s, double t, BodyPose* pose) {
     const auto& a = s.wobble_amp[j];
     const auto& f = s.wobble_freq[j];
     const auto& ph = s.wobble_phase[j];
-    pose->local[j] = pose->local[j] * RotX(a[0] * std::sin(kTwoPi * f[0] * t + ph[0])) *
-                     RotY(a[1] * std::sin(kTwoPi * f[1] * t + ph[1])) *
-                     RotZ(a[2] * std::sin(kTwoPi * f[2] * t + ph[2]));
+    const auto& o = s.offset[j];
+    pose->local[j] = pose->local[j] * RotX(a[0] * std::sin(kTwoPi * f[0] * t + ph[0]) + o[0]) *
+                     RotY(a[1] * std::sin(kTwoPi * f[1] * t + ph[1]) + o[1]) *
+                     RotZ(a[2] * std::sin(kTwoPi * f[2] * t + ph[2]) + o[2]);
   }
 }
 
@@ -302,6 +310,35 @@ Style Style::Random(Rng& rng) {
       s.wobble_phase[j][k] = rng.Uniform(0, kTwoPi);
     }
   return s;
+}
+
+void Style::AddPoseVariety(double variety, Rng& rng) {
+  if (!(variety > 0)) return;
+  const double v = std::min(1.0, variety);
+  arm_hang += v * rng.Uniform(-0.05, 0.25);
+  elbow_rest += v * rng.Uniform(-0.08, 0.25);
+  swing_twist_mix = v * rng.Uniform(-0.2, 0.7);
+  for (double& tw : arm_twist) tw = v * rng.Uniform(-0.6, 0.6);
+  // Shares of a spine bend, from all in one joint to evenly spread.
+  std::array<double, 3> w;
+  double sum = 0;
+  for (double& x : w) sum += (x = rng.Uniform(0.05, 1.0));
+  for (int k = 0; k < 3; ++k) spine_share[k] = Lerp(1.0, 3.0 * w[k] / sum, v);
+  squat_pitch_share = Lerp(1.0, rng.Uniform(0.0, 1.0), v);
+  squat_reach = Lerp(0.2, rng.Uniform(-0.1, 0.4), v);
+  // Constant offsets, largest where people differ most (arms, wrists, head).
+  for (int j = 1; j < motion::kNumJoints; ++j) {
+    const std::string_view name = motion::kJointNames[j];
+    double amp = 0.05;
+    if (name.find("spine") != std::string_view::npos) amp = 0.06;
+    else if (name == "neck" || name == "head" || name.find("collar") != std::string_view::npos) amp = 0.12;
+    else if (name.find("shoulder") != std::string_view::npos || name.find("elbow") != std::string_view::npos) amp = 0.15;
+    else if (name.find("wrist") != std::string_view::npos) amp = 0.3;
+    else if (name.find("knee") != std::string_view::npos) amp = 0.04;
+    else if (name.find("ankle") != std::string_view::npos) amp = 0.1;
+    else if (name.find("foot") != std::string_view::npos) amp = 0.15;
+    for (double& x : offset[j]) x = v * rng.Uniform(-amp, amp);
+  }
 }
 
 double DurationOf(const ActionParams& p) {

@@ -38,8 +38,23 @@ struct Style {
   std::array<std::array<double, 3>, motion::kNumJoints> wobble_amp{};
   std::array<std::array<double, 3>, motion::kNumJoints> wobble_freq{};
   std::array<std::array<double, 3>, motion::kNumJoints> wobble_phase{};
+  // Pose variety (AddPoseVariety; every default is the original generator's
+  // carriage, so a style without variety synthesises what it always did).
+  // Without it some joint axes never move (an upper arm's twist, a spine bent
+  // at one joint), and motions written elsewhere, which do move them, lie far
+  // outside the training features (docs/dataset.md "Pose variety").
+  double swing_twist_mix = 0;                  // BodyPose::swing_twist_mix
+  std::array<double, 2> arm_twist{};           // BodyPose::arm_twist (left, right)
+  std::array<double, 3> spine_share{1.0, 1.0, 1.0};  // BodyPose::spine_share
+  double squat_pitch_share = 1.0;  // share of a squat's forward lean taken by the pelvis (the rest by the spine)
+  double squat_reach = 0.2;        // arm raise per radian of knee bend in a squat
+  // A constant rotation offset per joint and axis (rad), applied with the wobble.
+  std::array<std::array<double, 3>, motion::kNumJoints> offset{};
 
   static Style Random(Rng& rng);
+  // Draws the pose-variety fields with spread `variety` in [0, 1] (0 changes
+  // nothing and draws nothing) and widens the resting arm and elbow.
+  void AddPoseVariety(double variety, Rng& rng);
 };
 
 // Parameters of one performance of an action. Not every field applies to every

@@ -20,8 +20,11 @@ void BodyPose::SetArm(Side side, double elevation, double swing, double elbow, d
   // The collar takes a share of elevation above horizontal.
   const double lift = elevation > kHalfPi ? 0.25 * (elevation - kHalfPi) : 0.0;
   local[J(left ? "left_collar" : "right_collar")] = RotZ(m * lift);
+  // With swing_twist_mix 0 and no arm twist this is exactly the original
+  // RotX(-swing) * RotZ(...) * RotX(twist).
   local[J(left ? "left_shoulder" : "right_shoulder")] =
-      RotX(-swing) * RotZ(m * (elevation - lift - kHalfPi)) * RotX(twist);
+      RotX(-swing * (1.0 - swing_twist_mix)) * RotZ(m * (elevation - lift - kHalfPi)) *
+      RotX(twist + arm_twist[left ? 0 : 1] - swing * swing_twist_mix);
   local[J(left ? "left_elbow" : "right_elbow")] = RotY(-m * elbow);
   local[J(left ? "left_wrist" : "right_wrist")] = RotY(-m * 0.15 * elbow);
 }
@@ -36,10 +39,11 @@ void BodyPose::SetLeg(Side side, double hip_flexion, double abduction, double kn
 }
 
 void BodyPose::SetSpine(double bend, double side_bend, double twist) {
-  const Mat3 r = RotX(bend / 3) * RotZ(-side_bend / 3) * RotY(twist / 3);
-  local[J("spine1")] = r;
-  local[J("spine2")] = r;
-  local[J("spine3")] = r;
+  const char* const joints[] = {"spine1", "spine2", "spine3"};
+  for (int k = 0; k < 3; ++k) {
+    const double w = spine_share[k];
+    local[J(joints[k])] = RotX(w * (bend / 3)) * RotZ(w * (-side_bend / 3)) * RotY(w * (twist / 3));
+  }
 }
 
 void BodyPose::SetHead(double pitch_angle, double yaw_angle) {

@@ -28,6 +28,17 @@ struct BodyPose {
   std::array<motion::Mat3, motion::kNumJoints> local;
   // Root tilt relative to upright, in the body frame.
   double pitch = 0, roll = 0, yaw = 0;
+  // How this body carries the poses the setters ask for (a style's pose
+  // variety; the defaults are the generator's original carriage):
+  //   swing_twist_mix: share of an arm swing done as a turn about the upper
+  //     arm after its elevation instead of a swing in the parent's frame (a
+  //     hand-written axis-angle arm raise is roughly half of each);
+  //   arm_twist: a constant twist of each upper arm about its bone (left, right);
+  //   spine_share: how a spine bend is spread over spine1..spine3 (each joint
+  //     turns by share * bend / 3; the three sum to 3).
+  double swing_twist_mix = 0;
+  std::array<double, 2> arm_twist{};
+  std::array<double, 3> spine_share{1.0, 1.0, 1.0};
 
   void SetArm(Side side, double elevation, double swing, double elbow, double twist = 0);
   void SetLeg(Side side, double hip_flexion, double abduction, double knee, double ankle);

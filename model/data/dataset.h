@@ -49,6 +49,7 @@ struct DatasetMeta {
   double fps = 30.0;
   double softdtw_gamma = 10.0;
   uint64_t seed = 0;               // generator seed (synthetic)
+  double pose_variety = 0.0;       // generator pose variety (synthetic; SynthOptions)
   std::string labels = "derived";  // how the labels were made
 };
 

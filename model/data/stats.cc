@@ -16,6 +16,18 @@ void FeatureStats::Normalise(motion::Features* f) const {
   }
 }
 
+FeatureDeviation LargestDeviation(const FeatureStats& stats, const motion::Features& features) {
+  FeatureDeviation out;
+  for (int i = 0; i < features.num_frames; ++i) {
+    const float* row = features.Frame(i);
+    for (int d = 0; d < kFeatureDims; ++d) {
+      const double z = std::fabs((row[d] - stats.Mean(i, d)) / stats.Std(i, d));
+      if (z > out.z || out.dim < 0) out = {z, d, i};
+    }
+  }
+  return out;
+}
+
 void FeatureStats::Denormalise(motion::Features* f) const {
   for (int i = 0; i < f->num_frames; ++i) {
     float* row = f->Frame(i);

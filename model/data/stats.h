@@ -60,6 +60,16 @@ struct TargetStats {
 absl::StatusOr<TargetStats> ComputeTargetStats(const Dataset& dataset, const std::string& mode,
                                                const std::string& split);
 
+// The feature value of a motion farthest from the statistics, in standard
+// deviations: how far outside the data the statistics were measured on (the
+// training set) a motion lies, and where.
+struct FeatureDeviation {
+  double z = 0;    // max over frames and dimensions of |x - mean| / std
+  int dim = -1;    // its dimension (motion::FeatureDimName); -1 for no frames
+  int frame = -1;  // and frame
+};
+FeatureDeviation LargestDeviation(const FeatureStats& stats, const motion::Features& features);
+
 // Over source and target frames of the samples in `split` ("" = all samples).
 absl::StatusOr<FeatureStats> ComputeFeatureStats(const Dataset& dataset, const std::string& split);
 absl::Status WriteFeatureStats(const std::string& path, const FeatureStats& stats);

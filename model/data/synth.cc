@@ -32,7 +32,8 @@ absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) 
   absl::StatusOr<motion::Motion> source, target;
   for (int attempt = 0;; ++attempt) {
     edit = MakeEdit(family, held_out, rng);
-    const Style style = Style::Random(rng);
+    Style style = Style::Random(rng);
+    style.AddPoseVariety(options.pose_variety, rng);
     source = Synthesize(edit.source, style, skeleton, options.fps);
     if (!source.ok()) return source.status();
     target = Synthesize(edit.target, style, skeleton, options.fps);
@@ -95,6 +96,9 @@ absl::StatusOr<std::vector<Triplet>> GenerateTriplets(const SynthOptions& option
     return absl::InvalidArgumentError(absl::StrFormat("--pairs must be > 0, got %d", options.pairs));
   if (!(options.fps > 0)) return absl::InvalidArgumentError("fps must be > 0");
   if (options.max_frames < 30) return absl::InvalidArgumentError("max_frames must be at least 30");
+  if (!(options.pose_variety >= 0 && options.pose_variety <= 1))
+    return absl::InvalidArgumentError(
+        absl::StrFormat("pose variety (--pose_variety) must be between 0 and 1, got %g", options.pose_variety));
   std::vector<Triplet> out(options.pairs);
   std::vector<absl::Status> errors(options.pairs);
   std::atomic<int> next{0}, done{0};

@@ -23,6 +23,10 @@ struct SynthOptions {
   double softdtw_gamma = 10.0;
   bool compute_softdtw = true;
   double held_out_share = 0.1;  // share of samples worded with held-out phrasings (test split)
+  // Spread of how bodies carry their poses, in [0, 1] (Style::AddPoseVariety;
+  // docs/dataset.md "Pose variety"). 0 is the original generator: datasets
+  // made without it are unchanged.
+  double pose_variety = 0.0;
   int num_threads = 0;          // 0 = hardware concurrency
   const motion::Skeleton* skeleton = nullptr;  // default skeleton when null
   // Called as work completes (from worker threads, serialised by the generator).

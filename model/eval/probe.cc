@@ -5,6 +5,7 @@
 #include <fstream>
 #include <map>
 #include <numeric>
+#include <set>
 
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_replace.h"
@@ -130,6 +131,7 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
   if (!checks.ok()) return checks.status();
   auto ck = nn::LoadCheckpoint(model_dir);
   if (!ck.ok()) return ck.status();
+  const data::FeatureStats stats = ck->stats;
   auto eng = engine::Engine::Create(*std::move(ck), options.engine);
   if (!eng.ok()) return eng.status();
   std::vector<ProbeResult> results;
@@ -138,6 +140,7 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
     motion::Motion at_rate;  // at the model's frame rate
     motion::Features features;
     motion::Placement placement;
+    data::FeatureDeviation deviation;
   };
   std::map<std::string, Sample> samples;
   std::map<int64_t, size_t> slot_to_result;
@@ -154,8 +157,10 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
       auto f = motion::EncodeFeatures(*resampled, motion::Skeleton::Default());
       if (!f.ok()) return f.status();
       const motion::Placement placement = motion::PlacementOf(*resampled);
-      it = samples.emplace(c.file, Sample{*std::move(resampled), *std::move(f), placement}).first;
+      const data::FeatureDeviation deviation = data::LargestDeviation(stats, *f);
+      it = samples.emplace(c.file, Sample{*std::move(resampled), *std::move(f), placement, deviation}).first;
     }
+    r.source_deviation = it->second.deviation;
     auto source = Measure(c.measure, it->second.at_rate);
     if (!source.ok()) return source.status();
     r.source = *source;
@@ -221,6 +226,17 @@ std::string ProbesToMarkdown(const std::vector<ProbeResult>& results, const std:
     ok += r.ok();
   }
   absl::StrAppendFormat(&md, "\n%d of %d checks pass.\n", ok, results.size());
+  // Each sample once: its farthest feature from the training data.
+  std::string deviations;
+  std::set<std::string> seen;
+  for (const ProbeResult& r : results) {
+    if (!seen.insert(r.check.file).second || r.source_deviation.dim < 0) continue;
+    absl::StrAppendFormat(&deviations, "%s%s %.1f (%s, frame %d)", deviations.empty() ? "" : "; ", r.check.file,
+                          r.source_deviation.z, motion::FeatureDimName(r.source_deviation.dim),
+                          r.source_deviation.frame);
+  }
+  if (!deviations.empty())
+    absl::StrAppendFormat(&md, "Farthest source feature from the training data, |x − mean| / std: %s.\n", deviations);
   return md;
 }
 

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "model/data/stats.h"
 #include "model/engine/engine.h"
 #include "model/eval/evaluate.h"
 #include "model/motion/motion.h"
@@ -58,6 +59,10 @@ struct ProbeResult {
   double source = 0;                // the measure on the source (at the model's frame rate)
   std::vector<double> edited;       // per seed
   int passed = 0;                   // seeds that moved the measure enough
+  // How far the sample lies outside the model's training features (its
+  // statistics): far out (tens of std) is where edits stop following the
+  // instruction (docs/evaluation.md "Probes").
+  data::FeatureDeviation source_deviation;
   bool ok() const { return 2 * passed > static_cast<int>(edited.size()); }
 };
 

@@ -147,4 +147,18 @@ absl::StatusOr<Motion> DecodeFeatures(const Features& features, const Placement&
   return m;
 }
 
+std::string FeatureDimName(int dim) {
+  static const char* const kAxes[] = {"x", "y", "z"};
+  if (dim < 0 || dim >= kFeatureDims) return absl::StrFormat("dimension %d (out of range)", dim);
+  if (dim < kRootTiltOffset) return absl::StrFormat("translation delta %s", kAxes[dim - kTransDeltaOffset]);
+  if (dim < kHeadingDeltaOffset) return absl::StrFormat("root tilt 6D[%d]", dim - kRootTiltOffset);
+  if (dim < kLocalRotOffset) return absl::StrFormat("heading change 6D[%d]", dim - kHeadingDeltaOffset);
+  if (dim < kJointPosOffset) {
+    const int k = dim - kLocalRotOffset;
+    return absl::StrFormat("%s rotation 6D[%d]", kJointNames[k / 6 + 1], k % 6);
+  }
+  const int k = dim - kJointPosOffset;
+  return absl::StrFormat("%s position %s", kJointNames[k / 3], kAxes[k % 3]);
+}
+
 }  // namespace motionedit::motion

@@ -11,6 +11,7 @@
 #ifndef MOTIONEDIT_MODEL_MOTION_FEATURES_H_
 #define MOTIONEDIT_MODEL_MOTION_FEATURES_H_
 
+#include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -69,6 +70,10 @@ absl::StatusOr<Motion> DecodeFeatures(const Features& features,
 
 // Checks size, frame count and finiteness of a feature array.
 absl::Status ValidateFeatures(const Features& features);
+
+// A readable name of feature dimension `dim` (0..206), e.g. "translation
+// delta y", "left_shoulder rotation 6D[2]", "left_knee position z".
+std::string FeatureDimName(int dim);
 
 }  // namespace motionedit::motion
 

@@ -1,0 +1,220 @@
+// Tests of the generator's pose variety (SynthOptions::pose_variety): at 0 it
+// changes nothing; at 1 it moves the joint axes that the original generator
+// never moved, keeps the bodies plausible, and leaves the labels to the edit.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "model/data/actions.h"
+#include "model/data/body_pose.h"
+#include "model/data/dataset.h"
+#include "model/data/edits.h"
+#include "model/data/synth.h"
+#include "model/motion/features.h"
+#include "model/motion/kinematics.h"
+#include "tests/test_util.h"
+
+namespace motionedit::data {
+namespace {
+
+using ::testing::HasSubstr;
+using motion::JointIndex;
+using motion::Skeleton;
+
+motion::Motion Make(Action action, uint64_t seed, double variety) {
+  Rng rng(seed);
+  const ActionParams p = RandomParams(action, rng);
+  Style style = Style::Random(rng);
+  style.AddPoseVariety(variety, rng);
+  auto m = Synthesize(p, style, Skeleton::Default(), 30);
+  EXPECT_TRUE(m.ok()) << m.status();
+  return *m;
+}
+
+TEST(PoseVarietyTest, ZeroChangesNothingAndDrawsNothing) {
+  Rng a(3), b(3);
+  const Style plain = Style::Random(a);
+  Style zero = Style::Random(b);
+  zero.AddPoseVariety(0.0, b);
+  EXPECT_EQ(a.Uniform(), b.Uniform()) << "no random draws at variety 0";
+  const ActionParams p = RandomParams(Action::kSquat, a);
+  auto m1 = Synthesize(p, plain, Skeleton::Default(), 30);
+  auto m2 = Synthesize(p, zero, Skeleton::Default(), 30);
+  ASSERT_TRUE(m1.ok() && m2.ok());
+  EXPECT_EQ(m1->poses, m2->poses);
+  EXPECT_EQ(m1->trans, m2->trans);
+
+  SynthOptions opt;
+  opt.compute_softdtw = false;
+  auto before = GenerateTriplet(opt, 5);
+  opt.pose_variety = 1.0;
+  auto varied = GenerateTriplet(opt, 5);
+  ASSERT_TRUE(before.ok() && varied.ok());
+  EXPECT_NE(before->source.data, varied->source.data);
+}
+
+TEST(PoseVarietyTest, SetArmTwistsAboutTheBoneAndSetSpineSharesTheBend) {
+  const Skeleton& sk = Skeleton::Default();
+  auto elbow_and_wrist = [&sk](const BodyPose& pose) {
+    std::vector<double> pose66(66, 0.0);
+    for (int j = 1; j < motion::kNumJoints; ++j) {
+      const motion::Vec3 aa = motion::MatrixToAxisAngle(pose.local[j]);
+      pose66[3 * j] = aa.x, pose66[3 * j + 1] = aa.y, pose66[3 * j + 2] = aa.z;
+    }
+    const motion::FramePose fp = motion::ForwardKinematicsFrame(sk, pose66.data(), {0, 0, 0});
+    return std::make_pair(fp.position[*JointIndex("left_elbow")], fp.position[*JointIndex("left_wrist")]);
+  };
+  // A constant twist turns the forearm about the upper arm: the elbow stays
+  // (within the centimetre by which the default elbow sits off the bone's axis).
+  BodyPose plain, twisted;
+  plain.SetArm(Side::kLeft, 0.3, 0.4, 0.8);
+  twisted.arm_twist = {0.5, 0.0};
+  twisted.SetArm(Side::kLeft, 0.3, 0.4, 0.8);
+  const auto [e0, w0] = elbow_and_wrist(plain);
+  const auto [e1, w1] = elbow_and_wrist(twisted);
+  EXPECT_LT((e1 - e0).Norm(), 0.01);
+  EXPECT_GT((w1 - w0).Norm(), 0.05);
+  // A swing done half as a twist swings the bone forward by half as much.
+  BodyPose mixed, half;
+  mixed.swing_twist_mix = 0.5;
+  mixed.SetArm(Side::kLeft, 0.3, 0.4, 0.8);
+  half.SetArm(Side::kLeft, 0.3, 0.2, 0.8);
+  EXPECT_LT((elbow_and_wrist(mixed).first - elbow_and_wrist(half).first).Norm(), 0.01);
+  // The rotation channel the original generator kept at 0 now moves.
+  const motion::Mat3 r = mixed.local[*JointIndex("left_shoulder")];
+  EXPECT_GT(std::fabs(r.m[0][2]), 0.05);
+  EXPECT_LT(std::fabs(plain.local[*JointIndex("left_shoulder")].m[0][2]), 1e-12);
+
+  BodyPose even, one;
+  even.SetSpine(0.6);
+  one.spine_share = {3.0, 0.0, 0.0};
+  one.SetSpine(0.6);
+  EXPECT_NEAR(motion::MatrixToAxisAngle(even.local[*JointIndex("spine2")]).Norm(), 0.2, 1e-9);
+  EXPECT_NEAR(motion::MatrixToAxisAngle(one.local[*JointIndex("spine1")]).Norm(), 0.6, 1e-9);
+  EXPECT_NEAR(motion::MatrixToAxisAngle(one.local[*JointIndex("spine2")]).Norm(), 0.0, 1e-9);
+}
+
+TEST(PoseVarietyTest, DrawsSpreadEveryCarriage) {
+  double min_share = 3, max_share = 0, min_mix = 1, max_mix = -1, min_pitch = 1, max_twist = 0;
+  for (uint64_t seed = 0; seed < 60; ++seed) {
+    Rng rng(seed);
+    Style s = Style::Random(rng);
+    s.AddPoseVariety(1.0, rng);
+    EXPECT_NEAR(s.spine_share[0] + s.spine_share[1] + s.spine_share[2], 3.0, 1e-9);
+    for (double w : s.spine_share) min_share = std::min(min_share, w), max_share = std::max(max_share, w);
+    min_mix = std::min(min_mix, s.swing_twist_mix), max_mix = std::max(max_mix, s.swing_twist_mix);
+    min_pitch = std::min(min_pitch, s.squat_pitch_share);
+    for (double t : s.arm_twist) max_twist = std::max(max_twist, std::fabs(t));
+  }
+  EXPECT_LT(min_share, 0.3);
+  EXPECT_GT(max_share, 2.0) << "some bodies bend mostly at one spine joint";
+  EXPECT_LT(min_mix, 0.0);
+  EXPECT_GT(max_mix, 0.5);
+  EXPECT_LT(min_pitch, 0.2) << "some squats lean with the spine, not the pelvis";
+  EXPECT_GT(max_twist, 0.4);
+}
+
+// The spread of one feature channel over the frames of 40 generated motions.
+double ChannelStd(double variety, int channel) {
+  double sum = 0, sq = 0;
+  int64_t n = 0;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    const motion::Motion m = Make(seed % 2 ? Action::kWalk : Action::kSquat, seed, variety);
+    auto f = motion::EncodeFeatures(m, Skeleton::Default());
+    EXPECT_TRUE(f.ok());
+    for (int t = 0; t < f->num_frames; ++t) {
+      const double x = f->Frame(t)[channel];
+      sum += x, sq += x * x, ++n;
+    }
+  }
+  const double mean = sum / n;
+  return std::sqrt(std::max(0.0, sq / n - mean * mean));
+}
+
+TEST(PoseVarietyTest, MovesTheShoulderAxisTheGeneratorLeftStill) {
+  // 6D component 2 of the shoulder is R[0][2]: only the wobble moved it.
+  const int channel = motion::RotationChannel(*JointIndex("left_shoulder"), 2);
+  const double without = ChannelStd(0.0, channel), with = ChannelStd(1.0, channel);
+  EXPECT_LT(without, 0.03);
+  EXPECT_GT(with, 0.15);
+}
+
+TEST(PoseVarietyTest, EveryActionStaysPlausible) {
+  for (Action a : AllActions()) {
+    for (uint64_t seed = 0; seed < 3; ++seed) {
+      const motion::Motion m = Make(a, seed * 31 + static_cast<int>(a), 1.0);
+      ASSERT_TRUE(motion::ValidateMotion(m).ok());
+      auto xyz = motion::ForwardKinematics(Skeleton::Default(), m);
+      ASSERT_TRUE(xyz.ok());
+      const int head = *JointIndex("head");
+      double lowest = 1e9;
+      for (int f = 0; f < m.num_frames; ++f) {
+        const double* p = &(*xyz)[static_cast<size_t>(f) * 66];
+        for (int k = 0; k < 22; ++k) lowest = std::min(lowest, p[3 * k + 2]);
+        EXPECT_GT(p[3 * head + 2], p[2] + 0.15) << ActionName(a) << " frame " << f << ": upright";
+      }
+      EXPECT_NEAR(lowest, 0.02, 0.03) << ActionName(a) << ": feet on the floor";
+    }
+  }
+}
+
+TEST(PoseVarietyTest, LabelsFollowTheEditAndTheManifestKeepsTheVariety) {
+  SynthOptions opt;
+  opt.compute_softdtw = false;
+  opt.pose_variety = 1.0;
+  const int family = *EditFamilyIndex("raise_arm");
+  const int families = static_cast<int>(AllEditFamilies().size());
+  for (int k = 0; k < 3; ++k) {
+    auto t = GenerateTriplet(opt, family + k * families);
+    ASSERT_TRUE(t.ok());
+    ASSERT_EQ(t->info.family, "raise_arm");
+    const bool left = t->info.instruction.find("left") != std::string::npos;
+    EXPECT_EQ(t->changed_joints[*JointIndex(left ? "left_shoulder" : "right_shoulder")], 1) << t->info.instruction;
+    EXPECT_EQ(t->changed_joints[*JointIndex("left_knee")], 0) << t->info.instruction;
+    EXPECT_EQ(t->changed_joints[*JointIndex("right_knee")], 0) << t->info.instruction;
+  }
+  opt.pairs = 4;
+  auto all = GenerateTriplets(opt);
+  ASSERT_TRUE(all.ok());
+  const std::string dir = testing::MakeTempDir("variety") + "/ds";
+  DatasetMeta meta;
+  meta.pose_variety = 0.5;
+  ASSERT_TRUE(WriteDataset(dir, *all, meta).ok());
+  auto ds = Dataset::Load(dir);
+  ASSERT_TRUE(ds.ok()) << ds.status();
+  EXPECT_EQ(ds->meta().pose_variety, 0.5);
+}
+
+TEST(PoseVarietyTest, OutOfRangeIsAnErrorNamingTheFlag) {
+  SynthOptions opt;
+  opt.pairs = 2;
+  for (double bad : {1.5, -0.1, std::numeric_limits<double>::quiet_NaN()}) {
+    opt.pose_variety = bad;
+    auto r = GenerateTriplets(opt);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(std::string(r.status().message()), HasSubstr("--pose_variety"));
+  }
+  const std::string tool = testing::BinaryPath("motionedit-train");
+  const std::string dir = testing::MakeTempDir("variety-tool");
+  std::string out;
+  EXPECT_EQ(testing::RunCommand(tool + " data synth --out " + dir + "/x --pairs 2 --pose_variety 2 --progress=false",
+                                &out),
+            1);
+  EXPECT_THAT(out, HasSubstr("must be between 0 and 1, got 2"));
+  ASSERT_EQ(testing::RunCommand(tool + " data synth --out " + dir + "/y --pairs 4 --pose_variety 1 --progress=false",
+                                &out),
+            0)
+      << out;
+  std::ifstream in(dir + "/y/manifest.json");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_THAT(ss.str(), HasSubstr("\"pose_variety\": 1.0"));
+}
+
+}  // namespace
+}  // namespace motionedit::data
