@@ -1,6 +1,7 @@
-// Tests of the generator's pose variety (SynthOptions::pose_variety): at 0 it
-// changes nothing; at 1 it moves the joint axes that the original generator
-// never moved, keeps the bodies plausible, and leaves the labels to the edit.
+// Tests of the generator's pose and gait variety (SynthOptions::pose_variety,
+// gait_variety): at 0 they change nothing; at 1 they move the joint axes that
+// the original generator never moved and vary how walks are carried, keep the
+// bodies plausible, and leave the labels to the edit.
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -40,6 +41,7 @@ TEST(PoseVarietyTest, ZeroChangesNothingAndDrawsNothing) {
   const Style plain = Style::Random(a);
   Style zero = Style::Random(b);
   zero.AddPoseVariety(0.0, b);
+  zero.AddGaitVariety(0.0, b);
   EXPECT_EQ(a.Uniform(), b.Uniform()) << "no random draws at variety 0";
   const ActionParams p = RandomParams(Action::kSquat, a);
   auto m1 = Synthesize(p, plain, Skeleton::Default(), 30);
@@ -143,6 +145,47 @@ TEST(PoseVarietyTest, MovesTheShoulderAxisTheGeneratorLeftStill) {
   EXPECT_GT(with, 0.15);
 }
 
+TEST(PoseVarietyTest, GaitVarietyScalesTheKneeAndSurgesThePelvis) {
+  Rng rng(4);
+  ActionParams p = RandomParams(Action::kWalk, rng);
+  p.heading = 0;
+  const Style plain = Style::Random(rng);
+  const int knee = *JointIndex("left_knee");
+  // Per frame: the left knee's bend and the pelvis's ground speed.
+  auto walk = [&](const Style& s, double* max_knee, double* min_speed, double* max_speed, double* path) {
+    auto m = Synthesize(p, s, Skeleton::Default(), 30);
+    ASSERT_TRUE(m.ok());
+    *max_knee = 0, *min_speed = 1e9, *max_speed = 0, *path = 0;
+    for (int f = 0; f < m->num_frames; ++f) {
+      *max_knee = std::max(*max_knee, m->Rotation(f, knee).Norm());
+      if (f == 0) continue;
+      const double d = std::hypot(m->Translation(f).x - m->Translation(f - 1).x,
+                                  m->Translation(f).y - m->Translation(f - 1).y);
+      *min_speed = std::min(*min_speed, d * 30), *max_speed = std::max(*max_speed, d * 30), *path += d;
+    }
+  };
+  double k0, lo0, hi0, path0;
+  walk(plain, &k0, &lo0, &hi0, &path0);
+  EXPECT_LT(hi0 / lo0, 1.01) << "the original walk glides at one speed";
+  Style stiff = plain;
+  stiff.knee_swing = 0.5;
+  stiff.step_surge = 0.5;
+  double k1, lo1, hi1, path1;
+  walk(stiff, &k1, &lo1, &hi1, &path1);
+  EXPECT_LT(k1, 0.7 * k0);
+  EXPECT_GT(hi1 / lo1, 2.0) << "the pelvis surges over each stance foot";
+  EXPECT_NEAR(path1, path0, 0.05 * path0) << "the same ground in the same time";
+  double lo_share = 1, hi_share = 0;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    Rng r(seed);
+    Style s = Style::Random(r);
+    s.AddGaitVariety(1.0, r);
+    lo_share = std::min(lo_share, s.knee_swing), hi_share = std::max(hi_share, s.step_surge);
+  }
+  EXPECT_LT(lo_share, 0.6) << "some walkers barely bend the swing knee";
+  EXPECT_GT(hi_share, 0.5);
+}
+
 TEST(PoseVarietyTest, EveryActionStaysPlausible) {
   for (Action a : AllActions()) {
     for (uint64_t seed = 0; seed < 3; ++seed) {
@@ -166,6 +209,7 @@ TEST(PoseVarietyTest, LabelsFollowTheEditAndTheManifestKeepsTheVariety) {
   SynthOptions opt;
   opt.compute_softdtw = false;
   opt.pose_variety = 1.0;
+  opt.gait_variety = 1.0;
   const int family = *EditFamilyIndex("raise_arm");
   const int families = static_cast<int>(AllEditFamilies().size());
   for (int k = 0; k < 3; ++k) {
@@ -183,10 +227,12 @@ TEST(PoseVarietyTest, LabelsFollowTheEditAndTheManifestKeepsTheVariety) {
   const std::string dir = testing::MakeTempDir("variety") + "/ds";
   DatasetMeta meta;
   meta.pose_variety = 0.5;
+  meta.gait_variety = 0.25;
   ASSERT_TRUE(WriteDataset(dir, *all, meta).ok());
   auto ds = Dataset::Load(dir);
   ASSERT_TRUE(ds.ok()) << ds.status();
   EXPECT_EQ(ds->meta().pose_variety, 0.5);
+  EXPECT_EQ(ds->meta().gait_variety, 0.25);
 }
 
 TEST(PoseVarietyTest, OutOfRangeIsAnErrorNamingTheFlag) {
@@ -199,6 +245,9 @@ TEST(PoseVarietyTest, OutOfRangeIsAnErrorNamingTheFlag) {
     EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
     EXPECT_THAT(std::string(r.status().message()), HasSubstr("--pose_variety"));
   }
+  opt.pose_variety = 0;
+  opt.gait_variety = 1.5;
+  EXPECT_THAT(std::string(GenerateTriplets(opt).status().message()), HasSubstr("--gait_variety"));
   const std::string tool = testing::BinaryPath("motionedit-train");
   const std::string dir = testing::MakeTempDir("variety-tool");
   std::string out;

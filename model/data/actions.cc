@@ -77,8 +77,8 @@ class ActionProgram {
 
   void Gait(double t, bool jog, BodyPose* pose, RootIntent* root) const {
     const double phi = kTwoPi * 0.5 * p_.tempo * t;  // one gait cycle = two steps
-    const double hip_amp = std::atan(p_.step_length / 1.8) * (jog ? 1.05 : 1.1);
-    const double knee_swing = jog ? 1.25 : 1.0;
+    const double hip_amp = std::atan(p_.step_length / 1.8) * (jog ? 1.05 : 1.1) * s_.hip_swing;
+    const double knee_swing = (jog ? 1.25 : 1.0) * s_.knee_swing;
     for (Side side : {Side::kLeft, Side::kRight}) {
       const double ph = side == Side::kLeft ? phi : phi + kPi;
       const double swing = std::max(0.0, std::cos(ph));
@@ -97,7 +97,7 @@ class ActionProgram {
     pose->SetSpine(s_.posture + p_.lean + (jog ? 0.12 : 0.0), 0, 0.08 * s_.bounce * std::sin(phi));
     pose->yaw = -0.06 * s_.bounce * std::sin(phi);
     pose->roll = 0.025 * s_.bounce * std::sin(2 * phi);
-    root->forward_speed = p_.step_length * p_.tempo;
+    root->forward_speed = p_.step_length * p_.tempo * (1.0 + s_.step_surge * std::cos(2 * phi));
     if (jog) root->air = 0.035 * s_.bounce * std::max(0.0, -std::cos(2 * phi));
   }
 
@@ -339,6 +339,14 @@ void Style::AddPoseVariety(double variety, Rng& rng) {
     else if (name.find("foot") != std::string_view::npos) amp = 0.15;
     for (double& x : offset[j]) x = v * rng.Uniform(-amp, amp);
   }
+}
+
+void Style::AddGaitVariety(double variety, Rng& rng) {
+  if (!(variety > 0)) return;
+  const double v = std::min(1.0, variety);
+  knee_swing = Lerp(1.0, rng.Uniform(0.45, 1.25), v);
+  hip_swing = Lerp(1.0, rng.Uniform(0.8, 1.25), v);
+  step_surge = v * rng.Uniform(0.0, 0.7);
 }
 
 double DurationOf(const ActionParams& p) {

@@ -50,11 +50,19 @@ struct Style {
   double squat_reach = 0.2;        // arm raise per radian of knee bend in a squat
   // A constant rotation offset per joint and axis (rad), applied with the wobble.
   std::array<std::array<double, 3>, motion::kNumJoints> offset{};
+  // Gait variety (AddGaitVariety; defaults again the original walk and jog):
+  double knee_swing = 1.0;    // scale of the swing leg's knee bend
+  double hip_swing = 1.0;     // scale of the hip's swing for a given step length
+  double step_surge = 0.0;    // the pelvis's speed varies by 1 + step_surge * cos(2 * gait phase),
+                              // fastest over the stance foot, as on planted feet
 
   static Style Random(Rng& rng);
   // Draws the pose-variety fields with spread `variety` in [0, 1] (0 changes
   // nothing and draws nothing) and widens the resting arm and elbow.
   void AddPoseVariety(double variety, Rng& rng);
+  // Draws the gait-variety fields with spread `variety` in [0, 1] (0 changes
+  // nothing and draws nothing).
+  void AddGaitVariety(double variety, Rng& rng);
 };
 
 // Parameters of one performance of an action. Not every field applies to every

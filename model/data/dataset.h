@@ -50,6 +50,7 @@ struct DatasetMeta {
   double softdtw_gamma = 10.0;
   uint64_t seed = 0;               // generator seed (synthetic)
   double pose_variety = 0.0;       // generator pose variety (synthetic; SynthOptions)
+  double gait_variety = 0.0;       // generator gait variety (synthetic; SynthOptions)
   std::string labels = "derived";  // how the labels were made
 };
 

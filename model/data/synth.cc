@@ -34,6 +34,7 @@ absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) 
     edit = MakeEdit(family, held_out, rng);
     Style style = Style::Random(rng);
     style.AddPoseVariety(options.pose_variety, rng);
+    style.AddGaitVariety(options.gait_variety, rng);
     source = Synthesize(edit.source, style, skeleton, options.fps);
     if (!source.ok()) return source.status();
     target = Synthesize(edit.target, style, skeleton, options.fps);
@@ -99,6 +100,9 @@ absl::StatusOr<std::vector<Triplet>> GenerateTriplets(const SynthOptions& option
   if (!(options.pose_variety >= 0 && options.pose_variety <= 1))
     return absl::InvalidArgumentError(
         absl::StrFormat("pose variety (--pose_variety) must be between 0 and 1, got %g", options.pose_variety));
+  if (!(options.gait_variety >= 0 && options.gait_variety <= 1))
+    return absl::InvalidArgumentError(
+        absl::StrFormat("gait variety (--gait_variety) must be between 0 and 1, got %g", options.gait_variety));
   std::vector<Triplet> out(options.pairs);
   std::vector<absl::Status> errors(options.pairs);
   std::atomic<int> next{0}, done{0};

@@ -27,6 +27,10 @@ struct SynthOptions {
   // docs/dataset.md "Pose variety"). 0 is the original generator: datasets
   // made without it are unchanged.
   double pose_variety = 0.0;
+  // Spread of how walks and jogs are carried, in [0, 1] (Style::AddGaitVariety:
+  // knee swing, hip swing per step length, the pelvis's surge within a step).
+  // 0 is the original generator.
+  double gait_variety = 0.0;
   int num_threads = 0;          // 0 = hardware concurrency
   const motion::Skeleton* skeleton = nullptr;  // default skeleton when null
   // Called as work completes (from worker threads, serialised by the generator).

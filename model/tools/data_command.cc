@@ -21,6 +21,9 @@ ABSL_FLAG(uint64_t, seed, 1, "data synth: generator seed");
 ABSL_FLAG(double, pose_variety, 0.0,
           "data synth: spread of how bodies carry their poses, 0..1 (arm twist, spine bend, offsets; "
           "docs/dataset.md)");
+ABSL_FLAG(double, gait_variety, 0.0,
+          "data synth: spread of how walks and jogs are carried, 0..1 (knee and hip swing, the pelvis's surge; "
+          "docs/dataset.md)");
 ABSL_FLAG(double, gamma, 10.0, "Soft-DTW temperature for the targets");
 ABSL_FLAG(int, threads, 0, "worker threads (0 = all cores)");
 ABSL_FLAG(int, index, 0, "data inspect: sample index");
@@ -32,7 +35,7 @@ ABSL_FLAG(bool, progress, true, "show a progress bar on long work");
 namespace motionedit::tools {
 
 const char kDataUsage[] =
-    "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gamma G] [--threads T]\n"
+    "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--gamma G] [--threads T]\n"
     "      generate the synthetic edit dataset\n"
     "  data inspect DIR --index I [--json] [--mode raw|divergence|debiased]\n"
     "      print one sample: instruction, lengths, features, Soft-DTW targets, masks\n"
@@ -62,6 +65,7 @@ int Synth() {
   opt.seed = absl::GetFlag(FLAGS_seed);
   opt.softdtw_gamma = absl::GetFlag(FLAGS_gamma);
   opt.pose_variety = absl::GetFlag(FLAGS_pose_variety);
+  opt.gait_variety = absl::GetFlag(FLAGS_gait_variety);
   opt.num_threads = absl::GetFlag(FLAGS_threads);
   std::map<std::string, std::unique_ptr<ProgressBar>> bars;
   const bool show = absl::GetFlag(FLAGS_progress);
@@ -77,6 +81,7 @@ int Synth() {
   meta.origin = "synthetic";
   meta.seed = opt.seed;
   meta.pose_variety = opt.pose_variety;
+  meta.gait_variety = opt.gait_variety;
   meta.softdtw_gamma = opt.softdtw_gamma;
   meta.labels = "synthetic";
   if (absl::Status s = data::WriteDataset(out, *triplets, meta); !s.ok()) return Fail(s);
