@@ -8,6 +8,10 @@
 
 #include <atomic>
 #include <fstream>
+#include <functional>
+#include <future>
+#include <memory>
+#include <mutex>
 #include <thread>
 
 #include <gmock/gmock.h>
@@ -66,15 +70,19 @@ struct EditOutcome {
   std::vector<v1::EditEvent> events;
 };
 
+// on_event, when set, is called after each event arrives (from the calling thread).
 EditOutcome RunEdit(v1::MotionEditor::Stub& stub, const v1::EditRequest& r, double deadline_s = 60,
-                    const std::string& token = "") {
+                    const std::string& token = "", const std::function<void(const v1::EditEvent&)>& on_event = {}) {
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(static_cast<int>(deadline_s * 1000)));
   if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
   EditOutcome out;
   auto reader = stub.Edit(&ctx, r);
   v1::EditEvent ev;
-  while (reader->Read(&ev)) out.events.push_back(ev);
+  while (reader->Read(&ev)) {
+    out.events.push_back(ev);
+    if (on_event) on_event(ev);
+  }
   out.status = reader->Finish();
   return out;
 }
@@ -82,6 +90,41 @@ EditOutcome RunEdit(v1::MotionEditor::Stub& stub, const v1::EditRequest& r, doub
 std::unique_ptr<v1::MotionEditor::Stub> Stub(const testing::ServerProcess& s) {
   return v1::MotionEditor::NewStub(grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials()));
 }
+
+// Runs a DDPM-300 edit of a source of `frames` frames on its own thread and
+// returns once its first denoising step has been reported, so that it is
+// surely in flight (not queued, not done). Used from the test's thread only.
+class InFlightEdit {
+ public:
+  InFlightEdit(const testing::ServerProcess& server, int frames) : stub_(Stub(server)) {
+    v1::EditRequest r = Request("inflight", "ddpm", 300);
+    *r.mutable_source() = SourceMotion(frames);
+    thread_ = std::thread([this, r] {
+      outcome_ = RunEdit(*stub_, r, 120, "", [this](const v1::EditEvent& ev) {
+        if (ev.has_progress()) started_.set_value_once();
+      });
+      started_.set_value_once();
+    });
+    started_.future.wait();
+  }
+  // Waits for the edit to end and returns how it ended.
+  EditOutcome Finish() {
+    thread_.join();
+    return outcome_;
+  }
+
+ private:
+  struct Once {
+    std::promise<void> promise;
+    std::shared_future<void> future = promise.get_future().share();
+    std::once_flag flag;
+    void set_value_once() { std::call_once(flag, [this] { promise.set_value(); }); }
+  };
+  std::unique_ptr<v1::MotionEditor::Stub> stub_;
+  Once started_;
+  EditOutcome outcome_;
+  std::thread thread_;
+};
 
 class ServerTest : public ::testing::Test {
  protected:
@@ -475,26 +518,23 @@ TEST_F(ServerTest, EnvironmentConfiguresFlagsButTheCommandLineWins) {
 }
 
 TEST_F(ServerTest, SigtermDrainsInFlightEditsAndRefusesNewOnes) {
-  StartServer({"--drain_timeout=30s"});
-  EditOutcome inflight;
-  std::thread t([&] { inflight = RunEdit(*Stub(server_), Request("inflight", "ddpm", 300)); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  StartServer({"--drain_timeout=60s"});
+  InFlightEdit edit(server_, 40);
   kill(server_.pid(), SIGTERM);
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   EditOutcome refused = RunEdit(*stub_, Request("refused"));
   EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::UNAVAILABLE) << refused.status.error_message();
-  t.join();
-  EXPECT_TRUE(inflight.status.ok()) << inflight.status.error_message();
+  EditOutcome inflight = edit.Finish();
+  EXPECT_TRUE(inflight.status.ok()) << inflight.status.error_message() << "\n" << server_.log();
+  EXPECT_TRUE(inflight.events.back().has_result());
   EXPECT_EQ(server_.Signal(0), 0) << server_.log();  // it exits on its own, status 0
 }
 
 TEST_F(ServerTest, DrainDeadlineCancelsWithAClearStatus) {
-  StartServer({"--drain_timeout=200ms"});
-  EditOutcome inflight;
-  std::thread t([&] { inflight = RunEdit(*Stub(server_), Request("long", "ddpm", 300)); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  StartServer({"--drain_timeout=100ms"});
+  InFlightEdit edit(server_, 128);  // ~1 s of steps left after its first
   EXPECT_EQ(server_.Signal(SIGTERM), 0) << server_.log();
-  t.join();
+  EditOutcome inflight = edit.Finish();
   EXPECT_EQ(inflight.status.error_code(), grpc::StatusCode::UNAVAILABLE);
   EXPECT_THAT(inflight.status.error_message(), HasSubstr("drain deadline"));
 }
