@@ -228,11 +228,37 @@ TEST(PoseVarietyTest, LabelsFollowTheEditAndTheManifestKeepsTheVariety) {
   DatasetMeta meta;
   meta.pose_variety = 0.5;
   meta.gait_variety = 0.25;
+  meta.variety_share = 0.75;
   ASSERT_TRUE(WriteDataset(dir, *all, meta).ok());
   auto ds = Dataset::Load(dir);
   ASSERT_TRUE(ds.ok()) << ds.status();
   EXPECT_EQ(ds->meta().pose_variety, 0.5);
   EXPECT_EQ(ds->meta().gait_variety, 0.25);
+  EXPECT_EQ(ds->meta().variety_share, 0.75);
+}
+
+TEST(PoseVarietyTest, ShareVariesThatShareAndLeavesTheRestThePlainGenerators) {
+  SynthOptions plain, all, half;
+  plain.compute_softdtw = all.compute_softdtw = half.compute_softdtw = false;
+  all.pose_variety = all.gait_variety = half.pose_variety = half.gait_variety = 1.0;
+  half.variety_share = 0.5;
+  const int n = 60;
+  int varied = 0;
+  for (int i = 0; i < n; ++i) {
+    auto p = GenerateTriplet(plain, i), a = GenerateTriplet(all, i), h = GenerateTriplet(half, i);
+    ASSERT_TRUE(p.ok() && a.ok() && h.ok());
+    // Each triplet is either the plain generator's or the fully varied one's.
+    const bool is_plain = h->source.data == p->source.data;
+    const bool is_varied = h->source.data == a->source.data;
+    ASSERT_NE(is_plain, is_varied) << "sample " << i;
+    EXPECT_EQ(h->target.data, is_plain ? p->target.data : a->target.data) << "sample " << i;
+    EXPECT_EQ(h->info.split, is_plain ? p->info.split : a->info.split) << "sample " << i;
+    varied += is_varied;
+  }
+  EXPECT_GT(varied, n / 4);
+  EXPECT_LT(varied, 3 * n / 4);
+  half.variety_share = 0.0;
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(GenerateTriplet(half, i)->source.data, GenerateTriplet(plain, i)->source.data);
 }
 
 TEST(PoseVarietyTest, OutOfRangeIsAnErrorNamingTheFlag) {
@@ -248,6 +274,9 @@ TEST(PoseVarietyTest, OutOfRangeIsAnErrorNamingTheFlag) {
   opt.pose_variety = 0;
   opt.gait_variety = 1.5;
   EXPECT_THAT(std::string(GenerateTriplets(opt).status().message()), HasSubstr("--gait_variety"));
+  opt.gait_variety = 0;
+  opt.variety_share = 1.01;
+  EXPECT_THAT(std::string(GenerateTriplets(opt).status().message()), HasSubstr("--variety_share"));
   const std::string tool = testing::BinaryPath("motionedit-train");
   const std::string dir = testing::MakeTempDir("variety-tool");
   std::string out;
@@ -263,6 +292,7 @@ TEST(PoseVarietyTest, OutOfRangeIsAnErrorNamingTheFlag) {
   std::stringstream ss;
   ss << in.rdbuf();
   EXPECT_THAT(ss.str(), HasSubstr("\"pose_variety\": 1.0"));
+  EXPECT_THAT(ss.str(), HasSubstr("\"variety_share\": 1.0"));
 }
 
 }  // namespace

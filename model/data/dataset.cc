@@ -117,6 +117,7 @@ absl::Status WriteDataset(const std::string& dir, const std::vector<Triplet>& tr
       {"format", kDatasetFormat}, {"version", kDatasetVersion}, {"origin", meta.origin},
       {"fps", meta.fps}, {"feature_dims", motion::kFeatureDims}, {"seed", meta.seed},
       {"pose_variety", meta.pose_variety}, {"gait_variety", meta.gait_variety},
+      {"variety_share", meta.variety_share},
       {"labels", labels ? json(meta.labels) : json(nullptr)},
       {"similarity_classes", {"kept", "partial", "changed"}},
       {"softdtw", sdtw ? json{{"gamma", meta.softdtw_gamma},
@@ -156,6 +157,7 @@ absl::StatusOr<Dataset> Dataset::Load(const std::string& dir) {
     d.meta_.seed = m.value("seed", uint64_t{0});
     d.meta_.pose_variety = m.value("pose_variety", 0.0);
     d.meta_.gait_variety = m.value("gait_variety", 0.0);
+    d.meta_.variety_share = m.value("variety_share", 1.0);
     if (m.contains("labels") && m["labels"].is_string()) d.meta_.labels = m["labels"].get<std::string>();
     if (m.contains("softdtw") && m["softdtw"].is_object()) d.meta_.softdtw_gamma = m["softdtw"].value("gamma", 10.0);
     for (const auto& s : m.at("samples")) {

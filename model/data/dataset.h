@@ -51,6 +51,7 @@ struct DatasetMeta {
   uint64_t seed = 0;               // generator seed (synthetic)
   double pose_variety = 0.0;       // generator pose variety (synthetic; SynthOptions)
   double gait_variety = 0.0;       // generator gait variety (synthetic; SynthOptions)
+  double variety_share = 1.0;      // share of triplets given the varieties (synthetic; SynthOptions)
   std::string labels = "derived";  // how the labels were made
 };
 

@@ -30,11 +30,17 @@ absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) 
   // MotionFix clips do (at most 10 s).
   EditInstance edit;
   absl::StatusOr<motion::Motion> source, target;
+  // Its own stream, so the plain triplets of a partly varied dataset are the
+  // plain generator's.
+  const bool varied = options.variety_share >= 1 ||
+                      Rng::For(options.seed, /*stream=*/2, static_cast<uint64_t>(index)).Chance(options.variety_share);
   for (int attempt = 0;; ++attempt) {
     edit = MakeEdit(family, held_out, rng);
     Style style = Style::Random(rng);
-    style.AddPoseVariety(options.pose_variety, rng);
-    style.AddGaitVariety(options.gait_variety, rng);
+    if (varied) {
+      style.AddPoseVariety(options.pose_variety, rng);
+      style.AddGaitVariety(options.gait_variety, rng);
+    }
     source = Synthesize(edit.source, style, skeleton, options.fps);
     if (!source.ok()) return source.status();
     target = Synthesize(edit.target, style, skeleton, options.fps);
@@ -103,6 +109,9 @@ absl::StatusOr<std::vector<Triplet>> GenerateTriplets(const SynthOptions& option
   if (!(options.gait_variety >= 0 && options.gait_variety <= 1))
     return absl::InvalidArgumentError(
         absl::StrFormat("gait variety (--gait_variety) must be between 0 and 1, got %g", options.gait_variety));
+  if (!(options.variety_share >= 0 && options.variety_share <= 1))
+    return absl::InvalidArgumentError(
+        absl::StrFormat("variety share (--variety_share) must be between 0 and 1, got %g", options.variety_share));
   std::vector<Triplet> out(options.pairs);
   std::vector<absl::Status> errors(options.pairs);
   std::atomic<int> next{0}, done{0};

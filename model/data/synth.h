@@ -31,6 +31,10 @@ struct SynthOptions {
   // knee swing, hip swing per step length, the pelvis's surge within a step).
   // 0 is the original generator.
   double gait_variety = 0.0;
+  // Share of triplets, in [0, 1], that get the two varieties above; the rest
+  // are drawn exactly as with no variety (the same triplet, split included, as
+  // sample i of a dataset made without it). 1 is every triplet.
+  double variety_share = 1.0;
   int num_threads = 0;          // 0 = hardware concurrency
   const motion::Skeleton* skeleton = nullptr;  // default skeleton when null
   // Called as work completes (from worker threads, serialised by the generator).

@@ -24,6 +24,9 @@ ABSL_FLAG(double, pose_variety, 0.0,
 ABSL_FLAG(double, gait_variety, 0.0,
           "data synth: spread of how walks and jogs are carried, 0..1 (knee and hip swing, the pelvis's surge; "
           "docs/dataset.md)");
+ABSL_FLAG(double, variety_share, 1.0,
+          "data synth: share of triplets, 0..1, that get the pose and gait variety (the rest are the plain "
+          "generator's)");
 ABSL_FLAG(double, gamma, 10.0, "Soft-DTW temperature for the targets");
 ABSL_FLAG(int, threads, 0, "worker threads (0 = all cores)");
 ABSL_FLAG(int, index, 0, "data inspect: sample index");
@@ -35,7 +38,7 @@ ABSL_FLAG(bool, progress, true, "show a progress bar on long work");
 namespace motionedit::tools {
 
 const char kDataUsage[] =
-    "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--gamma G] [--threads T]\n"
+    "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--gamma G] [--threads T]\n"
     "      generate the synthetic edit dataset\n"
     "  data inspect DIR --index I [--json] [--mode raw|divergence|debiased]\n"
     "      print one sample: instruction, lengths, features, Soft-DTW targets, masks\n"
@@ -66,6 +69,7 @@ int Synth() {
   opt.softdtw_gamma = absl::GetFlag(FLAGS_gamma);
   opt.pose_variety = absl::GetFlag(FLAGS_pose_variety);
   opt.gait_variety = absl::GetFlag(FLAGS_gait_variety);
+  opt.variety_share = absl::GetFlag(FLAGS_variety_share);
   opt.num_threads = absl::GetFlag(FLAGS_threads);
   std::map<std::string, std::unique_ptr<ProgressBar>> bars;
   const bool show = absl::GetFlag(FLAGS_progress);
@@ -82,6 +86,7 @@ int Synth() {
   meta.seed = opt.seed;
   meta.pose_variety = opt.pose_variety;
   meta.gait_variety = opt.gait_variety;
+  meta.variety_share = opt.variety_share;
   meta.softdtw_gamma = opt.softdtw_gamma;
   meta.labels = "synthetic";
   if (absl::Status s = data::WriteDataset(out, *triplets, meta); !s.ok()) return Fail(s);
