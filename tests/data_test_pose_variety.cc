@@ -237,7 +237,7 @@ TEST(PoseVarietyTest, LabelsFollowTheEditAndTheManifestKeepsTheVariety) {
   EXPECT_EQ(ds->meta().variety_share, 0.75);
 }
 
-TEST(PoseVarietyTest, ShareVariesThatShareAndLeavesTheRestThePlainGenerators) {
+TEST(PoseVarietyTest, VariedTripletsKeepThePlainSplitAndShareLeavesTheRestPlain) {
   SynthOptions plain, all, half;
   plain.compute_softdtw = all.compute_softdtw = half.compute_softdtw = false;
   all.pose_variety = all.gait_variety = half.pose_variety = half.gait_variety = 1.0;
@@ -252,7 +252,11 @@ TEST(PoseVarietyTest, ShareVariesThatShareAndLeavesTheRestThePlainGenerators) {
     const bool is_varied = h->source.data == a->source.data;
     ASSERT_NE(is_plain, is_varied) << "sample " << i;
     EXPECT_EQ(h->target.data, is_plain ? p->target.data : a->target.data) << "sample " << i;
-    EXPECT_EQ(h->info.split, is_plain ? p->info.split : a->info.split) << "sample " << i;
+    // A varied triplet is the plain sample carried differently: the same edit,
+    // instruction and split, so no edit of the plain test split is trained on.
+    EXPECT_EQ(a->info.split, p->info.split) << "sample " << i;
+    EXPECT_EQ(a->info.instruction, p->info.instruction) << "sample " << i;
+    EXPECT_EQ(h->info.split, p->info.split) << "sample " << i;
     varied += is_varied;
   }
   EXPECT_GT(varied, n / 4);

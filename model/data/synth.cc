@@ -30,16 +30,19 @@ absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) 
   // MotionFix clips do (at most 10 s).
   EditInstance edit;
   absl::StatusOr<motion::Motion> source, target;
-  // Its own stream, so the plain triplets of a partly varied dataset are the
-  // plain generator's.
+  // The varieties draw from streams of their own, so that a varied triplet is
+  // the plain generator's sample i (the same edit, instruction, style and
+  // split) carried differently, and a plain one in a partly varied dataset is
+  // exactly that sample: no edit of the plain test split is trained on.
   const bool varied = options.variety_share >= 1 ||
                       Rng::For(options.seed, /*stream=*/2, static_cast<uint64_t>(index)).Chance(options.variety_share);
+  Rng variety_rng = Rng::For(options.seed, /*stream=*/3, static_cast<uint64_t>(index));
   for (int attempt = 0;; ++attempt) {
     edit = MakeEdit(family, held_out, rng);
     Style style = Style::Random(rng);
     if (varied) {
-      style.AddPoseVariety(options.pose_variety, rng);
-      style.AddGaitVariety(options.gait_variety, rng);
+      style.AddPoseVariety(options.pose_variety, variety_rng);
+      style.AddGaitVariety(options.gait_variety, variety_rng);
     }
     source = Synthesize(edit.source, style, skeleton, options.fps);
     if (!source.ok()) return source.status();
