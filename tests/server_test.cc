@@ -11,7 +11,6 @@
 #include <functional>
 #include <future>
 #include <memory>
-#include <mutex>
 #include <thread>
 
 #include <gmock/gmock.h>
@@ -99,13 +98,20 @@ class InFlightEdit {
   InFlightEdit(const testing::ServerProcess& server, int frames) : stub_(Stub(server)) {
     v1::EditRequest r = Request("inflight", "ddpm", 300);
     *r.mutable_source() = SourceMotion(frames);
-    thread_ = std::thread([this, r] {
-      outcome_ = RunEdit(*stub_, r, 120, "", [this](const v1::EditEvent& ev) {
-        if (ev.has_progress()) started_.set_value_once();
+    std::promise<void> started;
+    std::future<void> running = started.get_future();
+    // Told once, from the edit's thread: at its first step, or at its end.
+    thread_ = std::thread([this, r, started = std::move(started)]() mutable {
+      bool told = false;
+      auto tell = [&] {
+        if (!told) started.set_value(), told = true;
+      };
+      outcome_ = RunEdit(*stub_, r, 120, "", [&](const v1::EditEvent& ev) {
+        if (ev.has_progress()) tell();
       });
-      started_.set_value_once();
+      tell();
     });
-    started_.future.wait();
+    running.wait();
   }
   // Waits for the edit to end and returns how it ended.
   EditOutcome Finish() {
@@ -114,14 +120,7 @@ class InFlightEdit {
   }
 
  private:
-  struct Once {
-    std::promise<void> promise;
-    std::shared_future<void> future = promise.get_future().share();
-    std::once_flag flag;
-    void set_value_once() { std::call_once(flag, [this] { promise.set_value(); }); }
-  };
   std::unique_ptr<v1::MotionEditor::Stub> stub_;
-  Once started_;
   EditOutcome outcome_;
   std::thread thread_;
 };
@@ -526,7 +525,7 @@ TEST_F(ServerTest, SigtermDrainsInFlightEditsAndRefusesNewOnes) {
   EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::UNAVAILABLE) << refused.status.error_message();
   EditOutcome inflight = edit.Finish();
   EXPECT_TRUE(inflight.status.ok()) << inflight.status.error_message() << "\n" << server_.log();
-  EXPECT_TRUE(inflight.events.back().has_result());
+  EXPECT_TRUE(!inflight.events.empty() && inflight.events.back().has_result());
   EXPECT_EQ(server_.Signal(0), 0) << server_.log();  // it exits on its own, status 0
 }
 

@@ -34,8 +34,8 @@ absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) 
   // the plain generator's sample i (the same edit, instruction, style and
   // split) carried differently, and a plain one in a partly varied dataset is
   // exactly that sample: no edit of the plain test split is trained on.
-  const bool varied = options.variety_share >= 1 ||
-                      Rng::For(options.seed, /*stream=*/2, static_cast<uint64_t>(index)).Chance(options.variety_share);
+  const bool varied =
+      Rng::For(options.seed, /*stream=*/2, static_cast<uint64_t>(index)).Chance(options.variety_share);
   Rng variety_rng = Rng::For(options.seed, /*stream=*/3, static_cast<uint64_t>(index));
   for (int attempt = 0;; ++attempt) {
     edit = MakeEdit(family, held_out, rng);
