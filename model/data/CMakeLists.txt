@@ -8,6 +8,15 @@ add_library(motionedit_data STATIC
   dataset.cc
   stats.cc
   retime_source.cc
+  sources.cc
+  ops/posed.cc
+  ops/foot_lock.cc
+  ops/ops_common.cc
+  ops/edit_operator.cc
+  ops/arm_ops.cc
+  ops/tempo_ops.cc
+  ops/leg_ops.cc
+  ops/trunk_ops.cc
 )
 target_link_libraries(motionedit_data
   PUBLIC motionedit_motion motionedit_softdtw absl::status absl::statusor

@@ -303,6 +303,16 @@ absl::StatusOr<int> EditFamilyIndex(const std::string& name) {
   return absl::NotFoundError(absl::StrFormat("unknown edit family '%s'", name));
 }
 
+std::string PhraseEdit(int family, bool use_held_out, Side side, const std::string& limb, Rng& rng,
+                       int* phrasing) {
+  const EditFamily& fam = Table()[family];
+  const char* word = limb == "leg" ? (rng.Chance(0.5) ? "leg" : "foot") : (rng.Chance(0.5) ? "arm" : "hand");
+  const auto& list = use_held_out ? fam.held_out_phrasings : fam.phrasings;
+  const int k = rng.Int(static_cast<int>(list.size()));
+  if (phrasing) *phrasing = k;
+  return Decorate(Fill(list[k], side, word), rng);
+}
+
 EditInstance MakeEdit(int family, bool use_held_out, Rng& rng) {
   const EditFamily& fam = Table()[family];
   EditInstance e;

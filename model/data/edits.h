@@ -38,6 +38,13 @@ struct EditInstance {
   bool held_out_phrasing = false;
 };
 
+// An instruction for `family` naming `side` and `limb` ("arm" or "leg"; drawn
+// as arm/hand or leg/foot), from the held-out phrasings with `use_held_out`;
+// sets *phrasing to the template's index. For edits made by the operators
+// (ops/edit_operator.h) on any source.
+std::string PhraseEdit(int family, bool use_held_out, Side side, const std::string& limb, Rng& rng,
+                       int* phrasing);
+
 // Draws an edit of `family` on a random action it applies to. With
 // `use_held_out`, the instruction comes from the held-out phrasings.
 EditInstance MakeEdit(int family, bool use_held_out, Rng& rng);

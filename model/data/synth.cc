@@ -54,7 +54,9 @@ absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) 
                                                  options.max_frames));
   }
 
-  Triplet t;
+  auto made = MakeLabelledTriplet(*source, *target, families[family].timing, skeleton);
+  if (!made.ok()) return made.status();
+  Triplet t = *std::move(made);
   t.info.id = absl::StrFormat("synth-%06d", index);
   const double u = rng.Uniform();
   t.info.split = held_out ? "test" : u < 0.8 ? "train" : u < 0.9 ? "val" : "test";
@@ -63,13 +65,19 @@ absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) 
   t.info.action = ActionName(edit.source.action);
   t.info.phrasing = edit.phrasing;
   t.info.held_out_phrasing = edit.held_out_phrasing;
-  auto src = motion::EncodeFeatures(*source, skeleton);
+  return t;
+}
+
+absl::StatusOr<Triplet> MakeLabelledTriplet(const motion::Motion& source, const motion::Motion& target, bool timing,
+                                            const motion::Skeleton& skeleton) {
+  Triplet t;
+  auto src = motion::EncodeFeatures(source, skeleton);
   if (!src.ok()) return src.status();
-  auto tgt = motion::EncodeFeatures(*target, skeleton);
+  auto tgt = motion::EncodeFeatures(target, skeleton);
   if (!tgt.ok()) return tgt.status();
   t.source = *std::move(src);
   t.target = *std::move(tgt);
-  auto labels = LabelEdit(t.source, t.target, families[family].timing);
+  auto labels = LabelEdit(t.source, t.target, timing);
   if (!labels.ok()) return labels.status();
   t.has_labels = true;
   t.changed_joints = labels->changed_joints;

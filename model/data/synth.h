@@ -11,6 +11,7 @@
 
 #include "absl/status/statusor.h"
 #include "model/data/dataset.h"
+#include "model/motion/motion.h"
 #include "model/motion/skeleton.h"
 
 namespace motionedit::data {
@@ -41,6 +42,11 @@ struct SynthOptions {
   using Progress = std::function<void(const char* stage, int64_t done, int64_t total)>;
   Progress progress;
 };
+
+// A triplet of two motions with its labels (ground_truth.h) and no Soft-DTW
+// targets; the caller fills `info`.
+absl::StatusOr<Triplet> MakeLabelledTriplet(const motion::Motion& source, const motion::Motion& target, bool timing,
+                                            const motion::Skeleton& skeleton);
 
 // One sample without Soft-DTW targets (has_softdtw = false).
 absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index);

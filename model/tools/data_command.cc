@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "model/data/dataset.h"
 #include "model/data/ground_truth.h"
+#include "model/data/sources.h"
 #include "model/data/stats.h"
 #include "model/data/synth.h"
 #include "model/softdtw/target_mode.h"
@@ -27,6 +28,9 @@ ABSL_FLAG(double, gait_variety, 0.0,
 ABSL_FLAG(double, variety_share, 1.0,
           "data synth: share of triplets, 0..1, that get the pose and gait variety (the rest are the plain "
           "generator's)");
+ABSL_FLAG(std::string, sources, "",
+          "data synth: make the triplets from the motions in this folder (.npz, .npy, .bvh, recursively) with the "
+          "edit operators instead of the procedural generator (docs/dataset.md)");
 ABSL_FLAG(double, gamma, 10.0, "Soft-DTW temperature for the targets");
 ABSL_FLAG(int, threads, 0, "worker threads (0 = all cores)");
 ABSL_FLAG(int, index, 0, "data inspect: sample index");
@@ -40,6 +44,8 @@ namespace motionedit::tools {
 const char kDataUsage[] =
     "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--gamma G] [--threads T]\n"
     "      generate the synthetic edit dataset\n"
+    "  data synth --sources DIR --out DIR --pairs N --seed S [--gamma G] [--threads T]\n"
+    "      make edit triplets from any folder of motions with the edit operators\n"
     "  data inspect DIR --index I [--json] [--mode raw|divergence|debiased]\n"
     "      print one sample: instruction, lengths, features, Soft-DTW targets, masks\n"
     "  data stats DIR [--split train] [--out stats.safetensors]\n"
@@ -79,6 +85,27 @@ int Synth() {
     bar->Update(done, total);
     if (done == total) bar->Finish();
   };
+  const std::string sources = absl::GetFlag(FLAGS_sources);
+  if (!sources.empty()) {
+    if (opt.pose_variety != 0 || opt.gait_variety != 0 || opt.variety_share != 1)
+      return Usage("--pose_variety, --gait_variety and --variety_share shape the procedural generator; they do not "
+                   "apply with --sources");
+    auto folder = data::LoadSourceFolder(sources, opt.fps);
+    if (!folder.ok()) return Fail(folder.status());
+    for (const std::string& why : folder->skipped) std::fprintf(stderr, "skipped %s\n", why.c_str());
+    std::printf("%zu clips from %s (%zu files skipped)\n", folder->clips.size(), sources.c_str(),
+                folder->skipped.size());
+    auto triplets = data::GenerateSourceTriplets(folder->clips, opt);
+    if (!triplets.ok()) return Fail(triplets.status());
+    data::DatasetMeta meta;
+    meta.origin = "sources";
+    meta.seed = opt.seed;
+    meta.softdtw_gamma = opt.softdtw_gamma;
+    meta.labels = "operators";
+    if (absl::Status s = data::WriteDataset(out, *triplets, meta); !s.ok()) return Fail(s);
+    std::printf("wrote %zu triplets to %s\n", triplets->size(), out.c_str());
+    return 0;
+  }
   auto triplets = data::GenerateTriplets(opt);
   if (!triplets.ok()) return Fail(triplets.status());
   data::DatasetMeta meta;

@@ -1,0 +1,51 @@
+// Edit operators: every edit family of the dataset (edits.h) as an operation
+// on a motion itself — local rotations and the root's path — instead of on the
+// parameters of a procedural action, so triplets can be made from any source
+// (a user's capture library, composed or generated clips) and the model learns
+// the edit rather than one generator. docs/dataset.md "Edit operators".
+//
+// An operator gets a clip and a window of it (the source), and returns the
+// source and the edited target. Ground truth (changed joints and frames,
+// similarity, Soft-DTW targets) follows from the pair as for any triplet
+// (ground_truth.h). Where an edit cannot be made on a source without breaking
+// the body — no squat to deepen, an arm already straight up, a leg too short
+// to keep a planted foot — the operator returns FailedPrecondition saying why,
+// rather than an implausible target.
+//
+// Pure functions of their arguments (and the Rng's draws); thread-safe.
+#ifndef MOTIONEDIT_MODEL_DATA_OPS_EDIT_OPERATOR_H_
+#define MOTIONEDIT_MODEL_DATA_OPS_EDIT_OPERATOR_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "model/data/rng.h"
+#include "model/motion/motion.h"
+#include "model/motion/skeleton.h"
+
+namespace motionedit::data::ops {
+
+struct OperatorInput {
+  const motion::Motion* clip = nullptr;     // the whole clip
+  int start = 0, frames = 0;                // the source window within it (frames 0 = to the end)
+  const motion::Skeleton* skeleton = nullptr;  // default when null
+  int max_frames = 300;                     // longest source or target
+};
+
+struct OperatorResult {
+  motion::Motion source, target;
+  int side = -1;             // the side the instruction names: 0 left, 1 right, -1 none
+  std::string limb = "arm";  // arm or leg, for "{limb}" in phrasings
+};
+
+// The families with an operator: every name of AllEditFamilies().
+const std::vector<std::string>& OperatorFamilies();
+
+// Applies `family`'s operator. InvalidArgument for a bad input or an unknown
+// family; FailedPrecondition when the edit does not apply to this source.
+absl::StatusOr<OperatorResult> ApplyOperator(const std::string& family, const OperatorInput& input, Rng& rng);
+
+}  // namespace motionedit::data::ops
+
+#endif  // MOTIONEDIT_MODEL_DATA_OPS_EDIT_OPERATOR_H_

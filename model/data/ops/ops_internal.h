@@ -1,0 +1,67 @@
+// Internal to the edit operators (edit_operator.h): one function per family
+// group, and the checks they share. Not part of the library's interface.
+#ifndef MOTIONEDIT_MODEL_DATA_OPS_OPS_INTERNAL_H_
+#define MOTIONEDIT_MODEL_DATA_OPS_OPS_INTERNAL_H_
+
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "model/data/ops/edit_operator.h"
+#include "model/data/ops/posed.h"
+
+namespace motionedit::data::ops {
+
+// The operators' view of their input: the window as a motion, and the rest.
+struct OpContext {
+  const motion::Motion& clip;
+  int start, frames;
+  const motion::Skeleton& skeleton;
+  int max_frames;
+  motion::Motion Window() const;
+};
+
+absl::Status NotApplicable(const std::string& family, const std::string& why);
+
+// arm_ops.cc
+absl::StatusOr<OperatorResult> RaiseOrLowerArm(const OpContext& c, bool raise, Rng& rng);
+absl::StatusOr<OperatorResult> ArmsWider(const OpContext& c, Rng& rng);
+absl::StatusOr<OperatorResult> KeepArmsStill(const OpContext& c, Rng& rng);
+absl::StatusOr<OperatorResult> OtherSide(const OpContext& c, Rng& rng);
+// tempo_ops.cc
+absl::StatusOr<OperatorResult> Tempo(const OpContext& c, bool faster, Rng& rng);
+absl::StatusOr<OperatorResult> Shift(const OpContext& c, bool earlier, Rng& rng);
+// leg_ops.cc
+absl::StatusOr<OperatorResult> Steps(const OpContext& c, bool bigger, Rng& rng);
+absl::StatusOr<OperatorResult> Squat(const OpContext& c, bool deeper, Rng& rng);
+absl::StatusOr<OperatorResult> JumpHigher(const OpContext& c, Rng& rng);
+absl::StatusOr<OperatorResult> KickHigher(const OpContext& c, Rng& rng);
+// trunk_ops.cc
+absl::StatusOr<OperatorResult> Turn(const OpContext& c, bool left, Rng& rng);
+absl::StatusOr<OperatorResult> Lean(const OpContext& c, bool forward, Rng& rng);
+
+// Arm elevation at a frame: the angle, radians, between the upper arm and the
+// torso's down axis (0 hanging, pi/2 level, pi straight up).
+double ArmElevation(const PosedMotion& m, int frame, int side);
+// Trunk pitch at a frame: how far, radians, the chest's up axis leans forward
+// of the pelvis's heading (positive forward).
+double TrunkPitch(const PosedMotion& m, int frame);
+// The q-quantile (0..1) of values.
+double Quantile(std::vector<double> values, double q);
+// A time window covering most of n frames: the whole clip (held from the
+// first frame) or a segment with ramps, as drawn.
+std::vector<double> DrawEnvelope(int n, double fps, Rng& rng);
+// Mirrors a whole motion left-right about the vertical plane of its first
+// heading through its first position (joints swapped, rotations reflected).
+motion::Motion MirrorMotion(const motion::Motion& m);
+// Swaps and reflects one limb chain pair only (arm or leg joints).
+void MirrorLimbs(motion::Motion& m, bool arms);
+
+// Checks a target against joint limits, relative to the source (a joint may
+// reach as far as the source already did), and that its feet do not go
+// through the source's floor.
+absl::Status CheckPlausible(const std::string& family, const motion::Motion& source, const motion::Motion& target,
+                            const motion::Skeleton& skeleton);
+
+}  // namespace motionedit::data::ops
+
+#endif  // MOTIONEDIT_MODEL_DATA_OPS_OPS_INTERNAL_H_

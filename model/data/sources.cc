@@ -1,0 +1,155 @@
+#include "model/data/sources.h"
+
+#include <algorithm>
+#include <atomic>
+#include <filesystem>
+#include <mutex>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/str_format.h"
+#include "model/data/edits.h"
+#include "model/data/ops/edit_operator.h"
+#include "model/data/rng.h"
+#include "model/motion/motion_file.h"
+#include "model/motion/resample.h"
+#include "model/softdtw/parallel_for.h"
+
+namespace motionedit::data {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Half of the test split's triplets are worded with held-out phrasings.
+constexpr double kHeldOutShareOfTest = 0.5;
+constexpr int kDrawsPerFamily = 40;
+
+uint64_t HashName(const std::string& s) {
+  uint64_t h = 1469598103934665603ULL;  // FNV-1a
+  for (unsigned char c : s) h = (h ^ c) * 1099511628211ULL;
+  return h;
+}
+
+std::string SplitOf(const std::string& name, uint64_t seed) {
+  const double u = Rng(Mix64(HashName(name)) ^ seed).Uniform();
+  return u < 0.8 ? "train" : u < 0.9 ? "val" : "test";
+}
+
+}  // namespace
+
+absl::StatusOr<SourceFolder> LoadSourceFolder(const std::string& dir, double fps) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return absl::NotFoundError(absl::StrFormat("--sources %s is not a folder", dir));
+  std::vector<fs::path> paths;
+  for (auto it = fs::recursive_directory_iterator(dir, ec); !ec && it != fs::recursive_directory_iterator();
+       it.increment(ec)) {
+    if (!it->is_regular_file()) continue;
+    const std::string ext = absl::AsciiStrToLower(it->path().extension().string());
+    if (ext == ".npz" || ext == ".npy" || ext == ".bvh") paths.push_back(it->path());
+  }
+  if (ec) return absl::InternalError(absl::StrFormat("--sources %s: cannot list it: %s", dir, ec.message()));
+  std::sort(paths.begin(), paths.end());
+  SourceFolder out;
+  for (const fs::path& p : paths) {
+    const std::string name = fs::relative(p, dir).generic_string();
+    auto loaded = motion::LoadMotionFile(p.string());
+    if (!loaded.ok()) {
+      out.skipped.push_back(absl::StrFormat("%s: %s", name, loaded.status().message()));
+      continue;
+    }
+    auto m = loaded->motion.fps == fps ? absl::StatusOr<motion::Motion>(loaded->motion)
+                                       : motion::Resample(loaded->motion, fps);
+    if (!m.ok()) {
+      out.skipped.push_back(absl::StrFormat("%s: %s", name, m.status().message()));
+      continue;
+    }
+    if (m->num_frames < fps) {
+      out.skipped.push_back(absl::StrFormat("%s: %d frames at %g fps is under one second", name, m->num_frames, fps));
+      continue;
+    }
+    out.clips.push_back({name, "", *std::move(m)});
+  }
+  if (out.clips.empty())
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "--sources %s: no usable motion (.npz, .npy or .bvh) in it%s", dir,
+        out.skipped.empty() ? "" : absl::StrFormat("; skipped %d, e.g. %s", out.skipped.size(), out.skipped[0])));
+  return out;
+}
+
+absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<SourceClip>& clips,
+                                                            const SynthOptions& options) {
+  if (clips.empty()) return absl::InvalidArgumentError("no source clips");
+  if (options.pairs <= 0)
+    return absl::InvalidArgumentError(absl::StrFormat("--pairs must be > 0, got %d", options.pairs));
+  if (options.max_frames < 30) return absl::InvalidArgumentError("max_frames must be at least 30");
+  const motion::Skeleton& skeleton = options.skeleton ? *options.skeleton : motion::Skeleton::Default();
+  const auto& families = AllEditFamilies();
+  const int num_families = static_cast<int>(families.size());
+  std::vector<std::string> splits(clips.size());
+  for (size_t c = 0; c < clips.size(); ++c) splits[c] = clips[c].split.empty() ? SplitOf(clips[c].name, options.seed) : clips[c].split;
+
+  std::vector<Triplet> out(options.pairs);
+  std::vector<absl::Status> errors(options.pairs);
+  std::atomic<int> done{0};
+  std::mutex progress_mu;
+  softdtw::internal::ParallelFor(options.pairs, options.num_threads, [&](int i, int) {
+    Rng rng = Rng::For(options.seed, /*stream=*/10, static_cast<uint64_t>(i));
+    absl::Status last = absl::FailedPreconditionError("no draw");
+    bool made = false;
+    for (int k = 0; k < num_families && !made; ++k) {
+      const int family = (i + k) % num_families;
+      for (int draw = 0; draw < kDrawsPerFamily && !made; ++draw) {
+        const int c = rng.Int(static_cast<int>(clips.size()));
+        const motion::Motion& clip = clips[c].motion;
+        const int longest = std::min(options.max_frames, clip.num_frames);
+        const int shortest = std::min(longest, static_cast<int>(2 * options.fps));
+        const int frames = shortest + rng.Int(longest - shortest + 1);
+        ops::OperatorInput in;
+        in.clip = &clip;
+        in.start = rng.Int(clip.num_frames - frames + 1);
+        in.frames = frames;
+        in.skeleton = &skeleton;
+        in.max_frames = options.max_frames;
+        auto r = ops::ApplyOperator(families[family].name, in, rng);
+        if (!r.ok()) {
+          if (r.status().code() != absl::StatusCode::kFailedPrecondition) {
+            errors[i] = absl::Status(r.status().code(), absl::StrFormat("%s: %s", clips[c].name, r.status().message()));
+            return;
+          }
+          last = r.status();
+          continue;
+        }
+        auto t = MakeLabelledTriplet(r->source, r->target, families[family].timing, skeleton);
+        if (!t.ok()) {
+          errors[i] = t.status();
+          return;
+        }
+        SampleInfo& info = t->info;
+        info.id = absl::StrFormat("src-%06d", i);
+        info.split = splits[c];
+        info.family = families[family].name;
+        info.action = clips[c].name;
+        info.held_out_phrasing = info.split == "test" && rng.Chance(kHeldOutShareOfTest);
+        const Side side = r->side == 0 ? Side::kLeft : Side::kRight;
+        info.instruction = PhraseEdit(family, info.held_out_phrasing, side, r->limb, rng, &info.phrasing);
+        out[i] = *std::move(t);
+        made = true;
+      }
+    }
+    if (!made)
+      errors[i] = absl::FailedPreconditionError(
+          absl::StrFormat("no edit operator applies to any window of these clips (last: %s)", last.message()));
+    if (options.progress) {
+      std::lock_guard<std::mutex> lock(progress_mu);
+      options.progress("motions", ++done, options.pairs);
+    }
+  });
+  for (int i = 0; i < options.pairs; ++i)
+    if (!errors[i].ok()) return absl::Status(errors[i].code(), absl::StrFormat("triplet %d: %s", i, errors[i].message()));
+  if (options.compute_softdtw) {
+    if (absl::Status s = AddSoftDtwTargets(&out, options.softdtw_gamma, options.num_threads, &options.progress); !s.ok())
+      return s;
+  }
+  return out;
+}
+
+}  // namespace motionedit::data

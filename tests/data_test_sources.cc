@@ -1,0 +1,155 @@
+// Triplets from a folder of motions (model/data/sources.h, `data synth
+// --sources`): AMASS .npz at 60 and 120 fps with SMPL-H columns, a features
+// .npy and a BVH, plus files that are not motions.
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "gtest/gtest.h"
+#include "model/data/actions.h"
+#include "model/data/dataset.h"
+#include "model/data/edits.h"
+#include "model/data/sources.h"
+#include "model/motion/features.h"
+#include "model/motion/motion_file.h"
+#include "model/motion/npz.h"
+#include "test_util.h"
+
+namespace motionedit::data {
+namespace {
+
+using motion::Motion;
+using motion::NpyArray;
+using motion::NpzMember;
+using motion::Skeleton;
+
+Motion Generate(Action action, uint64_t seed, double fps) {
+  Rng rng(seed);
+  ActionParams p = RandomParams(action, rng);
+  if (action == Action::kWalk) p.cycles = 8;
+  auto m = Synthesize(p, Style::Random(rng), Skeleton::Default(), fps);
+  EXPECT_TRUE(m.ok()) << m.status();
+  return *m;
+}
+
+// An AMASS SMPL-H file: 156 pose columns (hands zero), as AMASS ships them.
+void WriteSmplH(const std::string& path, const Motion& m) {
+  NpyArray poses, trans;
+  poses.shape = {m.num_frames, 156};
+  poses.data.assign(static_cast<size_t>(m.num_frames) * 156, 0.0);
+  for (int f = 0; f < m.num_frames; ++f)
+    std::copy_n(&m.poses[static_cast<size_t>(f) * 66], 66, &poses.data[static_cast<size_t>(f) * 156]);
+  trans.shape = {m.num_frames, 3};
+  trans.data = m.trans;
+  ASSERT_TRUE(motion::WriteNpz(path, {NpzMember("poses", poses), NpzMember("trans", trans),
+                                      NpzMember("mocap_framerate", NpyArray::Scalar(m.fps))})
+                  .ok());
+}
+
+std::string MakeFolder() {
+  const std::string dir = testing::MakeTempDir("sources");
+  std::filesystem::create_directories(dir + "/subject1");
+  WriteSmplH(dir + "/subject1/walk_120.npz", Generate(Action::kWalk, 1, 120));
+  WriteSmplH(dir + "/subject1/squat_60.npz", Generate(Action::kSquat, 2, 60));
+  WriteSmplH(dir + "/stand_60.npz", Generate(Action::kStand, 3, 60));
+  EXPECT_TRUE(motion::WriteMotionFile(dir + "/wave.bvh", Generate(Action::kWave, 4, 30), Skeleton::Default()).ok());
+  EXPECT_TRUE(motion::WriteMotionFile(dir + "/jog.npy", Generate(Action::kJog, 5, 30), Skeleton::Default()).ok());
+  // AMASS keeps body shapes beside the takes: no poses, not a motion.
+  NpyArray betas;
+  betas.shape = {16};
+  betas.data.assign(16, 0.0);
+  EXPECT_TRUE(motion::WriteNpz(dir + "/subject1/shape.npz", {NpzMember("betas", betas)}).ok());
+  std::ofstream(dir + "/notes.txt") << "not a motion";
+  return dir;
+}
+
+TEST(SourcesTest, LoadsEveryFormatAtTheDatasetRateAndSkipsWhatIsNotAMotion) {
+  const std::string dir = MakeFolder();
+  auto folder = LoadSourceFolder(dir, 30);
+  ASSERT_TRUE(folder.ok()) << folder.status();
+  std::set<std::string> names;
+  for (const SourceClip& c : folder->clips) {
+    names.insert(c.name);
+    EXPECT_EQ(c.motion.fps, 30) << c.name;
+  }
+  EXPECT_EQ(names, (std::set<std::string>{"jog.npy", "stand_60.npz", "subject1/squat_60.npz",
+                                          "subject1/walk_120.npz", "wave.bvh"}));
+  ASSERT_EQ(folder->skipped.size(), 1u);
+  EXPECT_NE(folder->skipped[0].find("subject1/shape.npz"), std::string::npos) << folder->skipped[0];
+  auto missing = LoadSourceFolder(dir + "/nope", 30);
+  EXPECT_EQ(missing.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_NE(missing.status().message().find("nope"), std::string::npos);
+  const std::string empty = testing::MakeTempDir("sources-empty");
+  auto none = LoadSourceFolder(empty, 30);
+  EXPECT_EQ(none.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(none.status().message().find("no usable motion"), std::string::npos);
+}
+
+TEST(SourcesTest, TripletsCoverTheFamiliesWithSplitsPerClip) {
+  auto folder = LoadSourceFolder(MakeFolder(), 30);
+  ASSERT_TRUE(folder.ok()) << folder.status();
+  SynthOptions opt;
+  opt.pairs = 57;  // three per family
+  opt.seed = 3;
+  opt.num_threads = 2;
+  opt.compute_softdtw = false;
+  auto triplets = GenerateSourceTriplets(folder->clips, opt);
+  ASSERT_TRUE(triplets.ok()) << triplets.status();
+  ASSERT_EQ(triplets->size(), 57u);
+  std::map<std::string, std::string> split_of_clip;
+  std::set<std::string> families;
+  for (const Triplet& t : *triplets) {
+    EXPECT_TRUE(t.has_labels);
+    EXPECT_FALSE(t.info.instruction.empty());
+    EXPECT_LE(t.source.num_frames, opt.max_frames);
+    EXPECT_LE(t.target.num_frames, opt.max_frames);
+    families.insert(t.info.family);
+    auto [it, inserted] = split_of_clip.emplace(t.info.action, t.info.split);
+    EXPECT_EQ(it->second, t.info.split) << "clip " << t.info.action << " is in two splits";
+    auto family = EditFamilyIndex(t.info.family);
+    ASSERT_TRUE(family.ok());
+    const auto& list = t.info.held_out_phrasing ? AllEditFamilies()[*family].held_out_phrasings
+                                                : AllEditFamilies()[*family].phrasings;
+    EXPECT_LT(t.info.phrasing, static_cast<int>(list.size()));
+    if (t.info.held_out_phrasing) EXPECT_EQ(t.info.split, "test");
+  }
+  // These five clips hold no kick: every other family is made from them.
+  EXPECT_GE(families.size(), 15u);
+  // The same seed gives the same triplets, whatever the thread count.
+  opt.num_threads = 1;
+  auto again = GenerateSourceTriplets(folder->clips, opt);
+  ASSERT_TRUE(again.ok());
+  for (size_t i = 0; i < triplets->size(); ++i) {
+    EXPECT_EQ((*again)[i].info.instruction, (*triplets)[i].info.instruction);
+    EXPECT_EQ((*again)[i].target.data, (*triplets)[i].target.data);
+  }
+}
+
+TEST(SourcesTest, DataSynthSourcesWritesADataset) {
+  const std::string dir = MakeFolder();
+  const std::string out = testing::MakeTempDir("sources-out") + "/ds";
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(testing::BinaryPath("motionedit-train") + " data synth --sources " + dir + " --out " +
+                                    out + " --pairs 19 --seed 2 --progress=false",
+                                &log),
+            0)
+      << log;
+  EXPECT_NE(log.find("5 clips"), std::string::npos) << log;
+  EXPECT_NE(log.find("skipped subject1/shape.npz"), std::string::npos) << log;
+  auto ds = Dataset::Load(out);
+  ASSERT_TRUE(ds.ok()) << ds.status();
+  EXPECT_EQ(ds->size(), 19u);
+  EXPECT_EQ(ds->meta().origin, "sources");
+  EXPECT_TRUE(ds->has_softdtw());
+  // The generator's variety flags do not apply to a folder: said, not ignored.
+  ASSERT_EQ(testing::RunCommand(testing::BinaryPath("motionedit-train") + " data synth --sources " + dir + " --out " +
+                                    out + "2 --pairs 4 --pose_variety 0.5",
+                                &log),
+            2)
+      << log;
+  EXPECT_NE(log.find("--pose_variety"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace motionedit::data
