@@ -153,22 +153,6 @@ def squat():
     return poses, trans, None
 
 
-# The probes (docs/evaluation.md): what each edit should do to a measure.
-CHECKS = [
-    {"file": "walk.npz", "instruction": "raise your left arm higher", "measure": "left_wrist_height",
-     "direction": "+", "min_change": 0.03},
-    {"file": "walk.npz", "instruction": "take bigger steps", "measure": "path_length", "direction": "+",
-     "min_change": 0.2},
-    {"file": "walk.npz", "instruction": "turn left", "measure": "heading_change", "direction": "+",
-     "min_change": 15},
-    {"file": "squat.npz", "instruction": "squat deeper", "measure": "pelvis_min_height", "direction": "-",
-     "min_change": 0.03},
-    {"file": "squat.npz", "instruction": "do a shallower squat", "measure": "pelvis_min_height",
-     "direction": "+", "min_change": 0.03},
-    {"file": "squat.npz", "instruction": "keep your arms still", "measure": "arm_motion", "direction": "-",
-     "min_change": 0.01},
-]
-
 SAMPLES = [
     ("walk", walk, ["walk faster", "take bigger steps", "raise your left arm higher", "turn left"]),
     ("squat", squat, ["squat deeper", "do a shallower squat", "do it slower", "keep your arms still"]),
@@ -186,9 +170,9 @@ def main():
                  mocap_framerate=np.array(FPS), betas=np.zeros(16), gender=np.array("neutral"))
         index.append({"file": name + ".npz", "frames": int(poses.shape[0]), "fps": FPS,
                       "written_by": "scripts/make_samples.py (hand-written joint angles)",
-                      "instructions": instructions})
+                      "instructions": instructions, "probed_in": "assets/probes/cases.json"})
     with open(os.path.join(out, "samples.json"), "w") as f:
-        json.dump({"samples": index, "checks": CHECKS}, f, indent=2)
+        json.dump({"samples": index}, f, indent=2)
         f.write("\n")
 
 

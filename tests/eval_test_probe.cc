@@ -1,7 +1,9 @@
-// Probes (model/eval/probe.h): each measure on motions with a known answer,
-// the samples' checks, and a probe run through the engine with a tiny model.
+// Probes (model/eval/probe.h, probe_judge.h): the judge on edits with a known
+// answer (the edit operators' targets, and edits that ignore the
+// instruction), the probe set's cases, and probe runs through the engine.
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -9,11 +11,13 @@
 #include "gtest/gtest.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "model/data/actions.h"
+#include "model/data/ops/edit_operator.h"
 #include "model/eval/probe.h"
 #include "model/motion/features.h"
 #include "model/motion/motion_file.h"
+#include "model/motion/npz.h"
 #include "model/motion/resample.h"
-#include "model/motion/rotation.h"
 #include "model/nn/checkpoint.h"
 #include "tests/test_util.h"
 #include "tests/tiny_checkpoint.h"
@@ -22,160 +26,235 @@ namespace motionedit::eval {
 namespace {
 
 using ::testing::HasSubstr;
-constexpr double kDeg = M_PI / 180.0;
+using I = ProbeIntent;
 
-// Standing upright (root Rx(+90°)) turned by `heading(f)` degrees, at `z(f)`.
-template <typename H, typename Z>
-motion::Motion Standing(int frames, H heading, Z z) {
-  motion::Motion m = motion::Motion::Zeros(frames, 30.0);
-  for (int f = 0; f < frames; ++f) {
-    const motion::Mat3 r = motion::RotZ(heading(f) * kDeg) * motion::RotX(90 * kDeg);
-    m.SetRotation(f, 0, motion::MatrixToAxisAngle(r));
-    m.SetTranslation(f, {0.1 * f, 0, z(f)});
-  }
-  return m;
+const std::string kProbes = std::string(MOTIONEDIT_SOURCE_DIR) + "/assets/probes";
+
+motion::Motion Generate(data::Action action, uint64_t seed, void (*tweak)(data::ActionParams&) = nullptr) {
+  data::Rng rng(seed);
+  data::ActionParams p = data::RandomParams(action, rng);
+  if (tweak) tweak(p);
+  auto m = data::Synthesize(p, data::Style::Random(rng), motion::Skeleton::Default(), 30);
+  EXPECT_TRUE(m.ok()) << m.status();
+  return *m;
 }
 
-double M(const std::string& measure, const motion::Motion& m) {
-  auto v = Measure(measure, m);
-  EXPECT_TRUE(v.ok()) << measure << ": " << v.status();
-  return v.ok() ? *v : NAN;
+data::ops::OperatorResult Operate(const std::string& family, const motion::Motion& clip, uint64_t seed) {
+  data::ops::OperatorInput in;
+  in.clip = &clip;
+  data::Rng rng(seed);
+  auto r = data::ops::ApplyOperator(family, in, rng);
+  EXPECT_TRUE(r.ok()) << family << ": " << r.status();
+  return *r;
 }
 
-TEST(ProbeMeasureTest, KnownAnswers) {
-  auto flat = [](int) { return 0.0; };
-  auto one = [](int) { return 1.0; };
-  const motion::Motion still = Standing(10, flat, one);
-  EXPECT_NEAR(M("path_length", still), 0.9, 1e-9);  // 9 steps of 10 cm
-  EXPECT_NEAR(M("heading_change", still), 0.0, 1e-6);
-  EXPECT_NEAR(M("arm_motion", still), 0.0, 1e-9);   // the pose never changes relative to the pelvis
-  // Turning 10° a frame: 90° over 10 frames, 290° over 30 (unwrapped past 180°).
-  EXPECT_NEAR(M("heading_change", Standing(10, [](int f) { return 10.0 * f; }, one)), 90.0, 1e-6);
-  EXPECT_NEAR(M("heading_change", Standing(30, [](int f) { return 10.0 * f; }, one)), 290.0, 1e-6);
-  EXPECT_NEAR(M("heading_change", Standing(10, [](int f) { return -5.0 * f; }, one)), -45.0, 1e-6);
-  // Heights: the T-pose's wrists sit at shoulder height above the pelvis,
-  // whatever the root's height; the lowest pelvis follows the translation.
-  const double lw = M("left_wrist_height", still), rw = M("right_wrist_height", still);
-  EXPECT_GT(lw, 0.2);
-  EXPECT_NEAR(lw, rw, 1e-6);  // the default skeleton is symmetric
-  const motion::Motion dip = Standing(3, flat, [](int f) { return f == 1 ? 0.8 : 1.0; });
-  EXPECT_NEAR(M("left_wrist_height", dip), lw, 1e-9);
-  EXPECT_NEAR(M("pelvis_min_height", dip) - M("pelvis_min_height", Standing(3, flat, one)), -0.2, 1e-9);
-  // Lowering the left arm (shoulder about the body's forward axis) lowers the left wrist alone.
-  motion::Motion lowered = still;
-  for (int f = 0; f < lowered.num_frames; ++f) lowered.SetRotation(f, 16, {0, 0, -60 * kDeg});
-  motion::Motion raised = still;
-  for (int f = 0; f < raised.num_frames; ++f) raised.SetRotation(f, 16, {0, 0, 60 * kDeg});
-  EXPECT_NE(M("left_wrist_height", lowered), M("left_wrist_height", raised));
-  EXPECT_LT(std::min(M("left_wrist_height", lowered), M("left_wrist_height", raised)), lw - 0.1);
-  EXPECT_NEAR(M("right_wrist_height", lowered), rw, 1e-9);
-  // An arm that swings moves; one that is held does not.
-  motion::Motion swing = still;
-  for (int f = 0; f < swing.num_frames; ++f) swing.SetRotation(f, 16, {0, 0, (f % 2 ? 30 : -30) * kDeg});
-  EXPECT_GT(M("arm_motion", swing), 0.05);
-  EXPECT_THAT(std::string(Measure("elbow_flair", still).status().message()), HasSubstr("'elbow_flair'"));
+bool Passes(I intent, int side, const motion::Motion& s, const motion::Motion& e) {
+  auto j = JudgeEdit(intent, side, s, e);
+  EXPECT_TRUE(j.ok()) << j.status();
+  return j.ok() && j->pass;
 }
 
-TEST(ProbeChecksTest, TheSamplesCarryValidChecks) {
-  auto checks = LoadProbeChecks(std::string(MOTIONEDIT_SOURCE_DIR) + "/assets/samples");
-  ASSERT_TRUE(checks.ok()) << checks.status();
-  EXPECT_GE(checks->size(), 6u);
-  for (const ProbeCheck& c : *checks) {
-    EXPECT_TRUE(std::ifstream(std::string(MOTIONEDIT_SOURCE_DIR) + "/assets/samples/" + c.file).good()) << c.file;
-    EXPECT_FALSE(c.instruction.empty());
-  }
-  const std::string dir = testing::MakeTempDir("probe-checks");
-  auto write = [&](const std::string& text) {
-    std::ofstream(dir + "/samples.json") << text;
-    return std::string(LoadProbeChecks(dir).status().message());
+// An edit made as asked passes its check; the contrasting check and an edit
+// that changed nothing do not.
+TEST(ProbeJudgeTest, EditsAsAskedPassAndContrastsAndNoChangeFail) {
+  struct Case {
+    const char* family;
+    data::Action action;
+    I intent, contrast;
   };
-  EXPECT_THAT(write("{}"), HasSubstr("no \"checks\""));
-  EXPECT_THAT(write(R"({"checks": [{"file": "a.npz", "instruction": "x", "measure": "nope", "direction": "+", "min_change": 1}]})"),
-              HasSubstr("check 0: unknown measure 'nope'"));
-  EXPECT_THAT(write(R"({"checks": [{"file": "a.npz", "instruction": "x", "measure": "path_length", "direction": "up", "min_change": 1}]})"),
-              HasSubstr("direction"));
-  EXPECT_THAT(write(R"({"checks": [{"file": "a.npz"}]})"), HasSubstr("samples.json"));
-  EXPECT_THAT(std::string(LoadProbeChecks(dir + "/missing").status().message()), HasSubstr("cannot read"));
+  const Case cases[] = {
+      {"faster", data::Action::kWalk, I::kFaster, I::kSlower},
+      {"slower", data::Action::kWalk, I::kSlower, I::kFaster},
+      {"bigger_steps", data::Action::kWalk, I::kBiggerSteps, I::kSmallerSteps},
+      {"smaller_steps", data::Action::kWalk, I::kSmallerSteps, I::kBiggerSteps},
+      {"turn_left", data::Action::kWalk, I::kTurnLeft, I::kTurnRight},
+      {"turn_right", data::Action::kWalk, I::kTurnRight, I::kTurnLeft},
+      {"squat_deeper", data::Action::kSquat, I::kSquatDeeper, I::kSquatShallower},
+      {"squat_shallower", data::Action::kSquat, I::kSquatShallower, I::kSquatDeeper},
+      {"lean_forward", data::Action::kStand, I::kLeanForward, I::kLeanForward},
+      {"keep_arms_still", data::Action::kWalk, I::kKeepArmsStill, I::kKeepArmsStill},
+  };
+  for (const Case& c : cases) {
+    const motion::Motion clip = Generate(c.action, 21, [](data::ActionParams& p) {
+      p.turn = 0;
+      if (p.action == data::Action::kWalk) p.cycles = 6;
+      if (p.action == data::Action::kSquat) p.squat_depth = 1.3;
+    });
+    const auto r = Operate(c.family, clip, 2);
+    EXPECT_TRUE(Passes(c.intent, -1, r.source, r.target)) << c.family << ": "
+                                                          << JudgeEdit(c.intent, -1, r.source, r.target)->detail;
+    if (c.contrast != c.intent) EXPECT_FALSE(Passes(c.contrast, -1, r.source, r.target)) << c.family;
+    EXPECT_FALSE(Passes(c.intent, -1, r.source, r.source)) << c.family << " passed with no change";
+  }
+  const motion::Motion stand = Generate(data::Action::kStand, 3);
+  const auto raise = Operate("raise_arm", stand, 1);
+  EXPECT_TRUE(Passes(I::kRaiseArm, raise.side, raise.source, raise.target))
+      << JudgeEdit(I::kRaiseArm, raise.side, raise.source, raise.target)->detail;
+  EXPECT_FALSE(Passes(I::kRaiseArm, 1 - raise.side, raise.source, raise.target));
+  EXPECT_FALSE(Passes(I::kLowerArm, raise.side, raise.source, raise.target));
+  EXPECT_FALSE(Passes(I::kRaiseArm, raise.side, raise.source, raise.source));
+  // Lowered back down: the lowering passes.
+  EXPECT_TRUE(Passes(I::kLowerArm, raise.side, raise.target, raise.source));
 }
 
-TEST(ProbeRunTest, EditsEverySampleWithEverySeed) {
-  const std::string samples = std::string(MOTIONEDIT_SOURCE_DIR) + "/assets/samples";
+TEST(ProbeJudgeTest, AnEditThatStopsAWalkFailsWhatItDidNotAskFor) {
+  const motion::Motion walk = Generate(data::Action::kWalk, 5, [](data::ActionParams& p) { p.cycles = 6; p.turn = 0; });
+  auto raised = Operate("raise_arm", walk, 3);
+  ASSERT_TRUE(Passes(I::kRaiseArm, raised.side, raised.source, raised.target));
+  // The same arm raise with the walk stopped (the pelvis held at its start).
+  motion::Motion stopped = raised.target;
+  for (int f = 0; f < stopped.num_frames; ++f) stopped.SetTranslation(f, raised.target.Translation(0));
+  auto j = JudgeEdit(I::kRaiseArm, raised.side, raised.source, stopped);
+  ASSERT_TRUE(j.ok());
+  EXPECT_FALSE(j->pass);
+  EXPECT_THAT(j->detail, HasSubstr("travel x0.00 (0.80-1.25) FAIL"));
+  // A turn nobody asked for fails too.
+  auto turned = Operate("turn_left", walk, 3);
+  auto k = JudgeEdit(I::kKeepArmsStill, -1, turned.source, turned.target);
+  ASSERT_TRUE(k.ok());
+  EXPECT_THAT(k->detail, HasSubstr("heading"));
+  EXPECT_FALSE(k->pass);
+}
+
+TEST(ProbeJudgeTest, IntentsParseAndContrast) {
+  EXPECT_EQ(*ParseProbeIntent("squat_deeper"), I::kSquatDeeper);
+  EXPECT_THAT(std::string(ParseProbeIntent("moonwalk").status().message()), HasSubstr("'moonwalk'"));
+  EXPECT_TRUE(Contrasts(I::kRaiseArm, 0, I::kRaiseArm, 1));
+  EXPECT_TRUE(Contrasts(I::kRaiseArm, 0, I::kLowerArm, 0));
+  EXPECT_FALSE(Contrasts(I::kRaiseArm, 0, I::kLowerArm, 1));
+  EXPECT_TRUE(Contrasts(I::kSlower, -1, I::kFaster, -1));
+  EXPECT_FALSE(Contrasts(I::kFaster, -1, I::kTurnLeft, -1));
+  EXPECT_FALSE(JudgeEdit(I::kRaiseArm, -1, Generate(data::Action::kStand, 1), Generate(data::Action::kStand, 1)).ok());
+}
+
+TEST(ProbeCasesTest, WordingsAreClassedAgainstTheTrainingPhrasings) {
+  EXPECT_TRUE(IsTrainingWording("raise your left arm higher"));
+  EXPECT_TRUE(IsTrainingWording("  Raise your LEFT arm higher. "));
+  EXPECT_TRUE(IsTrainingWording("walk with a longer stride"));
+  EXPECT_FALSE(IsTrainingWording("elevate your left arm"));  // a held-out phrasing
+  EXPECT_FALSE(IsTrainingWording("get that left hand up above your head"));
+}
+
+TEST(ProbeCasesTest, TheProbeSetIsLargeVariedAndHalfInNewWording) {
+  auto cases = LoadProbeCases(kProbes);
+  ASSERT_TRUE(cases.ok()) << cases.status();
+  EXPECT_GE(cases->size(), 40u);
+  int novel = 0;
+  std::set<std::string> files;
+  for (const ProbeCase& c : *cases) {
+    novel += c.novel_wording;
+    files.insert(c.file);
+  }
+  EXPECT_GE(2 * novel, static_cast<int>(cases->size())) << novel << " of " << cases->size() << " in new wording";
+  std::set<double> rates;
+  for (const std::string& f : files) {
+    auto m = motion::ReadMotionFile(kProbes + "/" + f);
+    ASSERT_TRUE(m.ok()) << f << ": " << m.status();
+    EXPECT_LE(m->num_frames / m->fps, 10.0) << f;  // the server's longest source
+    rates.insert(m->fps);
+  }
+  EXPECT_GE(files.size(), 8u);
+  EXPECT_TRUE(rates.count(60) && rates.count(120));
+}
+
+TEST(ProbeCasesTest, BadCaseFilesNameTheProblem) {
+  const std::string dir = testing::MakeTempDir("probe-cases");
+  auto write = [&](const std::string& text) {
+    std::ofstream(dir + "/cases.json") << text;
+    return std::string(LoadProbeCases(dir).status().message());
+  };
+  EXPECT_THAT(write("{}"), HasSubstr("no \"cases\""));
+  EXPECT_THAT(write(R"({"cases": [{"file": "a.npz", "instruction": "x", "intent": "nope"}]})"),
+              HasSubstr("case 0: unknown probe intent 'nope'"));
+  EXPECT_THAT(write(R"({"cases": [{"file": "a.npz", "instruction": "x", "intent": "raise_arm"}]})"),
+              HasSubstr("case 0: intent raise_arm needs a side"));
+  EXPECT_THAT(write(R"({"cases": [{"file": "a.npz", "instruction": "x", "intent": "faster", "side": "up"}]})"),
+              HasSubstr("side must be"));
+  EXPECT_THAT(write(R"({"cases": [{"file": "a.npz"}]})"), HasSubstr("\"instruction\" must be a string"));
+  EXPECT_THAT(write("[1,"), HasSubstr("cases.json"));
+  EXPECT_THAT(std::string(LoadProbeCases(dir + "/missing").status().message()), HasSubstr("cannot read"));
+}
+
+// A small probe folder: a walk with contrasting cases.
+std::string WriteProbeFolder(const std::string& root) {
+  const std::string dir = root + "/probes";
+  std::filesystem::create_directories(dir);
+  const motion::Motion walk = Generate(data::Action::kWalk, 9, [](data::ActionParams& p) { p.cycles = 4; });
+  EXPECT_TRUE(motion::WriteMotionFile(dir + "/walk.npz", *motion::Resample(walk, 60), motion::Skeleton::Default()).ok());
+  std::ofstream(dir + "/cases.json") << R"({"cases": [
+    {"file": "walk.npz", "instruction": "speed it up", "intent": "faster"},
+    {"file": "walk.npz", "instruction": "slow it right down", "intent": "slower"},
+    {"file": "walk.npz", "instruction": "raise your left arm higher", "intent": "raise_arm", "side": "left"},
+    {"file": "walk.npz", "instruction": "right hand up high", "intent": "raise_arm", "side": "right"}]})";
+  return dir;
+}
+
+TEST(ProbeRunTest, JudgesEverySeedAndChecksTheContrasts) {
   const std::string root = testing::MakeTempDir("probe-run");
+  const std::string probes = WriteProbeFolder(root);
   const std::string model = testing::WriteTinyCheckpoint(root + "/ck", 128);
   ProbeOptions o;
   o.sampling.sampler = "ddim";
   o.sampling.steps = 2;
   o.seeds = 2;
   o.motions_dir = root + "/motions";
-  auto r = RunProbes(model, samples, o);
+  auto r = RunProbes(model, probes, o);
   ASSERT_TRUE(r.ok()) << r.status();
-  auto checks = LoadProbeChecks(samples);
-  ASSERT_EQ(r->size(), checks->size());
-  for (const ProbeResult& p : *r) {
-    ASSERT_EQ(p.edited.size(), 2u) << p.check.instruction;
-    for (double v : p.edited) EXPECT_TRUE(std::isfinite(v)) << p.check.instruction;
-    EXPECT_GE(p.passed, 0);
-    EXPECT_LE(p.passed, 2);
-    // The source value is the measure of the sample at the model's rate.
-    auto m = motion::ReadMotionFile(samples + "/" + p.check.file);
-    ASSERT_TRUE(m.ok());
-    EXPECT_NEAR(p.source, M(p.check.measure, *motion::Resample(*m, 30.0)), 1e-9);
+  ASSERT_EQ(r->size(), 4u);
+  auto source = motion::Resample(*motion::ReadMotionFile(probes + "/walk.npz"), 30.0);
+  ASSERT_TRUE(source.ok());
+  std::vector<std::vector<motion::Motion>> edits(4);
+  for (size_t i = 0; i < 4; ++i) {
+    const ProbeResult& p = (*r)[i];
+    ASSERT_EQ(p.seeds.size(), 2u);
     int passed = 0;
-    for (double v : p.edited) passed += p.check.direction * (v - p.source) >= p.check.min_change;
-    EXPECT_EQ(p.passed, passed);
-    // motions_dir: each seed's edit, whose measure is the one reported.
     for (int seed = 1; seed <= 2; ++seed) {
-      std::string name = p.check.instruction;
+      std::string name = p.probe.instruction;
       std::replace(name.begin(), name.end(), ' ', '_');
-      const std::string stem = p.check.file.substr(0, p.check.file.rfind('.'));
-      auto edit = motion::ReadMotionFile(absl::StrCat(o.motions_dir, "/", stem, "/", name, "-seed", seed, ".npz"));
+      auto edit = motion::ReadMotionFile(absl::StrCat(o.motions_dir, "/walk/", name, "-seed", seed, ".npz"));
       ASSERT_TRUE(edit.ok()) << edit.status();
-      EXPECT_NEAR(M(p.check.measure, *edit), p.edited[seed - 1], 1e-3) << name;
+      auto j = JudgeEdit(p.probe.intent, p.probe.side, *source, *edit);
+      ASSERT_TRUE(j.ok());
+      EXPECT_NEAR(j->value, p.seeds[seed - 1].value, 2e-2) << name;
+      passed += p.seeds[seed - 1].pass;
+      edits[i].push_back(*edit);
     }
+    EXPECT_EQ(p.passed, passed);
+  }
+  EXPECT_FALSE((*r)[0].probe.novel_wording);  // "speed it up" is a training phrasing
+  EXPECT_TRUE((*r)[1].probe.novel_wording);
+  // Contrasts: faster vs slower, left vs right; never faster vs an arm.
+  for (size_t i = 0; i < 4; ++i) {
+    const size_t k = i ^ 1;  // the contrasting case of each pair
+    int passed = 0;
+    for (const motion::Motion& e : edits[k]) passed += JudgeEdit((*r)[i].probe.intent, (*r)[i].probe.side, *source, e)->pass;
+    EXPECT_EQ((*r)[i].contrast_passed.size(), passed == 2 ? 1u : 0u) << (*r)[i].probe.instruction;
   }
   const std::string md = ProbesToMarkdown(*r, "tiny", "ddim-2");
-  EXPECT_THAT(md, HasSubstr("| walk.npz | raise your left arm higher | left_wrist_height |"));
-  EXPECT_THAT(md, HasSubstr("checks pass."));
-  // Each source's farthest feature, recomputed from the model's statistics.
-  auto ck = nn::LoadCheckpoint(model);
-  ASSERT_TRUE(ck.ok());
-  for (const ProbeResult& p : *r) {
-    auto m = motion::ReadMotionFile(samples + "/" + p.check.file);
-    auto f = motion::EncodeFeatures(*motion::Resample(*m, 30.0), motion::Skeleton::Default());
-    ASSERT_TRUE(f.ok());
-    ASSERT_GE(p.source_deviation.dim, 0);
-    const int d = p.source_deviation.dim, t = p.source_deviation.frame;
-    EXPECT_NEAR(p.source_deviation.z, std::fabs((f->Frame(t)[d] - ck->stats.Mean(t, d)) / ck->stats.Std(t, d)), 1e-6);
-    double largest = 0;
-    for (int i = 0; i < f->num_frames; ++i)
-      for (int k = 0; k < motion::kFeatureDims; ++k)
-        largest = std::max(largest, std::fabs((f->Frame(i)[k] - ck->stats.Mean(i, k)) / ck->stats.Std(i, k)));
-    EXPECT_NEAR(p.source_deviation.z, largest, 1e-6);
-    EXPECT_THAT(md, HasSubstr(absl::StrFormat("%s %.1f (%s, frame %d)", p.check.file, p.source_deviation.z,
-                                              motion::FeatureDimName(d), t)));
-  }
+  EXPECT_THAT(md, HasSubstr("| walk.npz | raise your left arm higher | raise_arm left | training |"));
+  EXPECT_THAT(md, HasSubstr("cases pass"));
+  EXPECT_THAT(md, HasSubstr("new wordings"));
   o.seeds = 0;
-  EXPECT_FALSE(RunProbes(model, samples, o).ok());
+  EXPECT_FALSE(RunProbes(model, probes, o).ok());
 }
 
-TEST(ProbeRunTest, CommandPrintsTheTableAndExitsByTheOutcome) {
-  const std::string samples = std::string(MOTIONEDIT_SOURCE_DIR) + "/assets/samples";
+TEST(ProbeRunTest, CommandPrintsTheTableAndExitsByTheShareThatPasses) {
   const std::string root = testing::MakeTempDir("probe-cmd");
+  const std::string probes = WriteProbeFolder(root);
   const std::string model = testing::WriteTinyCheckpoint(root + "/ck", 128);
   const std::string tool = testing::BinaryPath("motionedit-train");
   std::string out;
-  const int rc = testing::RunCommand(tool + " probe --model " + model + " --samples " + samples +
-                                         " --sampling ddim-2 --seeds 1 --threads 1 --out " + root + "/probe.md",
-                                     &out);
-  // A random model passes some checks by chance: 0 if all pass, 3 if any fails.
-  EXPECT_TRUE(rc == 0 || rc == 3) << rc << out;
-  EXPECT_EQ(rc == 0, out.find("| no |") == std::string::npos) << out;
-  EXPECT_THAT(out, HasSubstr("| squat.npz | squat deeper | pelvis_min_height |"));
+  const std::string base = tool + " probe --model " + model + " --probes " + probes + " --sampling ddim-2 --seeds 1 --threads 1";
+  // A random model passes few cases: any share passes --min_success 0, and not all pass 1.
+  EXPECT_EQ(testing::RunCommand(base + " --min_success 0 --out " + root + "/probe.md", &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("| walk.npz | speed it up | faster |"));
   EXPECT_TRUE(std::ifstream(root + "/probe.md").good());
-  EXPECT_EQ(testing::RunCommand(tool + " probe --samples " + samples, &out), 2) << out;
+  const int rc = testing::RunCommand(base, &out);
+  EXPECT_EQ(rc == 0, out.find("| no |") == std::string::npos) << out;
+  EXPECT_EQ(testing::RunCommand(base + " --min_success 2", &out), 2) << out;
+  EXPECT_EQ(testing::RunCommand(tool + " probe --probes " + probes, &out), 2) << out;
   EXPECT_THAT(out, HasSubstr("--model is required"));
-  EXPECT_EQ(testing::RunCommand(tool + " probe --model " + model + " --sampling ddim-2,ddpm-3", &out), 2) << out;
-  EXPECT_EQ(testing::RunCommand(tool + " probe --model " + root + "/missing --samples " + samples, &out), 1) << out;
+  EXPECT_EQ(testing::RunCommand(tool + " probe --model " + root + "/missing --probes " + probes, &out), 1) << out;
   EXPECT_THAT(out, HasSubstr("missing"));
 }
 

@@ -313,6 +313,14 @@ std::string PhraseEdit(int family, bool use_held_out, Side side, const std::stri
   return Decorate(Fill(list[k], side, word), rng);
 }
 
+std::vector<std::string> TrainingWordings(int family) {
+  std::vector<std::string> out;
+  for (const std::string& tmpl : Table()[family].phrasings)
+    for (Side side : {Side::kLeft, Side::kRight})
+      for (const char* limb : {"arm", "hand", "leg", "foot"}) out.push_back(Fill(tmpl, side, limb));
+  return out;
+}
+
 EditInstance MakeEdit(int family, bool use_held_out, Rng& rng) {
   const EditFamily& fam = Table()[family];
   EditInstance e;

@@ -45,6 +45,10 @@ struct EditInstance {
 std::string PhraseEdit(int family, bool use_held_out, Side side, const std::string& limb, Rng& rng,
                        int* phrasing);
 
+// Every instruction the training phrasings of `family` can give (each
+// template filled with both sides and every limb word), undecorated.
+std::vector<std::string> TrainingWordings(int family);
+
 // Draws an edit of `family` on a random action it applies to. With
 // `use_held_out`, the instruction comes from the held-out phrasings.
 EditInstance MakeEdit(int family, bool use_held_out, Rng& rng);

@@ -1,17 +1,18 @@
 #include "model/eval/probe.h"
 
-#include <cmath>
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <numeric>
 #include <set>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
+#include "model/data/edits.h"
 #include "model/eval/motion_dump.h"
 #include "model/motion/features.h"
-#include "model/motion/kinematics.h"
 #include "model/motion/motion_file.h"
 #include "model/motion/resample.h"
 #include "model/nn/checkpoint.h"
@@ -21,121 +22,82 @@ namespace motionedit::eval {
 namespace {
 
 using json = nlohmann::json;
-constexpr int kPelvis = 0, kLeftWrist = 20, kRightWrist = 21;
 
-double Z(const std::vector<double>& xyz, int frame, int joint) {
-  return xyz[(static_cast<size_t>(frame) * motion::kNumJoints + joint) * 3 + 2];
-}
-
-// RMS distance from its mean of a wrist's position relative to the pelvis.
-double Spread(const std::vector<double>& xyz, int frames, int joint) {
-  std::vector<double> rel(static_cast<size_t>(frames) * 3);
-  double mean[3] = {0, 0, 0};
-  for (int f = 0; f < frames; ++f)
-    for (int k = 0; k < 3; ++k) {
-      const size_t base = static_cast<size_t>(f) * motion::kNumJoints * 3;
-      rel[f * 3 + k] = xyz[base + joint * 3 + k] - xyz[base + kPelvis * 3 + k];
-      mean[k] += rel[f * 3 + k] / frames;
+std::string Normalise(const std::string& s) {
+  std::string out;
+  for (char c : absl::AsciiStrToLower(s)) {
+    if (std::isspace(static_cast<unsigned char>(c))) {
+      if (!out.empty() && out.back() != ' ') out += ' ';
+    } else {
+      out += c;
     }
-  double ss = 0;
-  for (int f = 0; f < frames; ++f)
-    for (int k = 0; k < 3; ++k) ss += (rel[f * 3 + k] - mean[k]) * (rel[f * 3 + k] - mean[k]);
-  return std::sqrt(ss / frames);
+  }
+  while (!out.empty() && (out.back() == ' ' || out.back() == '.' || out.back() == '!' || out.back() == '?'))
+    out.pop_back();
+  return out;
 }
 
 }  // namespace
 
-const std::vector<std::string>& ProbeMeasures() {
-  static const std::vector<std::string> kMeasures = {"left_wrist_height", "right_wrist_height", "pelvis_min_height",
-                                                     "path_length",       "heading_change",     "arm_motion"};
-  return kMeasures;
+bool IsTrainingWording(const std::string& instruction) {
+  static const std::set<std::string>* const kWordings = [] {
+    auto* set = new std::set<std::string>;
+    for (size_t f = 0; f < data::AllEditFamilies().size(); ++f)
+      for (const std::string& w : data::TrainingWordings(static_cast<int>(f))) set->insert(Normalise(w));
+    return set;
+  }();
+  return kWordings->count(Normalise(instruction)) > 0;
 }
 
-absl::StatusOr<double> Measure(const std::string& measure, const motion::Motion& m) {
-  if (m.num_frames < 1) return absl::InvalidArgumentError("measure: the motion has no frames");
-  const int n = m.num_frames;
-  if (measure == "path_length") {
-    if (absl::Status s = motion::ValidateMotion(m); !s.ok()) return s;
-    double len = 0;
-    for (int f = 1; f < n; ++f) {
-      const motion::Vec3 a = m.Translation(f - 1), b = m.Translation(f);
-      len += std::hypot(b.x - a.x, b.y - a.y);
-    }
-    return len;
-  }
-  if (measure == "heading_change") {
-    if (absl::Status s = motion::ValidateMotion(m); !s.ok()) return s;
-    double total = 0, prev = motion::HeadingOf(motion::AxisAngleToMatrix(m.Rotation(0, 0)));
-    for (int f = 1; f < n; ++f) {
-      const double h = motion::HeadingOf(motion::AxisAngleToMatrix(m.Rotation(f, 0)));
-      total += std::remainder(h - prev, 2 * M_PI);
-      prev = h;
-    }
-    return total * 180.0 / M_PI;
-  }
-  auto xyz = motion::ForwardKinematics(motion::Skeleton::Default(), m);
-  if (!xyz.ok()) return xyz.status();
-  if (measure == "left_wrist_height" || measure == "right_wrist_height") {
-    const int j = measure == "left_wrist_height" ? kLeftWrist : kRightWrist;
-    double sum = 0;
-    for (int f = 0; f < n; ++f) sum += Z(*xyz, f, j) - Z(*xyz, f, kPelvis);
-    return sum / n;
-  }
-  if (measure == "pelvis_min_height") {
-    double lo = Z(*xyz, 0, kPelvis);
-    for (int f = 1; f < n; ++f) lo = std::min(lo, Z(*xyz, f, kPelvis));
-    return lo;
-  }
-  if (measure == "arm_motion") return 0.5 * (Spread(*xyz, n, kLeftWrist) + Spread(*xyz, n, kRightWrist));
-  return absl::InvalidArgumentError(absl::StrFormat("unknown probe measure '%s'", measure));
-}
-
-absl::StatusOr<std::vector<ProbeCheck>> LoadProbeChecks(const std::string& samples_dir) {
-  const std::string path = samples_dir + "/samples.json";
+absl::StatusOr<std::vector<ProbeCase>> LoadProbeCases(const std::string& dir) {
+  const std::string path = dir + "/cases.json";
   std::ifstream in(path);
   if (!in) return absl::NotFoundError(absl::StrFormat("cannot read %s", path));
-  std::vector<ProbeCheck> out;
+  std::vector<ProbeCase> out;
   try {
     const json j = json::parse(in);
-    if (!j.contains("checks") || !j["checks"].is_array())
-      return absl::InvalidArgumentError(absl::StrFormat("%s: no \"checks\" array", path));
-    for (size_t i = 0; i < j["checks"].size(); ++i) {
-      const json& c = j["checks"][i];
-      ProbeCheck p;
-      p.file = c.at("file").get<std::string>();
-      p.instruction = c.at("instruction").get<std::string>();
-      p.measure = c.at("measure").get<std::string>();
-      const std::string dir = c.at("direction").get<std::string>();
-      p.min_change = c.at("min_change").get<double>();
-      const auto& ms = ProbeMeasures();
-      if (std::find(ms.begin(), ms.end(), p.measure) == ms.end())
-        return absl::InvalidArgumentError(absl::StrFormat("%s: check %d: unknown measure '%s'", path, i, p.measure));
-      if (dir != "+" && dir != "-")
-        return absl::InvalidArgumentError(absl::StrFormat("%s: check %d: direction must be \"+\" or \"-\"", path, i));
-      if (!(p.min_change >= 0))
-        return absl::InvalidArgumentError(absl::StrFormat("%s: check %d: min_change must be >= 0", path, i));
-      p.direction = dir == "+" ? 1 : -1;
+    if (!j.contains("cases") || !j["cases"].is_array())
+      return absl::InvalidArgumentError(absl::StrFormat("%s: no \"cases\" array", path));
+    for (size_t i = 0; i < j["cases"].size(); ++i) {
+      const json& c = j["cases"][i];
+      auto bad = [&](const std::string& why) {
+        return absl::InvalidArgumentError(absl::StrFormat("%s: case %d: %s", path, i, why));
+      };
+      for (const char* key : {"file", "instruction", "intent"})
+        if (!c.contains(key) || !c[key].is_string()) return bad(absl::StrFormat("\"%s\" must be a string", key));
+      ProbeCase p;
+      p.file = c["file"].get<std::string>();
+      p.instruction = c["instruction"].get<std::string>();
+      if (p.instruction.empty()) return bad("empty instruction");
+      auto intent = ParseProbeIntent(c["intent"].get<std::string>());
+      if (!intent.ok()) return bad(std::string(intent.status().message()));
+      p.intent = *intent;
+      const std::string side = c.value("side", "");
+      if (side == "left") p.side = 0;
+      else if (side == "right") p.side = 1;
+      else if (!side.empty()) return bad(absl::StrFormat("side must be \"left\", \"right\" or \"\", got \"%s\"", side));
+      if (IntentHasSide(p.intent) && p.side < 0) return bad(absl::StrFormat("intent %s needs a side", c["intent"].get<std::string>()));
+      p.novel_wording = !IsTrainingWording(p.instruction);
       out.push_back(p);
     }
   } catch (const json::exception& e) {
     return absl::InvalidArgumentError(absl::StrFormat("%s: %s", path, e.what()));
   }
-  if (out.empty()) return absl::InvalidArgumentError(absl::StrFormat("%s: no checks", path));
+  if (out.empty()) return absl::InvalidArgumentError(absl::StrFormat("%s: no cases", path));
   return out;
 }
 
-absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir, const std::string& samples_dir,
+absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir, const std::string& probe_dir,
                                                    const ProbeOptions& options) {
   if (options.seeds < 1) return absl::InvalidArgumentError("probe: seeds must be >= 1");
-  auto checks = LoadProbeChecks(samples_dir);
-  if (!checks.ok()) return checks.status();
+  auto cases = LoadProbeCases(probe_dir);
+  if (!cases.ok()) return cases.status();
   auto ck = nn::LoadCheckpoint(model_dir);
   if (!ck.ok()) return ck.status();
   const data::FeatureStats stats = ck->stats;
   auto eng = engine::Engine::Create(*std::move(ck), options.engine);
   if (!eng.ok()) return eng.status();
-  std::vector<ProbeResult> results;
-  // Each sample file, read, resampled and encoded once.
+  // Each motion file, read, resampled and encoded once.
   struct Sample {
     motion::Motion at_rate;  // at the model's frame rate
     motion::Features features;
@@ -143,13 +105,10 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
     data::FeatureDeviation deviation;
   };
   std::map<std::string, Sample> samples;
-  std::map<int64_t, size_t> slot_to_result;
-  for (const ProbeCheck& c : *checks) {
-    ProbeResult r;
-    r.check = c;
-    auto it = samples.find(c.file);
-    if (it == samples.end()) {
-      const std::string path = samples_dir + "/" + c.file;
+  std::vector<ProbeResult> results;
+  for (const ProbeCase& c : *cases) {
+    if (samples.find(c.file) == samples.end()) {
+      const std::string path = probe_dir + "/" + c.file;
       auto m = motion::ReadMotionFile(path);
       if (!m.ok()) return absl::Status(m.status().code(), absl::StrFormat("%s: %s", path, m.status().message()));
       auto resampled = motion::Resample(*m, engine::kModelFps);
@@ -158,24 +117,25 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
       if (!f.ok()) return f.status();
       const motion::Placement placement = motion::PlacementOf(*resampled);
       const data::FeatureDeviation deviation = data::LargestDeviation(stats, *f);
-      it = samples.emplace(c.file, Sample{*std::move(resampled), *std::move(f), placement, deviation}).first;
+      samples.emplace(c.file, Sample{*std::move(resampled), *std::move(f), placement, deviation});
     }
-    r.source_deviation = it->second.deviation;
-    auto source = Measure(c.measure, it->second.at_rate);
-    if (!source.ok()) return source.status();
-    r.source = *source;
+    ProbeResult r;
+    r.probe = c;
+    r.source_deviation = samples.at(c.file).deviation;
     results.push_back(r);
   }
-  // One slot per (check, seed), all denoised together.
+  // One slot per (case, seed), all denoised together.
+  std::vector<std::vector<motion::Motion>> edited(results.size(), std::vector<motion::Motion>(options.seeds));
+  std::map<int64_t, size_t> slot_to_edit;
   for (size_t i = 0; i < results.size(); ++i) {
-    results[i].edited.assign(options.seeds, 0);
+    const ProbeCase& c = results[i].probe;
     for (int s = 0; s < options.seeds; ++s) {
       engine::EditRequest req;
-      req.id = absl::StrFormat("%s: %s (seed %d)", results[i].check.file, results[i].check.instruction, s + 1);
-      const Sample& sample = samples.at(results[i].check.file);
+      req.id = absl::StrFormat("%s: %s (seed %d)", c.file, c.instruction, s + 1);
+      const Sample& sample = samples.at(c.file);
       req.source = sample.features;
       req.placement = sample.placement;
-      req.instruction = results[i].check.instruction;
+      req.instruction = c.instruction;
       req.sampler = options.sampling.sampler;
       req.steps = options.sampling.steps;
       req.guidance_text = options.sampling.guidance_text;
@@ -183,55 +143,89 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
       req.seed = static_cast<uint64_t>(s + 1);
       auto slot = (*eng)->Add(req);
       if (!slot.ok()) return absl::Status(slot.status().code(), absl::StrFormat("%s: %s", req.id, slot.status().message()));
-      slot_to_result[*slot] = i * options.seeds + s;
+      slot_to_edit[*slot] = i * options.seeds + s;
     }
   }
   size_t finished = 0;
-  while (finished < slot_to_result.size()) {
+  while (finished < slot_to_edit.size()) {
     for (engine::SlotEvent& ev : (*eng)->Step()) {
       if (!ev.error.ok()) return absl::Status(ev.error.code(), absl::StrFormat("%s: %s", ev.id, ev.error.message()));
       if (!ev.result) continue;
-      const size_t k = slot_to_result.at(ev.slot);
-      ProbeResult& r = results[k / options.seeds];
-      auto v = Measure(r.check.measure, ev.result->motion);
-      if (!v.ok()) return absl::InternalError(absl::StrFormat("%s: %s", ev.id, v.status().message()));
-      r.edited[k % options.seeds] = *v;
+      const size_t k = slot_to_edit.at(ev.slot);
+      const ProbeCase& c = results[k / options.seeds].probe;
+      edited[k / options.seeds][k % options.seeds] = ev.result->motion;
       if (!options.motions_dir.empty()) {
-        const std::string stem = std::filesystem::path(r.check.file).stem().string();
-        const std::string name = absl::StrFormat("%s-seed%d", absl::StrReplaceAll(r.check.instruction, {{" ", "_"}, {"/", "_"}}),
-                                                 k % options.seeds + 1);
+        const std::string stem = std::filesystem::path(c.file).stem().string();
+        const std::string name = absl::StrFormat(
+            "%s-seed%d", absl::StrReplaceAll(c.instruction, {{" ", "_"}, {"/", "_"}}), k % options.seeds + 1);
         if (absl::Status st = DumpMotion(options.motions_dir, stem, name, ev.result->features); !st.ok()) return st;
       }
-      r.passed += r.check.direction * (*v - r.source) >= r.check.min_change;
       ++finished;
+    }
+  }
+  // Each case's own check, then every contrasting case's edits against it.
+  for (size_t i = 0; i < results.size(); ++i) {
+    ProbeResult& r = results[i];
+    const motion::Motion& source = samples.at(r.probe.file).at_rate;
+    for (const motion::Motion& m : edited[i]) {
+      auto j = JudgeEdit(r.probe.intent, r.probe.side, source, m);
+      if (!j.ok()) return absl::Status(j.status().code(), absl::StrFormat("%s: %s", r.probe.file, j.status().message()));
+      r.passed += j->pass;
+      r.seeds.push_back(*std::move(j));
+    }
+    for (size_t k = 0; k < results.size(); ++k) {
+      const ProbeCase& other = results[k].probe;
+      if (k == i || other.file != r.probe.file || !Contrasts(r.probe.intent, r.probe.side, other.intent, other.side))
+        continue;
+      int passed = 0;
+      for (const motion::Motion& m : edited[k]) {
+        auto j = JudgeEdit(r.probe.intent, r.probe.side, source, m);
+        if (!j.ok()) return j.status();
+        passed += j->pass;
+      }
+      if (2 * passed > options.seeds)
+        r.contrast_passed.push_back(absl::StrFormat("\"%s\" (%d/%d)", other.instruction, passed, options.seeds));
     }
   }
   return results;
 }
 
+double ProbeSuccess(const std::vector<ProbeResult>& results) {
+  if (results.empty()) return 0;
+  int ok = 0;
+  for (const ProbeResult& r : results) ok += r.ok();
+  return static_cast<double>(ok) / results.size();
+}
+
 std::string ProbesToMarkdown(const std::vector<ProbeResult>& results, const std::string& model_name,
                              const std::string& sampling) {
-  std::string md = absl::StrFormat("Probes of %s (%s) on assets/samples: the measure on the source, its mean "
-                                   "change after the edit, and the seeds that moved it as expected.\n\n",
-                                   model_name, sampling);
-  md += "| sample | instruction | measure | expected | source | mean change | seeds passed | pass |\n";
-  md += "|---|---|---|---:|---:|---:|---:|---|\n";
-  int ok = 0;
+  std::string md = absl::StrFormat(
+      "Probes of %s (%s): each case's asked-for change and what it must keep (first seed's measures), the seeds "
+      "that passed, and contrasting cases whose edits passed this case's check too.\n\n",
+      model_name, sampling);
+  md += "| motion | instruction | intent | wording | first seed | seeds passed | contrast passed too | pass |\n";
+  md += "|---|---|---|---|---|---:|---|---|\n";
+  int ok = 0, novel = 0, novel_ok = 0;
   for (const ProbeResult& r : results) {
-    const double mean = std::accumulate(r.edited.begin(), r.edited.end(), 0.0) / std::max<size_t>(1, r.edited.size());
-    absl::StrAppendFormat(&md, "| %s | %s | %s | %s%g | %.3f | %+.3f | %d/%d | %s |\n", r.check.file,
-                          r.check.instruction, r.check.measure, r.check.direction > 0 ? "≥ +" : "≤ −",
-                          r.check.min_change, r.source, mean - r.source, r.passed, r.edited.size(),
+    const std::string intent = IntentHasSide(r.probe.intent)
+                                   ? absl::StrFormat("%s %s", ProbeIntentName(r.probe.intent), r.probe.side == 0 ? "left" : "right")
+                                   : ProbeIntentName(r.probe.intent);
+    absl::StrAppendFormat(&md, "| %s | %s | %s | %s | %s | %d/%d | %s | %s |\n", r.probe.file, r.probe.instruction,
+                          intent, r.probe.novel_wording ? "new" : "training", r.seeds.empty() ? "" : r.seeds[0].detail,
+                          r.passed, r.seeds.size(), r.contrast_passed.empty() ? "–" : absl::StrJoin(r.contrast_passed, ", "),
                           r.ok() ? "yes" : "no");
     ok += r.ok();
+    novel += r.probe.novel_wording;
+    novel_ok += r.probe.novel_wording && r.ok();
   }
-  absl::StrAppendFormat(&md, "\n%d of %d checks pass.\n", ok, results.size());
-  // Each sample once: its farthest feature from the training data.
+  absl::StrAppendFormat(&md, "\n%d of %d cases pass (%.1f %%); new wordings %d of %d, training wordings %d of %d.\n", ok,
+                        results.size(), 100.0 * ProbeSuccess(results), novel_ok, novel, ok - novel_ok,
+                        results.size() - novel);
   std::string deviations;
   std::set<std::string> seen;
   for (const ProbeResult& r : results) {
-    if (!seen.insert(r.check.file).second || r.source_deviation.dim < 0) continue;
-    absl::StrAppendFormat(&deviations, "%s%s %.1f (%s, frame %d)", deviations.empty() ? "" : "; ", r.check.file,
+    if (!seen.insert(r.probe.file).second || r.source_deviation.dim < 0) continue;
+    absl::StrAppendFormat(&deviations, "%s%s %.1f (%s, frame %d)", deviations.empty() ? "" : "; ", r.probe.file,
                           r.source_deviation.z, motion::FeatureDimName(r.source_deviation.dim),
                           r.source_deviation.frame);
   }

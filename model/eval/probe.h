@@ -1,9 +1,11 @@
-// Edit-effect probes on motions the generator did not make (assets/samples,
-// docs/evaluation.md "Probes"): each check names a sample file, an
-// instruction, a measure of the motion (e.g. the left wrist's height above
-// the pelvis) and the direction the edit should move it by at least a
-// minimum. The model edits the sample with several seeds; a check passes when
-// a majority of them move the measure that way by that much.
+// User-grade probes (docs/evaluation.md "Probes"): motions the generator did
+// not make (assets/probes, written by someone who had not read it), each with
+// instructions a person would type and what they ask for (an intent and a
+// side). The model edits each case with several seeds; probe_judge.h decides
+// whether a user would call each edit done. A case passes when a majority of
+// its seeds pass and no contrasting case on the same motion (left vs right,
+// raise vs lower, faster vs slower, ...) passes its check by a majority too —
+// an edit that ignores the instruction cannot pass both.
 //
 // Plain value types and free functions; RunProbes owns its engine and is
 // thread-compatible (call it from one thread).
@@ -17,57 +19,54 @@
 #include "model/data/stats.h"
 #include "model/engine/engine.h"
 #include "model/eval/evaluate.h"
+#include "model/eval/probe_judge.h"
 #include "model/motion/motion.h"
 
 namespace motionedit::eval {
 
-struct ProbeCheck {
-  std::string file;         // sample file, relative to the samples folder
+struct ProbeCase {
+  std::string file;  // motion file, relative to the probe folder
   std::string instruction;
-  std::string measure;      // one of ProbeMeasures()
-  int direction = 1;        // +1: the edit should raise the measure, -1: lower it
-  double min_change = 0;    // in the measure's unit
+  ProbeIntent intent = ProbeIntent::kRaiseArm;
+  int side = -1;  // 0 left, 1 right, -1 none
+  // No training phrasing of any family, filled in any way, reads like it.
+  bool novel_wording = false;
 };
 
-// The measures, computed by forward kinematics on the default skeleton
-// (world z-up, metres; degrees for headings):
-//   left_wrist_height, right_wrist_height  mean height above the pelvis
-//   pelvis_min_height                      lowest pelvis height
-//   path_length                            ground distance the pelvis travels
-//   heading_change                         last heading minus first, unwrapped, CCW positive
-//   arm_motion                             mean over both wrists of the spread (RMS
-//                                          distance from their mean) of the
-//                                          wrist's position relative to the pelvis
-const std::vector<std::string>& ProbeMeasures();
-absl::StatusOr<double> Measure(const std::string& measure, const motion::Motion& motion);
+// Whether `instruction` is, up to case, spacing and end punctuation, one of
+// the training phrasings of an edit family (edits.h) filled with a side and a
+// limb.
+bool IsTrainingWording(const std::string& instruction);
 
-// Reads the "checks" of SAMPLES/samples.json: [{"file", "instruction",
-// "measure", "direction": "+"|"-", "min_change"}, ...]. Errors name the entry.
-absl::StatusOr<std::vector<ProbeCheck>> LoadProbeChecks(const std::string& samples_dir);
+// Reads DIR/cases.json: {"cases": [{"file", "instruction", "intent",
+// "side": "left"|"right"|""}, ...]}. Errors name the entry and the field.
+absl::StatusOr<std::vector<ProbeCase>> LoadProbeCases(const std::string& dir);
 
 struct ProbeOptions {
   Sampling sampling;        // dpmpp2m-20 with the model's guidance by default
-  int seeds = 3;            // edits per check (seeds 1..seeds)
+  int seeds = 3;            // edits per case (seeds 1..seeds)
   engine::EngineOptions engine;
-  // Non-empty: write every edit there as SAMPLE/INSTRUCTION-seedK.npz
+  // Non-empty: write every edit there as FILE-STEM/INSTRUCTION-seedK.npz
   // (spaces in the instruction made '_'; motion_dump.h).
   std::string motions_dir;
 };
 
 struct ProbeResult {
-  ProbeCheck check;
-  double source = 0;                // the measure on the source (at the model's frame rate)
-  std::vector<double> edited;       // per seed
-  int passed = 0;                   // seeds that moved the measure enough
-  // How far the sample lies outside the model's training features (its
-  // statistics): far out (tens of std) is where edits stop following the
-  // instruction (docs/evaluation.md "Probes").
+  ProbeCase probe;
+  std::vector<Judgement> seeds;     // the case's own check, per seed
+  int passed = 0;                   // seeds that passed it
+  // Contrasting cases whose edits passed this case's check ("instruction (2/3)").
+  std::vector<std::string> contrast_passed;
+  // How far the source lies outside the model's training features.
   data::FeatureDeviation source_deviation;
-  bool ok() const { return 2 * passed > static_cast<int>(edited.size()); }
+  bool own_ok() const { return 2 * passed > static_cast<int>(seeds.size()); }
+  bool ok() const { return own_ok() && contrast_passed.empty(); }
 };
 
-absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir, const std::string& samples_dir,
+absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir, const std::string& probe_dir,
                                                    const ProbeOptions& options);
+// Share of cases that pass, in [0, 1].
+double ProbeSuccess(const std::vector<ProbeResult>& results);
 std::string ProbesToMarkdown(const std::vector<ProbeResult>& results, const std::string& model_name,
                              const std::string& sampling);
 

@@ -18,16 +18,17 @@ ABSL_DECLARE_FLAG(int, threads);
 ABSL_DECLARE_FLAG(bool, anchor_to_floor);  // eval_command.cc
 ABSL_DECLARE_FLAG(std::string, motions);   // eval_command.cc
 
-ABSL_FLAG(std::string, samples, "assets/samples", "probe: the samples folder with samples.json");
-ABSL_FLAG(int, seeds, 3, "probe: edits per check");
+ABSL_FLAG(std::string, probes, "assets/probes", "probe: the probe folder with cases.json and its motions");
+ABSL_FLAG(int, seeds, 3, "probe: edits per case");
+ABSL_FLAG(double, min_success, 1.0, "probe: exit 3 when fewer than this share of the cases pass (0..1)");
 
 namespace motionedit::tools {
 
 const char kProbeUsage[] =
-    "  probe --model DIR [--samples DIR] [--sampling dpmpp2m-20] [--seeds 3] [--out FILE.md]\n"
-    "        [--motions DIR] [--anchor_to_floor=false]\n"
-    "      edit the hand-written samples and check each edit moves its measure the expected way\n"
-    "      (exit 0 all pass, 3 some fail)\n";
+    "  probe --model DIR [--probes assets/probes] [--sampling dpmpp2m-20] [--seeds 3] [--out FILE.md]\n"
+    "        [--min_success 1] [--motions DIR] [--anchor_to_floor=false]\n"
+    "      edit the probe motions and judge each edit as a user would (docs/evaluation.md)\n"
+    "      (exit 0 when at least --min_success of the cases pass, 3 otherwise)\n";
 
 int RunProbeCommand(const std::vector<std::string>& args) {
   auto fail = [](int code, const std::string& m) {
@@ -37,7 +38,9 @@ int RunProbeCommand(const std::vector<std::string>& args) {
   if (!args.empty()) return fail(2, "unexpected argument '" + args[0] + "'");
   const std::string model = absl::GetFlag(FLAGS_model);
   if (model.empty()) return fail(2, "--model is required");
-  const std::string samples = absl::GetFlag(FLAGS_samples);
+  const std::string probes = absl::GetFlag(FLAGS_probes);
+  const double min_success = absl::GetFlag(FLAGS_min_success);
+  if (!(min_success >= 0 && min_success <= 1)) return fail(2, "--min_success must be between 0 and 1");
   eval::ProbeOptions options;
   auto sampling = eval::ParseSamplings(absl::GetFlag(FLAGS_sampling));
   if (!sampling.ok()) return fail(2, std::string(sampling.status().message()));
@@ -49,7 +52,7 @@ int RunProbeCommand(const std::vector<std::string>& args) {
   options.engine.threads = absl::GetFlag(FLAGS_threads);
   options.engine.anchor_to_floor = absl::GetFlag(FLAGS_anchor_to_floor);
   options.motions_dir = absl::GetFlag(FLAGS_motions);
-  auto results = eval::RunProbes(model, samples, options);
+  auto results = eval::RunProbes(model, probes, options);
   if (!results.ok()) return fail(1, std::string(results.status().message()));
   auto config = nn::LoadModelConfig(model + "/config.json");
   const std::string md =
@@ -60,9 +63,7 @@ int RunProbeCommand(const std::vector<std::string>& args) {
     f << md;
     if (!f) return fail(1, "cannot write " + out);
   }
-  for (const auto& r : *results)
-    if (!r.ok()) return 3;
-  return 0;
+  return eval::ProbeSuccess(*results) + 1e-9 >= min_success ? 0 : 3;
 }
 
 }  // namespace motionedit::tools
