@@ -325,6 +325,28 @@ TEST(RetimeSourceTest, PutsATempoEditsSourceOnTheTargetsFrames) {
   EXPECT_EQ(same.source.data, before);
 }
 
+// The joint head's targets follow the retimed source: recomputed on the pair
+// the model sees, and a tempo edit's retimed source scores near zero.
+TEST(RetimeSourceTest, SoftDtwTargetsAreThoseOfTheRetimedPair) {
+  Triplet t = FindTriplet("slower", "walk");
+  auto stored = ComputeSoftDtwTargets({&t.source}, {&t.target}, 10.0, 1);
+  ASSERT_TRUE(stored.ok());
+  t.sdtw_raw = stored->raw[0];
+  t.sdtw_divergence = stored->divergence[0];
+  t.sdtw_debiased = stored->debiased[0];
+  t.has_softdtw = true;
+  Triplet r = t;
+  ASSERT_TRUE(RetimeSourceToTarget(r, 10.0).ok());
+  auto fresh = ComputeSoftDtwTargets({&r.source}, {&r.target}, 10.0, 1);
+  ASSERT_TRUE(fresh.ok());
+  EXPECT_EQ(r.sdtw_raw, fresh->raw[0]);
+  EXPECT_EQ(r.sdtw_divergence, fresh->divergence[0]);
+  EXPECT_EQ(r.sdtw_debiased, fresh->debiased[0]);
+  double before = 0, after = 0;
+  for (int c = 0; c < motion::kNumRotationChannels; ++c) before += t.sdtw_divergence[c], after += r.sdtw_divergence[c];
+  EXPECT_LT(after, before);
+}
+
 double PathLength(const Motion& m) {
   double d = 0;
   for (int f = 1; f < m.num_frames; ++f) {

@@ -282,6 +282,30 @@ TEST(LossesTest, TrajectoryLossGrowsWithDriftNotWithJitter) {
   EXPECT_EQ(TrajectoryLoss(bias, target, torch::zeros({1, 5}, torch::kBool)).item<double>(), 0.0);
 }
 
+// Rows without their instruction teach the auxiliary heads nothing: with
+// every row's text dropped (and no source dropped) both terms are zero, as
+// they are with every source dropped.
+TEST(TrainerTest, AuxiliaryTermsSkipRowsWithoutTextOrSource) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-aux-drop", &frames);
+  const std::string root = testing::MakeTempDir("train-aux-drop-out");
+  for (const char* which : {"text", "source"}) {
+    TrainConfig c = TinyConfig(ds, frames);
+    c.drop_both = 0;
+    c.drop_text = std::string(which) == "text" ? 1.0 : 0.0;
+    c.drop_source = std::string(which) == "source" ? 1.0 : 0.0;
+    auto t = MakeTrainer(c, root + "/" + which);
+    ASSERT_TRUE(t);
+    auto b = t->NextBatch();
+    ASSERT_TRUE(b.ok()) << b.status();
+    auto l = t->ComputeLoss(*b, 1);
+    ASSERT_TRUE(l.ok()) << l.status();
+    EXPECT_EQ(l->similarity.item<double>(), 0.0) << which;
+    EXPECT_EQ(l->aux.item<double>(), 0.0) << which;
+    EXPECT_GT(l->diffusion.item<double>(), 0.0) << which;
+  }
+}
+
 TEST(TrainerTest, LossTermsFollowTheHeads) {
   int frames = 0;
   const std::string ds = MakeDataset("train-terms", &frames);
@@ -292,7 +316,9 @@ TEST(TrainerTest, LossTermsFollowTheHeads) {
     ASSERT_TRUE(t);
     auto b = t->NextBatch();
     ASSERT_TRUE(b.ok()) << b.status();
-    auto l = t->ComputeLoss(*b, 1);
+    // Step seed 5 keeps every row's source and text (seed 1 drops one or the
+    // other on all four rows, leaving the auxiliary heads nothing to learn).
+    auto l = t->ComputeLoss(*b, 5);
     ASSERT_TRUE(l.ok()) << l.status();
     EXPECT_TRUE(Finite(l->total) && Finite(l->diffusion) && Finite(l->similarity) && Finite(l->aux));
     EXPECT_GT(l->similarity.item<double>(), 0.0);

@@ -9,6 +9,7 @@ add_library(motionedit_data STATIC
   stats.cc
   retime_source.cc
   sources.cc
+  source_maker.cc
   ops/posed.cc
   ops/foot_lock.cc
   ops/ops_common.cc

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
+#include "model/data/ground_truth.h"
 #include "model/motion/resample.h"
 #include "model/motion/skeleton.h"
 
@@ -15,7 +16,7 @@ int RetimedSourceFrame(int k, int from, int to) {
   return std::clamp(f, 0, from - 1);
 }
 
-absl::Status RetimeSourceToTarget(Triplet& t) {
+absl::Status RetimeSourceToTarget(Triplet& t, double softdtw_gamma) {
   const int from = t.source.num_frames, to = t.target.num_frames;
   if (from == to) return absl::OkStatus();
   auto retimed = motion::RetimeFeatures(t.source, to, motion::Skeleton::Default());
@@ -28,6 +29,17 @@ absl::Status RetimeSourceToTarget(Triplet& t) {
     std::vector<uint8_t> out(static_cast<size_t>(to));
     for (int k = 0; k < to; ++k) out[k] = (*labels)[RetimedSourceFrame(k, from, to)];
     *labels = std::move(out);
+  }
+  // The joint head's Soft-DTW targets describe the pair the model sees: the
+  // retimed source against the target, not the stored source.
+  if (t.has_softdtw) {
+    auto targets = ComputeSoftDtwTargets({&t.source}, {&t.target}, softdtw_gamma, /*num_threads=*/1);
+    if (!targets.ok())
+      return absl::Status(targets.status().code(), absl::StrCat("triplet '", t.info.id, "': Soft-DTW targets: ",
+                                                                 targets.status().message()));
+    t.sdtw_raw = targets->raw[0];
+    t.sdtw_divergence = targets->divergence[0];
+    t.sdtw_debiased = targets->debiased[0];
   }
   return absl::OkStatus();
 }

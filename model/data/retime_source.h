@@ -19,8 +19,10 @@ int RetimedSourceFrame(int k, int from, int to);
 // Retimes t.source to t.target.num_frames (motion::RetimeFeatures on the
 // default skeleton) and resamples the per-source-frame labels
 // (source_frame_changed, frame_similarity) to the new frames by
-// RetimedSourceFrame. Equal lengths: nothing changes.
-absl::Status RetimeSourceToTarget(Triplet& t);
+// RetimedSourceFrame. A triplet with Soft-DTW targets gets them recomputed
+// (temperature `softdtw_gamma`, the dataset's) on the retimed source, the
+// pair the model is trained on. Equal lengths: nothing changes.
+absl::Status RetimeSourceToTarget(Triplet& t, double softdtw_gamma = 10.0);
 
 }  // namespace motionedit::data
 

@@ -81,6 +81,9 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
   if (options.pairs <= 0)
     return absl::InvalidArgumentError(absl::StrFormat("--pairs must be > 0, got %d", options.pairs));
   if (options.max_frames < 30) return absl::InvalidArgumentError("max_frames must be at least 30");
+  if (!(options.generator_share >= 0 && options.generator_share <= 1))
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "generator share (--generator_share) must be between 0 and 1, got %g", options.generator_share));
   const motion::Skeleton& skeleton = options.skeleton ? *options.skeleton : motion::Skeleton::Default();
   const auto& families = AllEditFamilies();
   const int num_families = static_cast<int>(families.size());
@@ -92,6 +95,16 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
   std::atomic<int> done{0};
   std::mutex progress_mu;
   softdtw::internal::ParallelFor(options.pairs, options.num_threads, [&](int i, int) {
+    if (Rng::For(options.seed, /*stream=*/11, static_cast<uint64_t>(i)).Chance(options.generator_share)) {
+      auto t = GenerateTriplet(options, i);
+      if (t.ok()) out[i] = *std::move(t);
+      else errors[i] = t.status();
+      if (options.progress) {
+        std::lock_guard<std::mutex> lock(progress_mu);
+        options.progress("motions", ++done, options.pairs);
+      }
+      return;
+    }
     Rng rng = Rng::For(options.seed, /*stream=*/10, static_cast<uint64_t>(i));
     absl::Status last = absl::FailedPreconditionError("no draw");
     bool made = false;

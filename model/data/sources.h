@@ -39,9 +39,10 @@ absl::StatusOr<SourceFolder> LoadSourceFolder(const std::string& dir, double fps
 
 // `options.pairs` triplets from the clips: triplet i tries family i mod 19
 // (then the next ones) on windows of random clips until an operator applies.
-// Uses pairs, seed, fps, max_frames, softdtw_gamma, compute_softdtw,
-// held_out_share (the share of test triplets worded with held-out
-// phrasings), num_threads and progress of SynthOptions.
+// With options.generator_share, that share of the triplets are instead the
+// procedural generator's sample i (GenerateTriplet, with the options'
+// varieties; its own split). Half of the test clips' triplets are worded with
+// held-out phrasings.
 absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<SourceClip>& clips,
                                                             const SynthOptions& options);
 

@@ -36,6 +36,10 @@ struct SynthOptions {
   // are drawn exactly as with no variety (the same triplet, split included, as
   // sample i of a dataset made without it). 1 is every triplet.
   double variety_share = 1.0;
+  // With sources (sources.h): share of triplets, in [0, 1], that are the
+  // procedural generator's sample i (split included) instead of an operator's
+  // edit of a source clip.
+  double generator_share = 0.0;
   int num_threads = 0;          // 0 = hardware concurrency
   const motion::Skeleton* skeleton = nullptr;  // default skeleton when null
   // Called as work completes (from worker threads, serialised by the generator).

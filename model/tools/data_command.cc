@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "model/data/dataset.h"
 #include "model/data/ground_truth.h"
+#include "model/data/source_maker.h"
 #include "model/data/sources.h"
 #include "model/data/stats.h"
 #include "model/data/synth.h"
@@ -31,6 +32,10 @@ ABSL_FLAG(double, variety_share, 1.0,
 ABSL_FLAG(std::string, sources, "",
           "data synth: make the triplets from the motions in this folder (.npz, .npy, .bvh, recursively) with the "
           "edit operators instead of the procedural generator (docs/dataset.md)");
+ABSL_FLAG(double, generator_share, 0.0,
+          "data synth --sources: share of triplets, 0..1, that are the procedural generator's (the rest are "
+          "operator edits of the source clips)");
+ABSL_FLAG(int, clips, 1000, "data sources: number of source clips to write");
 ABSL_FLAG(double, gamma, 10.0, "Soft-DTW temperature for the targets");
 ABSL_FLAG(int, threads, 0, "worker threads (0 = all cores)");
 ABSL_FLAG(int, index, 0, "data inspect: sample index");
@@ -44,8 +49,10 @@ namespace motionedit::tools {
 const char kDataUsage[] =
     "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--gamma G] [--threads T]\n"
     "      generate the synthetic edit dataset\n"
-    "  data synth --sources DIR --out DIR --pairs N --seed S [--gamma G] [--threads T]\n"
+    "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]]\n"
     "      make edit triplets from any folder of motions with the edit operators\n"
+    "  data sources --out DIR --clips N --seed S [--threads T]\n"
+    "      write varied source clips (layered actions, resting angles, drifting speed, jitter, mirrors)\n"
     "  data inspect DIR --index I [--json] [--mode raw|divergence|debiased]\n"
     "      print one sample: instruction, lengths, features, Soft-DTW targets, masks\n"
     "  data stats DIR [--split train] [--out stats.safetensors]\n"
@@ -87,9 +94,10 @@ int Synth() {
   };
   const std::string sources = absl::GetFlag(FLAGS_sources);
   if (!sources.empty()) {
-    if (opt.pose_variety != 0 || opt.gait_variety != 0 || opt.variety_share != 1)
-      return Usage("--pose_variety, --gait_variety and --variety_share shape the procedural generator; they do not "
-                   "apply with --sources");
+    opt.generator_share = absl::GetFlag(FLAGS_generator_share);
+    if (opt.generator_share == 0 && (opt.pose_variety != 0 || opt.gait_variety != 0 || opt.variety_share != 1))
+      return Usage("--pose_variety, --gait_variety and --variety_share shape the procedural generator; with "
+                   "--sources they need --generator_share > 0");
     auto folder = data::LoadSourceFolder(sources, opt.fps);
     if (!folder.ok()) return Fail(folder.status());
     for (const std::string& why : folder->skipped) std::fprintf(stderr, "skipped %s\n", why.c_str());
@@ -98,8 +106,11 @@ int Synth() {
     auto triplets = data::GenerateSourceTriplets(folder->clips, opt);
     if (!triplets.ok()) return Fail(triplets.status());
     data::DatasetMeta meta;
-    meta.origin = "sources";
+    meta.origin = opt.generator_share > 0 ? "sources+synthetic" : "sources";
     meta.seed = opt.seed;
+    meta.pose_variety = opt.pose_variety;
+    meta.gait_variety = opt.gait_variety;
+    meta.variety_share = opt.variety_share;
     meta.softdtw_gamma = opt.softdtw_gamma;
     meta.labels = "operators";
     if (absl::Status s = data::WriteDataset(out, *triplets, meta); !s.ok()) return Fail(s);
@@ -260,10 +271,23 @@ int Targets(const std::vector<std::string>& args) {
 
 }  // namespace
 
+int Sources() {
+  const std::string out = absl::GetFlag(FLAGS_out);
+  if (out.empty()) return Usage("data sources needs --out DIR");
+  data::SynthOptions defaults;
+  if (absl::Status s = data::WriteSourceClips(out, absl::GetFlag(FLAGS_seed), absl::GetFlag(FLAGS_clips), defaults.fps,
+                                              defaults.max_frames, absl::GetFlag(FLAGS_threads));
+      !s.ok())
+    return Fail(s);
+  std::printf("wrote %d source clips to %s\n", absl::GetFlag(FLAGS_clips), out.c_str());
+  return 0;
+}
+
 int RunDataCommand(const std::vector<std::string>& args) {
-  if (args.empty()) return Usage("data needs a verb: synth, inspect, stats or targets");
+  if (args.empty()) return Usage("data needs a verb: synth, sources, inspect, stats or targets");
   const std::string& verb = args[0];
   if (verb == "synth") return args.size() == 1 ? Synth() : Usage("data synth takes no positional arguments");
+  if (verb == "sources") return args.size() == 1 ? Sources() : Usage("data sources takes no positional arguments");
   if (verb == "inspect") return Inspect(args);
   if (verb == "stats") return Stats(args);
   if (verb == "targets") return Targets(args);

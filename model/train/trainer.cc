@@ -288,7 +288,7 @@ absl::StatusOr<data::Batch> Trainer::NextBatch() {
     }
     items.push_back(dataset_->Get(order_[position_++]));
     if (config_.model.retime_source)
-      if (absl::Status s = data::RetimeSourceToTarget(items.back()); !s.ok()) return s;
+      if (absl::Status s = data::RetimeSourceToTarget(items.back(), dataset_->meta().softdtw_gamma); !s.ok()) return s;
   }
   if (position_ >= static_cast<int64_t>(order_.size())) {  // roll over: the epoch is complete
     ++epoch_;
@@ -322,7 +322,9 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
   LossTerms out;
   out.diffusion = MaskedMse(pred, diffusion::TrainingTarget(prediction_, x0, eps), tmask, diffusion_weight_);
   out.total = out.diffusion;
-  const torch::Tensor keep = ~drop_source;
+  // The auxiliary heads learn from rows that see both conditions: a row
+  // without its source or its instruction cannot say what the edit changes.
+  const torch::Tensor keep = ~drop_source & ~drop_text;
   if (cond.similarity_logits.defined() && batch.similarity.defined() && batch.similarity.numel() > 0) {
     out.similarity = SimilarityLoss(cond.similarity_logits, batch.similarity, keep);
     out.total = out.total + config_.model.lambda_sim * out.similarity;

@@ -50,11 +50,6 @@ double Quantile(std::vector<double> values, double q);
 // A time window covering most of n frames: the whole clip (held from the
 // first frame) or a segment with ramps, as drawn.
 std::vector<double> DrawEnvelope(int n, double fps, Rng& rng);
-// Mirrors a whole motion left-right about the vertical plane of its first
-// heading through its first position (joints swapped, rotations reflected).
-motion::Motion MirrorMotion(const motion::Motion& m);
-// Swaps and reflects one limb chain pair only (arm or leg joints).
-void MirrorLimbs(motion::Motion& m, bool arms);
 
 // Checks a target against joint limits, relative to the source (a joint may
 // reach as far as the source already did), and that its feet do not go

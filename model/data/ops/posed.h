@@ -73,6 +73,12 @@ motion::Quat QuatConj(const motion::Quat& q);
 std::vector<double> WindowEnvelope(int n, int start, int end, int ramp);
 double Smoothstep(double x);
 
+// Mirrors a whole motion left-right about the vertical plane of its first
+// heading through its first position (joints swapped, rotations reflected).
+motion::Motion MirrorMotion(const motion::Motion& m);
+// Swaps and reflects one limb chain pair only (arm or leg joints).
+void MirrorLimbs(motion::Motion& m, bool arms);
+
 // Horizontal pelvis speed, m/s, averaged over the clip.
 double MeanGroundSpeed(const motion::Motion& m);
 
