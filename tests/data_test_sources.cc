@@ -10,6 +10,7 @@
 #include "model/data/actions.h"
 #include "model/data/dataset.h"
 #include "model/data/edits.h"
+#include "model/data/source_maker.h"
 #include "model/data/sources.h"
 #include "model/motion/features.h"
 #include "model/motion/motion_file.h"
@@ -149,6 +150,75 @@ TEST(SourcesTest, DataSynthSourcesWritesADataset) {
             2)
       << log;
   EXPECT_NE(log.find("--pose_variety"), std::string::npos) << log;
+}
+
+}  // namespace
+}  // namespace motionedit::data
+
+namespace motionedit::data {
+namespace {
+
+TEST(SourceMakerTest, ClipsAreValidVariedAndDeterministic) {
+  int layered = 0, mirrored = 0;
+  for (int i = 0; i < 40; ++i) {
+    auto a = MakeSourceClip(7, i, 30, 300);
+    ASSERT_TRUE(a.ok()) << a.status();
+    EXPECT_TRUE(motion::ValidateMotion(a->motion).ok());
+    EXPECT_LE(a->motion.num_frames, 300);
+    EXPECT_GE(a->motion.num_frames, 30);
+    layered += a->name.find('+') != std::string::npos;
+    mirrored += a->name.find("-mirrored") != std::string::npos;
+    auto b = MakeSourceClip(7, i, 30, 300);
+    ASSERT_TRUE(b.ok());
+    EXPECT_EQ(a->name, b->name);
+    EXPECT_EQ(a->motion.poses, b->motion.poses);
+  }
+  EXPECT_GE(layered, 5);
+  EXPECT_GE(mirrored, 10);
+  // Resting angles: no clip keeps the generator's neck at exactly its pose.
+  auto c = MakeSourceClip(7, 0, 30, 300), d = MakeSourceClip(8, 0, 30, 300);
+  ASSERT_TRUE(c.ok() && d.ok());
+  EXPECT_NE(c->motion.poses, d->motion.poses);
+}
+
+TEST(SourceMakerTest, DataSourcesWritesClipsThatSynthReads) {
+  const std::string dir = testing::MakeTempDir("made-sources") + "/clips";
+  const std::string tool = testing::BinaryPath("motionedit-train");
+  std::string log;
+  ASSERT_EQ(testing::RunCommand(tool + " data sources --out " + dir + " --clips 12 --seed 3", &log), 0) << log;
+  auto folder = LoadSourceFolder(dir, 30);
+  ASSERT_TRUE(folder.ok()) << folder.status();
+  EXPECT_EQ(folder->clips.size(), 12u);
+  // Half the triplets from the generator (its sample i, split included), half by the operators.
+  const std::string out = testing::MakeTempDir("made-sources-out") + "/ds";
+  ASSERT_EQ(testing::RunCommand(tool + " data synth --sources " + dir + " --out " + out +
+                                    " --pairs 24 --seed 5 --generator_share 0.5 --pose_variety 1 --progress=false",
+                                &log),
+            0)
+      << log;
+  auto ds = Dataset::Load(out);
+  ASSERT_TRUE(ds.ok()) << ds.status();
+  EXPECT_EQ(ds->meta().origin, "sources+synthetic");
+  int generated = 0;
+  SynthOptions plain;
+  plain.seed = 5;
+  plain.pose_variety = 1;
+  for (size_t i = 0; i < ds->size(); ++i) {
+    const SampleInfo& s = ds->info(i);
+    if (s.id.rfind("synth-", 0) != 0) {
+      EXPECT_EQ(s.id.rfind("src-", 0), 0u) << s.id;
+      continue;
+    }
+    ++generated;
+    auto t = GenerateTriplet(plain, static_cast<int>(i));
+    ASSERT_TRUE(t.ok());
+    EXPECT_EQ(s.instruction, t->info.instruction);
+    EXPECT_EQ(s.split, t->info.split);
+  }
+  EXPECT_GT(generated, 4);
+  EXPECT_LT(generated, 20);
+  ASSERT_EQ(testing::RunCommand(tool + " data sources --out " + dir + "2 --clips 0", &log), 1) << log;
+  EXPECT_NE(log.find("--clips"), std::string::npos) << log;
 }
 
 }  // namespace
