@@ -146,6 +146,13 @@ v1::EditResult ToProto(const engine::EditResult& r) {
   out.mutable_frame_similarity()->Assign(r.frame_similarity.begin(), r.frame_similarity.end());
   out.mutable_features()->Assign(r.features.data.begin(), r.features.data.end());
   out.set_steps(r.steps);
+  v1::SourceDistance* d = out.mutable_source_distance();
+  d->set_overall(r.source_distance.overall);
+  for (int g = 0; g < data::kNumJointGroups; ++g)
+    (*d->mutable_groups())[data::JointGroupNames()[g]] = r.source_distance.group[g];
+  d->set_worst_group(data::JointGroupNames()[r.source_distance.worst()]);
+  d->set_worst(r.source_distance.group[r.source_distance.worst()]);
+  d->set_warn_above(data::kSourceDistanceWarn);
   return out;
 }
 

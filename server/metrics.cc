@@ -56,6 +56,9 @@ absl::StatusOr<std::unique_ptr<Metrics>> Metrics::Create(const std::string& list
                         {1, 2, 4, 8, 16, 32, 64, 128});
   m->step_seconds_ = hist("motionedit_step_seconds", "Wall time of one batched denoising step",
                           {0.005, 0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1, 2, 5});
+  m->source_distance_ = hist("motionedit_source_distance",
+                             "How far finished edits' sources lie from the training data (worst joint group)",
+                             {0.5, 1, 1.5, 2, 3, 4, 6, 8, 12, 20});
   m->queued_ = &prometheus::BuildGauge().Name("motionedit_queued_requests").Help("Edits waiting for a slot").Register(reg).Add({});
   m->active_ = &prometheus::BuildGauge().Name("motionedit_active_requests").Help("Edits being denoised").Register(reg).Add({});
   m->steps_ = &prometheus::BuildCounter()

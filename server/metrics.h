@@ -33,6 +33,8 @@ class Metrics {
   void QueueTime(double seconds) { queue_seconds_->Observe(seconds); }
   void FirstProgress(double seconds) { first_progress_->Observe(seconds); }
   void Step(int slots, double seconds);
+  // A finished edit's source distance (its worst joint group).
+  void SourceDistance(double worst) { source_distance_->Observe(worst); }
   void SetQueued(int n) { queued_->Set(n); }
   void SetActive(int n) { active_->Set(n); }
   void SetModelInfo(const std::map<std::string, std::string>& labels);
@@ -51,6 +53,7 @@ class Metrics {
   prometheus::Histogram* first_progress_ = nullptr;
   prometheus::Histogram* batch_size_ = nullptr;
   prometheus::Histogram* step_seconds_ = nullptr;
+  prometheus::Histogram* source_distance_ = nullptr;
   prometheus::Gauge* queued_ = nullptr;
   prometheus::Gauge* active_ = nullptr;
   prometheus::Counter* steps_ = nullptr;

@@ -179,6 +179,7 @@ void Scheduler::StepOnce() {
       }
       if (ev.result) {
         v1::EditResult r = ToProto(*ev.result);
+        if (metrics_) metrics_->SourceDistance(r.source_distance().worst());
         r.set_total_seconds(Since(job->created()));
         job->Finish(std::move(r));
       }

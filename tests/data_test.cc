@@ -17,6 +17,7 @@
 #include "model/data/edits.h"
 #include "model/data/ground_truth.h"
 #include "model/data/retime_source.h"
+#include "model/data/source_distance.h"
 #include "model/data/stats.h"
 #include "model/data/synth.h"
 #include "model/motion/kinematics.h"
@@ -347,6 +348,28 @@ TEST(RetimeSourceTest, SoftDtwTargetsAreThoseOfTheRetimedPair) {
   EXPECT_LT(after, before);
 }
 
+// The joint head's standardisation follows the same pairs: with
+// retime_source, the statistics of the retimed pairs' targets.
+TEST(RetimeSourceTest, TargetStatisticsOfTheRetimedPairs) {
+  std::vector<Triplet> ts = {FindTriplet("slower", "walk"), FindTriplet("faster", "jog")};
+  ASSERT_TRUE(AddSoftDtwTargets(&ts, 10.0, 1).ok());
+  for (Triplet& t : ts) t.info.split = "train";
+  const std::string dir = testing::MakeTempDir("retime-stats") + "/ds";
+  DatasetMeta meta;
+  meta.softdtw_gamma = 10.0;
+  ASSERT_TRUE(WriteDataset(dir, ts, meta).ok());
+  auto ds = Dataset::Load(dir);
+  ASSERT_TRUE(ds.ok()) << ds.status();
+  auto plain = ComputeTargetStats(*ds, "divergence", "train");
+  auto retimed = ComputeTargetStats(*ds, "divergence", "train", /*retime_source=*/true);
+  ASSERT_TRUE(plain.ok() && retimed.ok());
+  Triplet a = ds->Get(0), b = ds->Get(1);
+  ASSERT_TRUE(RetimeSourceToTarget(a, 10.0).ok() && RetimeSourceToTarget(b, 10.0).ok());
+  for (int c = 0; c < motion::kNumRotationChannels; ++c)
+    EXPECT_NEAR(retimed->mean[c], 0.5 * (a.sdtw_divergence[c] + b.sdtw_divergence[c]), 1e-4) << c;
+  EXPECT_NE(plain->mean, retimed->mean);
+}
+
 double PathLength(const Motion& m) {
   double d = 0;
   for (int f = 1; f < m.num_frames; ++f) {
@@ -650,6 +673,42 @@ TEST(DataToolTest, SynthInspectStatsFromTheCommandLine) {
   EXPECT_EQ(testing::RunCommand(tool + " data frobnicate", &out), 2);
   EXPECT_EQ(testing::RunCommand(tool + " data inspect " + dir + "/missing", &out), 1);
   EXPECT_THAT(out, HasSubstr("no manifest.json"));
+}
+
+}  // namespace
+}  // namespace motionedit::data
+
+namespace motionedit::data {
+namespace {
+
+// The source distance: small for a source like the statistics' data, large
+// and in the right group for one far from it.
+TEST(SourceDistanceTest, NearForTheTrainingDataFarAndAttributedOtherwise) {
+  SynthOptions opt;
+  opt.pairs = 40;
+  opt.compute_softdtw = false;
+  opt.num_threads = 1;
+  auto ts = GenerateTriplets(opt);
+  ASSERT_TRUE(ts.ok());
+  const std::string dir = testing::MakeTempDir("distance") + "/ds";
+  ASSERT_TRUE(WriteDataset(dir, *ts, DatasetMeta{}).ok());
+  auto ds = Dataset::Load(dir);
+  ASSERT_TRUE(ds.ok());
+  auto stats = ComputeFeatureStats(*ds, "");
+  ASSERT_TRUE(stats.ok());
+  const SourceDistance near = ComputeSourceDistance(*stats, (*ts)[3].source);
+  EXPECT_LT(near.overall, 2.0);
+  EXPECT_LT(near.group[near.worst()], kSourceDistanceWarn);
+  // The left arm turned inside out: the left arm's group, far out.
+  motion::Motion m = *motion::DecodeFeatures((*ts)[3].source);
+  for (int f = 0; f < m.num_frames; ++f) m.SetRotation(f, 16, {0, 2.8, 0}), m.SetRotation(f, 18, {2.5, 0, 0});
+  auto bent = motion::EncodeFeatures(m, motion::Skeleton::Default());
+  ASSERT_TRUE(bent.ok());
+  const SourceDistance far = ComputeSourceDistance(*stats, *bent);
+  EXPECT_EQ(std::string(JointGroupNames()[far.worst()]), "left_arm");
+  EXPECT_GT(far.group[far.worst()], kSourceDistanceWarn);
+  EXPECT_NEAR(far.group[4], near.group[4], 1e-6);  // the left leg untouched
+  EXPECT_GT(far.overall, near.overall);
 }
 
 }  // namespace

@@ -172,6 +172,12 @@ TEST_F(ServerTest, EditStreamsQueuedProgressPreviewsAndResult) {
   EXPECT_EQ(res.frame_similarity_size(), 40);
   EXPECT_EQ(res.features_size(), 40 * 207);
   EXPECT_EQ(res.steps(), 6);
+  // How far the source lies from the training data, per joint group.
+  EXPECT_EQ(res.source_distance().groups_size(), 6);
+  EXPECT_GT(res.source_distance().overall(), 0);
+  EXPECT_EQ(res.source_distance().worst(), res.source_distance().groups().at(res.source_distance().worst_group()));
+  for (const auto& [group, d] : res.source_distance().groups()) EXPECT_LE(d, res.source_distance().worst()) << group;
+  EXPECT_DOUBLE_EQ(res.source_distance().warn_above(), 3.0);
   // The result stands where the source does.
   EXPECT_NEAR(res.motion().trans(0), r.source().trans(0), 1e-4);
   EXPECT_NEAR(res.motion().trans(1), r.source().trans(1), 1e-4);
@@ -288,6 +294,7 @@ TEST_F(ServerTest, ConcurrentEditsShareBatchesAndAreCounted) {
   EXPECT_LT(steps, slot_steps) << "edits never shared a step";
   EXPECT_EQ(testing::MetricValue(m, "motionedit_request_latency_seconds_count"), 6);
   EXPECT_EQ(testing::MetricValue(m, "motionedit_time_to_first_progress_seconds_count"), 6);
+  EXPECT_EQ(testing::MetricValue(m, "motionedit_source_distance_count"), 6);
   EXPECT_EQ(testing::MetricValue(m, "motionedit_active_requests"), 0);
   EXPECT_THAT(m, HasSubstr("motionedit_model_info{"));
   EXPECT_THAT(m, HasSubstr("motionedit_step_seconds_bucket"));

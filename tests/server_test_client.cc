@@ -20,6 +20,7 @@ namespace motionedit {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 std::string ClientModel() {
   static const std::string dir = testing::WriteTinyCheckpoint(testing::MakeTempDir("client_model") + "/ck", 128);
@@ -77,6 +78,30 @@ TEST_F(ClientTest, EditWritesEveryFormat) {
   EXPECT_THAT(out, HasSubstr("\"event\":\"queued\""));
   EXPECT_THAT(out, HasSubstr("\"event\":\"progress\""));
   EXPECT_THAT(out, HasSubstr("\"event\":\"result\""));
+}
+
+// A source far outside the training data (its pelvis leaping 10 m a frame)
+// is edited, with a warning naming the group; an ordinary one gets none.
+TEST_F(ClientTest, WarnsWhenTheSourceLiesFarFromTheTrainingData) {
+  std::string out;
+  ASSERT_EQ(Cli("edit" + Server() + " --in " + walk_ + " --instruction 'turn left' --out " + dir_ +
+                    "/ok.npz --sampler ddim --steps 2 --json",
+                &out),
+            0)
+      << out;
+  EXPECT_THAT(out, Not(HasSubstr("warning")));
+  EXPECT_THAT(out, HasSubstr("\"far\":false"));
+  auto walk = motion::ReadMotionFile(walk_);
+  ASSERT_TRUE(walk.ok());
+  for (int f = 0; f < walk->num_frames; ++f) walk->trans[f * 3] += 10.0 * f;
+  ASSERT_TRUE(motion::WriteMotionFile(dir_ + "/leap.npz", *walk, motion::Skeleton::Default()).ok());
+  ASSERT_EQ(Cli("edit" + Server() + " --in " + dir_ + "/leap.npz --instruction 'turn left' --out " + dir_ +
+                    "/leap_edit.npz --sampler ddim --steps 2",
+                &out),
+            0)
+      << out;
+  EXPECT_THAT(out, HasSubstr("warning: the source lies far from the model's training data (root "));
+  EXPECT_THAT(out, HasSubstr("wrote " + dir_ + "/leap_edit.npz"));
 }
 
 TEST_F(ClientTest, InfoHealthAndErrors) {

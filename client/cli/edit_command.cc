@@ -208,11 +208,20 @@ int Run(const std::vector<std::string>& args) {
   }
   if (absl::Status s = client::WriteResult(out, *result); !s.ok()) return Failure(s);
   const auto changed = ChangedJoints(*result);
+  const v1::SourceDistance& sd = result->source_distance();
+  const bool far = sd.warn_above() > 0 && sd.worst() > sd.warn_above();
+  if (far)
+    std::fprintf(stderr,
+                 "motionedit: warning: the source lies far from the model's training data (%s %.1f, above %.1f; "
+                 "docs/api.md \"Source distance\"): the edit may not follow the instruction\n",
+                 sd.worst_group().c_str(), sd.worst(), sd.warn_above());
   if (json) {
     nlohmann::json cj = nlohmann::json::array();
     for (const auto& [name, v] : changed) cj.push_back({{"joint", name}, {"score", v}});
     std::printf("%s\n", nlohmann::json({{"event", "result"}, {"out", out}, {"frames", result->motion().num_frames()},
-                                        {"steps", result->steps()}, {"seconds", elapsed()}, {"changed_joints", cj}})
+                                        {"steps", result->steps()}, {"seconds", elapsed()}, {"changed_joints", cj},
+                                        {"source_distance", {{"overall", sd.overall()}, {"worst_group", sd.worst_group()},
+                                                             {"worst", sd.worst()}, {"far", far}}}})
                             .dump()
                             .c_str());
   } else {

@@ -7,6 +7,7 @@ add_library(motionedit_data STATIC
   synth.cc
   dataset.cc
   stats.cc
+  source_distance.cc
   retime_source.cc
   sources.cc
   source_maker.cc

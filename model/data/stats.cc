@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "absl/strings/str_format.h"
+#include "model/data/retime_source.h"
 #include "model/motion/safetensors.h"
 
 namespace motionedit::data {
@@ -85,7 +86,7 @@ absl::StatusOr<FeatureStats> ComputeFeatureStats(const Dataset& dataset, const s
 }
 
 absl::StatusOr<TargetStats> ComputeTargetStats(const Dataset& dataset, const std::string& mode,
-                                               const std::string& split) {
+                                               const std::string& split, bool retime_source) {
   if (!dataset.has_softdtw()) return absl::FailedPreconditionError("the dataset has no Soft-DTW targets");
   if (mode != "raw" && mode != "divergence" && mode != "debiased")
     return absl::InvalidArgumentError(absl::StrFormat("unknown Soft-DTW target mode '%s'", mode));
@@ -95,7 +96,10 @@ absl::StatusOr<TargetStats> ComputeTargetStats(const Dataset& dataset, const std
   std::vector<std::array<double, kC>> rows;
   for (size_t i = 0; i < dataset.size(); ++i) {
     if (!split.empty() && dataset.info(i).split != split) continue;
-    const Triplet t = dataset.Get(i);
+    Triplet t = dataset.Get(i);
+    // The targets of the pair the model is trained on (retime_source.h).
+    if (retime_source)
+      if (absl::Status s = RetimeSourceToTarget(t, dataset.meta().softdtw_gamma); !s.ok()) return s;
     rows.push_back(mode == "raw" ? t.sdtw_raw : mode == "divergence" ? t.sdtw_divergence : t.sdtw_debiased);
   }
   if (rows.empty()) return absl::InvalidArgumentError(absl::StrFormat("no samples in split '%s'", split));

@@ -56,9 +56,11 @@ struct TargetStats {
   std::array<double, motion::kNumRotationChannels> mean{};
   std::array<double, motion::kNumRotationChannels> std{};  // floored like features
 };
-// Over the samples in `split` ("" = all); mode "raw", "divergence" or "debiased".
+// Over the samples in `split` ("" = all); mode "raw", "divergence" or
+// "debiased". With `retime_source`, of each triplet as a retime_source model
+// is trained on it (RetimeSourceToTarget: targets of the retimed pair).
 absl::StatusOr<TargetStats> ComputeTargetStats(const Dataset& dataset, const std::string& mode,
-                                               const std::string& split);
+                                               const std::string& split, bool retime_source = false);
 
 // The feature value of a motion farthest from the statistics, in standard
 // deviations: how far outside the data the statistics were measured on (the

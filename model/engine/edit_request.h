@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "model/data/source_distance.h"
 #include "model/motion/features.h"
 #include "model/motion/motion.h"
 
@@ -50,6 +51,9 @@ struct EditResult {
   // Per source frame: expected similarity to the edit in [0, 1]
   // (P(kept) + 0.5 P(partial)); empty without a similarity head.
   std::vector<float> frame_similarity;
+  // How far the source lies from the model's training data, under the
+  // checkpoint's normalisation statistics (data/source_distance.h).
+  data::SourceDistance source_distance;
   int steps = 0;
 };
 

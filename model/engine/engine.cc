@@ -333,6 +333,7 @@ absl::StatusOr<EditResult> Engine::Finish(Slot& s) {
   r.id = s.request.id;
   r.steps = s.sampler->num_steps();
   r.features = ToFeatures(s.x, kModelFps);
+  r.source_distance = data::ComputeSourceDistance(checkpoint_.stats, s.request.source);
   const bool root_locked = !s.request.locked_frames.empty() ||
                            std::find(s.request.locked_joints.begin(), s.request.locked_joints.end(), 0) !=
                                s.request.locked_joints.end();

@@ -116,7 +116,7 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
       return absl::FailedPreconditionError(absl::StrFormat(
           "dataset %s has no Soft-DTW targets (needed by the joint head; run `motionedit-train data targets`)",
           config.dataset));
-    auto ts = data::ComputeTargetStats(*t->dataset_, config.model.sdtw_mode, "train");
+    auto ts = data::ComputeTargetStats(*t->dataset_, config.model.sdtw_mode, "train", config.model.retime_source);
     if (!ts.ok()) return ts.status();
     t->target_stats_ = std::make_unique<data::TargetStats>(*ts);
   }
