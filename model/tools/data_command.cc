@@ -93,6 +93,8 @@ int Synth() {
     if (done == total) bar->Finish();
   };
   const std::string sources = absl::GetFlag(FLAGS_sources);
+  absl::StatusOr<std::vector<data::Triplet>> triplets;
+  data::DatasetMeta meta;
   if (!sources.empty()) {
     opt.generator_share = absl::GetFlag(FLAGS_generator_share);
     if (opt.generator_share == 0 && (opt.pose_variety != 0 || opt.gait_variety != 0 || opt.variety_share != 1))
@@ -103,30 +105,20 @@ int Synth() {
     for (const std::string& why : folder->skipped) std::fprintf(stderr, "skipped %s\n", why.c_str());
     std::printf("%zu clips from %s (%zu files skipped)\n", folder->clips.size(), sources.c_str(),
                 folder->skipped.size());
-    auto triplets = data::GenerateSourceTriplets(folder->clips, opt);
-    if (!triplets.ok()) return Fail(triplets.status());
-    data::DatasetMeta meta;
+    triplets = data::GenerateSourceTriplets(folder->clips, opt);
     meta.origin = opt.generator_share > 0 ? "sources+synthetic" : "sources";
-    meta.seed = opt.seed;
-    meta.pose_variety = opt.pose_variety;
-    meta.gait_variety = opt.gait_variety;
-    meta.variety_share = opt.variety_share;
-    meta.softdtw_gamma = opt.softdtw_gamma;
     meta.labels = "operators";
-    if (absl::Status s = data::WriteDataset(out, *triplets, meta); !s.ok()) return Fail(s);
-    std::printf("wrote %zu triplets to %s\n", triplets->size(), out.c_str());
-    return 0;
+  } else {
+    triplets = data::GenerateTriplets(opt);
+    meta.origin = "synthetic";
+    meta.labels = "synthetic";
   }
-  auto triplets = data::GenerateTriplets(opt);
   if (!triplets.ok()) return Fail(triplets.status());
-  data::DatasetMeta meta;
-  meta.origin = "synthetic";
   meta.seed = opt.seed;
   meta.pose_variety = opt.pose_variety;
   meta.gait_variety = opt.gait_variety;
   meta.variety_share = opt.variety_share;
   meta.softdtw_gamma = opt.softdtw_gamma;
-  meta.labels = "synthetic";
   if (absl::Status s = data::WriteDataset(out, *triplets, meta); !s.ok()) return Fail(s);
   std::printf("wrote %zu triplets to %s\n", triplets->size(), out.c_str());
   return 0;

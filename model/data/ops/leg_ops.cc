@@ -39,6 +39,15 @@ absl::Status Replant(const char* family, const PosedMotion& src, PosedMotion& ou
   return absl::OkStatus();
 }
 
+OperatorResult LegEdit(const PosedMotion& src, const PosedMotion& out, int side = -1) {
+  OperatorResult r;
+  r.source = src.motion;
+  r.target = out.motion;
+  r.side = side;
+  r.limb = "leg";
+  return r;
+}
+
 std::vector<double> PelvisHeights(const PosedMotion& m) {
   std::vector<double> z(m.num_frames());
   for (int f = 0; f < m.num_frames(); ++f) z[f] = m.P(f, kPelvis).z;
@@ -87,11 +96,7 @@ absl::StatusOr<OperatorResult> Steps(const OpContext& c, bool bigger, Rng& rng) 
     }
   }
   ReachAnkleTargets(out, lift, /*blend=*/0);
-  OperatorResult r;
-  r.source = src.motion;
-  r.target = out.motion;
-  r.limb = "leg";
-  return r;
+  return LegEdit(src, out);
 }
 
 absl::StatusOr<OperatorResult> Squat(const OpContext& c, bool deeper, Rng& rng) {
@@ -136,11 +141,7 @@ absl::StatusOr<OperatorResult> Squat(const OpContext& c, bool deeper, Rng& rng) 
   const double change = *std::min_element(z.begin(), z.end()) - *std::min_element(z2.begin(), z2.end());
   if ((deeper && change < 0.05) || (!deeper && change > -0.05))
     return NotApplicable(family, absl::StrFormat("the bottom would move only %.0f cm", 100 * std::abs(change)));
-  OperatorResult r;
-  r.source = src.motion;
-  r.target = out.motion;
-  r.limb = "leg";
-  return r;
+  return LegEdit(src, out);
 }
 
 absl::StatusOr<OperatorResult> JumpHigher(const OpContext& c, Rng& rng) {
@@ -185,11 +186,7 @@ absl::StatusOr<OperatorResult> JumpHigher(const OpContext& c, Rng& rng) {
   }
   if ((k - 1) * best < 0.05)
     return NotApplicable("jump_higher", absl::StrFormat("no flight phase to raise (apex %.2f m)", best));
-  OperatorResult r;
-  r.source = src.motion;
-  r.target = out.motion;
-  r.limb = "leg";
-  return r;
+  return LegEdit(src, out);
 }
 
 absl::StatusOr<OperatorResult> KickHigher(const OpContext& c, Rng& rng) {
@@ -220,12 +217,7 @@ absl::StatusOr<OperatorResult> KickHigher(const OpContext& c, Rng& rng) {
   for (int f = 0; f < n; ++f) peak_after = std::max(peak_after, out.P(f, Ankle(side)).z - floor);
   if (peak_after - peak[side] < 0.08)
     return NotApplicable("kick_higher", absl::StrFormat("the foot would rise only %.2f m more", peak_after - peak[side]));
-  OperatorResult r;
-  r.source = src.motion;
-  r.target = out.motion;
-  r.side = side;
-  r.limb = "leg";
-  return r;
+  return LegEdit(src, out, side);
 }
 
 }  // namespace motionedit::data::ops
