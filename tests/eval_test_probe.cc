@@ -260,3 +260,29 @@ TEST(ProbeRunTest, CommandPrintsTheTableAndExitsByTheShareThatPasses) {
 
 }  // namespace
 }  // namespace motionedit::eval
+
+namespace motionedit::eval {
+namespace {
+
+// The bundled model on the probe set, one seed per case, as `probe --seeds 1`
+// runs it. Issue 26's target is 0.8 of the cases (0.9 for a bundle); this
+// floor sits just under what the bundled stage-8 model reaches (4 of 70; docs/model-card.md
+// "Probes"), so the test catches a bundle or a pipeline that does worse. Raise
+// it with every bundle that does better.
+constexpr double kBundledProbeFloor = 0.025;
+
+TEST(ProbeBundledTest, TheBundledModelHoldsItsProbeFloor) {
+  ProbeOptions o;
+  o.sampling.sampler = "dpmpp2m";
+  o.sampling.steps = 20;
+  o.seeds = 1;
+  auto r = RunProbes(std::string(MOTIONEDIT_SOURCE_DIR) + "/assets/models/default", kProbes, o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->size(), LoadProbeCases(kProbes)->size());
+  const double share = ProbeSuccess(*r);
+  std::printf("bundled model: %.1f %% of %zu probe cases pass\n", 100 * share, r->size());
+  EXPECT_GE(share, kBundledProbeFloor) << ProbesToMarkdown(*r, "default", "dpmpp2m-20");
+}
+
+}  // namespace
+}  // namespace motionedit::eval
