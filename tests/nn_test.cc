@@ -314,6 +314,37 @@ TEST(RelativeTimeTest, AModelWithZeroRelativeTermsComputesWhatTheModelWithoutCom
   EXPECT_LT((a - b).abs().max().item<float>(), 1e-6);
 }
 
+// separator_text off (the paper presets): no text projection at the
+// separator, the text still conditions through the condition tokens; old
+// configs without the key keep it on.
+TEST(SeparatorTextTest, OffDropsTheSeparatorsTextButNotTheText) {
+  EXPECT_FALSE(PresetConfig("paper")->separator_text);
+  EXPECT_TRUE(PresetConfig("small")->separator_text);
+  EXPECT_TRUE(ParseModelConfig(R"({"preset": "small"})")->separator_text);
+  ModelConfig c = Tiny("fusion");
+  c.separator_text = false;
+  auto round = ParseModelConfig(ModelConfigToJson(c));
+  ASSERT_TRUE(round.ok()) << round.status();
+  EXPECT_FALSE(round->separator_text);
+  torch::manual_seed(3);
+  auto m = MakeEditModel(c, std::make_shared<testing::FakeTextEncoder>());
+  ASSERT_TRUE(m.ok()) << m.status();
+  (*m)->eval();
+  torch::NoGradGuard g;
+  for (auto& p : (*m)->named_parameters()) {
+    EXPECT_EQ(p.key().find("sep_text"), std::string::npos) << p.key();
+    if (p.key().find("ada") != std::string::npos || p.key().rfind("out.", 0) == 0) p.value().normal_(0, 0.05);
+  }
+  auto source = torch::randn({1, 12, 207});
+  auto smask = torch::ones({1, 12}, torch::kBool);
+  auto x = torch::randn({1, 9, 207});
+  auto xm = torch::ones({1, 9}, torch::kBool);
+  auto t = torch::tensor({50});
+  auto a = (*m)->Denoise(x, xm, t, (*m)->EncodeCondition(source, smask, *(*m)->EncodeText({"raise the arm"})));
+  auto b = (*m)->Denoise(x, xm, t, (*m)->EncodeCondition(source, smask, *(*m)->EncodeText({"walk faster"})));
+  EXPECT_GT((a - b).abs().max().item<float>(), 1e-5);
+}
+
 TEST(FusionTest, LargerFusionBlockAblationBuilds) {
   ModelConfig c = Tiny("fusion");
   c.fusion_layers = 4;

@@ -58,7 +58,7 @@ EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::Te
   cond_type_ = Param(this, "cond_type", d);
   target_type_ = Param(this, "target_type", d);
   text_proj_ = register_module("text_proj", torch::nn::Linear(text_encoder_->output_dim(), d));
-  sep_text_ = register_module("sep_text", torch::nn::Linear(d, d));
+  if (config.separator_text) sep_text_ = register_module("sep_text", torch::nn::Linear(d, d));
   if (config.architecture == "fusion") {
     time_ = register_module("time_anchored", TimeAnchored(config, config.time_layers));
     joint_ = register_module("joint_anchored", JointAnchored(config));
@@ -154,7 +154,7 @@ torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tens
     index = torch::arange(nt, x_t.options().dtype(torch::kFloat)).unsqueeze(0) * scale.unsqueeze(1);
   }
   auto target = target_embed_(x_t, target_mask, index) + target_type_;
-  auto sep = (sep_ + sep_text_(cond.text)).unsqueeze(1);
+  auto sep = (config_.separator_text ? sep_ + sep_text_(cond.text) : sep_.expand({b, sep_.size(0)})).unsqueeze(1);
   auto seq = torch::cat({cond.tokens, sep, target}, 1);
   auto mask = torch::cat({cond.mask, torch::ones({b, 1}, target_mask.options()), target_mask}, 1);
   const torch::Tensor bias = AttentionBias(mask, config_.heads, seq.size(1));

@@ -35,6 +35,7 @@ absl::StatusOr<ModelConfig> PresetConfig(const std::string& name) {
     c.dit_layers = 8;
     c.text.kind = "clip";
     c.text.max_tokens = 77;
+    c.separator_text = false;  // the paper's Table 4 setting
   } else if (name == "small" || name == "tmed-small" || name == "simmotionedit-small") {
     // Sized for a 2-core CPU (docs/performance.md): head dim 64 as in the
     // paper's 512/8, a 2x feed-forward; DDPM-300 on 4 s in under 10 s.
@@ -98,7 +99,7 @@ std::string ModelConfigToJson(const ModelConfig& c) {
             {"joint_layers", c.joint_layers}, {"cond_layers", c.cond_layers}, {"fusion_layers", c.fusion_layers},
             {"dit_layers", c.dit_layers}, {"max_frames", c.max_frames}, {"relative_time", c.relative_time},
             {"target_on_source_time", c.target_on_source_time}, {"retime_source", c.retime_source},
-            {"text", {{"kind", c.text.kind}, {"path", c.text.path}, {"hash", c.text.hash},
+            {"separator_text", c.separator_text}, {"text", {{"kind", c.text.kind}, {"path", c.text.path}, {"hash", c.text.hash},
                       {"max_tokens", c.text.max_tokens}, {"width", c.text.width}, {"layers", c.text.layers},
                       {"heads", c.text.heads}, {"dropout", c.text.dropout}}},
             {"prediction", c.prediction}, {"timesteps", c.timesteps}, {"similarity_head", c.similarity_head},
@@ -120,7 +121,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
   try {
     static const std::vector<std::string> kKnown = {
         "preset", "name", "architecture", "d_model", "heads", "ff_mult", "dropout", "time_layers", "joint_layers",
-        "cond_layers", "fusion_layers", "dit_layers", "max_frames", "relative_time", "target_on_source_time", "retime_source", "text", "prediction", "timesteps",
+        "cond_layers", "fusion_layers", "dit_layers", "max_frames", "relative_time", "target_on_source_time", "retime_source", "separator_text", "text", "prediction", "timesteps",
         "similarity_head", "similarity_on", "joint_head", "joint_target", "sdtw_mode", "lambda_sim", "lambda_aux",
         "lambda_traj", "guidance_text", "guidance_motion"};
     for (const auto& [key, value] : j.items())
@@ -141,6 +142,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
     c.relative_time = j.value("relative_time", c.relative_time);
     c.target_on_source_time = j.value("target_on_source_time", c.target_on_source_time);
     c.retime_source = j.value("retime_source", c.retime_source);
+    c.separator_text = j.value("separator_text", c.separator_text);
     if (j.contains("text")) {
       const auto& t = j["text"];
       c.text.kind = t.value("kind", c.text.kind);

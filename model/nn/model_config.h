@@ -51,6 +51,13 @@ struct ModelConfig {
   // the same phase. No parameters; equal lengths are unchanged. false = the
   // source at its own length.
   bool retime_source = false;
+  // Not in the paper (Table 4's best setting has the text only in the
+  // condition tokens): the DiT's separator token also carries the projected
+  // text vector, so the text reaches the denoiser even when the source is
+  // dropped. true for every model trained before session 16 (their configs
+  // lack the key); the paper presets set it false. No measurement of either
+  // on this project's data yet (docs/model.md).
+  bool separator_text = true;
   text::TextEncoderConfig text;
   // Diffusion.
   std::string prediction = "epsilon";  // "epsilon" (the paper) or "x0" (reference code)
