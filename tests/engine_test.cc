@@ -249,6 +249,58 @@ TEST(EngineTest, RetimeSourceEditsOnTheTargetsTimeAxis) {
   EXPECT_NE(Drain(**c)["r3"].features.data, ra.features.data);
 }
 
+// source_residual: the diffusion variable is target − source, so with the
+// same weights and seed the result is the plain model's plus the source (the
+// test statistics have mean 0, so in raw features too); a lock holds the
+// source through the residual's zero. A config without retime_source is
+// refused.
+TEST(EngineTest, SourceResidualAddsTheSourceBack) {
+  EngineOptions eo;
+  eo.anchor_to_floor = false;  // compare the raw decoded features
+  auto make = [&](bool residual) {
+    nn::Checkpoint ck = TinyCheckpoint("fusion", 3, "x0");
+    ck.config.retime_source = true;
+    ck.config.source_residual = residual;
+    auto e = Engine::Create(std::move(ck), eo);
+    EXPECT_TRUE(e.ok()) << e.status();
+    return *std::move(e);
+  };
+  auto plain = make(false), residual = make(true);
+  EditRequest r = Request(2, "ddim", 6);
+  ASSERT_TRUE(plain->Add(r).ok());
+  ASSERT_TRUE(residual->Add(r).ok());
+  const EditResult a = Drain(*plain)["r2"], b = Drain(*residual)["r2"];
+  ASSERT_EQ(b.features.data.size(), r.source.data.size());
+  double worst = 0, moved = 0;
+  for (size_t i = 0; i < r.source.data.size(); ++i) {
+    worst = std::max(worst, double(std::abs(b.features.data[i] - a.features.data[i] - r.source.data[i])));
+    moved = std::max(moved, double(std::abs(a.features.data[i])));
+  }
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_GT(moved, 1e-2);  // the plain result is not the zero the sum would hide
+  // A locked joint keeps the source's channels through the residual's zero.
+  EditRequest locked = r;
+  const int elbow = *motion::JointIndex("left_elbow");
+  locked.locked_joints = {elbow};
+  ASSERT_TRUE(residual->Add(locked).ok());
+  const EditResult l = Drain(*residual)["r2"];
+  for (int f = 0; f < r.source.num_frames; ++f)
+    for (int k = 0; k < 6; ++k) {
+      const int c = motion::RotationChannel(elbow, k);
+      EXPECT_NEAR(l.features.Frame(f)[c], r.source.Frame(f)[c], 1e-5);
+    }
+  nn::ModelConfig bad = *nn::PresetConfig("tiny");
+  bad.source_residual = true;
+  bad.retime_source = false;
+  const absl::Status s = nn::ValidateModelConfig(bad);
+  EXPECT_FALSE(s.ok());
+  EXPECT_THAT(std::string(s.message()), HasSubstr("retime_source"));
+  bad.retime_source = true;
+  auto round = nn::ParseModelConfig(nn::ModelConfigToJson(bad));
+  ASSERT_TRUE(round.ok()) << round.status();
+  EXPECT_TRUE(round->source_residual);
+}
+
 // A slot runs only the guidance branches its scales weigh (u unless s_m = 1,
 // m unless s_m = s_t), with the same result as running all three.
 TEST(EngineTest, GuidanceRunsOnlyTheBranchesItWeighs) {

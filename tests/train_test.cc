@@ -306,6 +306,36 @@ TEST(TrainerTest, AuxiliaryTermsSkipRowsWithoutTextOrSource) {
   }
 }
 
+// source_residual: L_diff learns target − source. A fresh model's output
+// layer is zero, so with x0 prediction its diffusion loss is the mean square
+// of the variable itself: of the difference, not of the target.
+TEST(TrainerTest, SourceResidualLearnsTheDifference) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-residual", &frames);
+  const std::string root = testing::MakeTempDir("train-residual-out");
+  for (bool residual : {false, true}) {
+    TrainConfig c = TinyConfig(ds, frames);
+    c.model.prediction = "x0";
+    c.model.retime_source = true;
+    c.model.source_residual = residual;
+    auto t = MakeTrainer(c, root + (residual ? "/on" : "/off"));
+    ASSERT_TRUE(t);
+    auto b = t->NextBatch();
+    ASSERT_TRUE(b.ok()) << b.status();
+    ASSERT_EQ(b->source.size(1), b->target.size(1));  // retimed: the same frames
+    auto l = t->ComputeLoss(*b, 5);
+    ASSERT_TRUE(l.ok()) << l.status();
+    const torch::Tensor m = b->target_mask.unsqueeze(-1).to(torch::kFloat);
+    const torch::Tensor var = residual ? (b->target - b->source) * m : b->target;
+    const double expect = MaskedMse(torch::zeros_like(var), var, b->target_mask, {}).item<double>();
+    EXPECT_NEAR(l->diffusion.item<double>(), expect, 1e-5 * std::max(1.0, expect)) << residual;
+    if (residual) {
+      const double plain = MaskedMse(torch::zeros_like(var), b->target, b->target_mask, {}).item<double>();
+      EXPECT_LT(expect, 0.9 * plain);  // the difference is smaller than the target
+    }
+  }
+}
+
 TEST(TrainerTest, LossTermsFollowTheHeads) {
   int frames = 0;
   const std::string ds = MakeDataset("train-terms", &frames);
@@ -631,6 +661,36 @@ TEST(TrainerTest, InitFromAddsRelativeTimeToACheckpointWithoutIt) {
   back.init_from = root + "/b/checkpoint";
   const std::string refused = RefusalOf(back, root + "/c");
   EXPECT_NE(refused.find("tensors"), std::string::npos) << refused;
+}
+
+// A source_residual model started from a plain checkpoint keeps every tensor
+// but the output layer, which starts at zero: "no change".
+TEST(TrainerTest, InitFromAPlainCheckpointZeroesTheResidualOutput) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-init-res", &frames);
+  const std::string root = testing::MakeTempDir("train-init-res-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.steps = 2;
+  c.model.retime_source = true;
+  const auto want = TrainedTensors(c, root);
+  ASSERT_FALSE(want.empty());
+  TrainConfig res = c;
+  res.model.source_residual = true;
+  res.init_from = root + "/a/checkpoint";
+  auto b = MakeTrainer(res, root + "/b");
+  ASSERT_TRUE(b);
+  int zeroed = 0;
+  for (const auto& [name, tensor] : nn::CheckpointTensors(b->model())) {
+    ASSERT_TRUE(want.count(name)) << name;
+    if (name.rfind("out.", 0) == 0) {
+      ++zeroed;
+      EXPECT_GT(want.at(name).abs().max().item<float>(), 0.0f) << name << " was trained";
+      EXPECT_EQ(tensor.abs().max().item<float>(), 0.0f) << name;
+    } else {
+      EXPECT_TRUE(torch::equal(tensor, want.at(name))) << name;
+    }
+  }
+  EXPECT_EQ(zeroed, 2);  // weight and bias
 }
 
 TEST(TrainerTest, EmaWarmsUp) {

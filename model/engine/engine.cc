@@ -32,6 +32,10 @@ struct Engine::Slot {
   EditRequest request;
   nn::Condition cond;     // rows: 0 = m (no text, source), 1 = tm (text, source)
   torch::Tensor source;   // [Ns, 207] normalised
+  // What the diffusion variable is for "the source unchanged" (strength < 1,
+  // locks): the source, or zeros with source_residual, whose variable is
+  // target − source and whose result adds `source` back (ToTarget).
+  torch::Tensor anchor;   // [Nt, 207]
   torch::Tensor x;        // [Nt, 207] current state
   torch::Tensor lock;     // [Nt, 207] bool, or undefined
   std::unique_ptr<diffusion::Sampler> sampler;
@@ -179,12 +183,16 @@ absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
 
   const int64_t t0 = slot->sampler->Timestep(0);
   auto noise = diffusion::Noise({nt, motion::kFeatureDims}, slot->gen).to(device_);
-  slot->x = r.strength < 1 ? schedule_->QSample(slot->source, t0, noise) : noise;
+  const bool residual = checkpoint_.config.source_residual;
+  if (residual && ns != nt)  // ValidateModelConfig: source_residual implies retime_source
+    return absl::InternalError(absl::StrFormat("source_residual: the source has %d frames, the target %d", ns, nt));
+  slot->anchor = residual ? torch::zeros_like(slot->source) : slot->source;
+  slot->x = r.strength < 1 ? schedule_->QSample(slot->anchor, t0, noise) : noise;
   if (!r.locked_joints.empty() || !r.locked_frames.empty()) {
     slot->lock = torch::zeros({nt, motion::kFeatureDims}, torch::TensorOptions().dtype(torch::kBool).device(device_));
     for (int j : r.locked_joints) MarkJoint(slot->lock, j);
     for (int f : r.locked_frames) slot->lock[f].fill_(true);
-    auto held = schedule_->QSample(slot->source, t0, diffusion::Noise({nt, motion::kFeatureDims}, slot->gen).to(device_));
+    auto held = schedule_->QSample(slot->anchor, t0, diffusion::Noise({nt, motion::kFeatureDims}, slot->gen).to(device_));
     slot->x = torch::where(slot->lock, held, slot->x);
   }
   const int64_t id = slot->id;
@@ -193,6 +201,10 @@ absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
 }
 
 bool Engine::Cancel(int64_t slot) { return slots_.erase(slot) > 0; }
+
+torch::Tensor Engine::ToTarget(const Slot& s, const torch::Tensor& x) const {
+  return checkpoint_.config.source_residual ? x + s.source : x;
+}
 
 motion::Features Engine::ToFeatures(const torch::Tensor& normalised, double fps) const {
   auto raw = normalised * std_ + mean_;
@@ -305,14 +317,14 @@ std::vector<SlotEvent> Engine::Step() {
     s.x = *next;
     if (s.lock.defined()) {
       const int64_t t_next = s.sampler->NextTimestep(step);
-      auto held = t_next > 0 ? schedule_->QSample(s.source, t_next, diffusion::Noise(s.x.sizes(), s.gen).to(device_))
-                             : s.source;
+      auto held = t_next > 0 ? schedule_->QSample(s.anchor, t_next, diffusion::Noise(s.x.sizes(), s.gen).to(device_))
+                             : s.anchor;
       s.x = torch::where(s.lock, held, s.x);
     }
     ev.step = s.sampler->next_step();
     ev.total_steps = s.sampler->num_steps();
     if (s.request.preview_every > 0 && ev.step % s.request.preview_every == 0 && !s.sampler->done())
-      ev.preview = ToFeatures(s.sampler->LastX0(), kModelFps);
+      ev.preview = ToFeatures(ToTarget(s, s.sampler->LastX0()), kModelFps);
     if (s.sampler->done()) {
       absl::StatusOr<EditResult> result = Finish(s);
       if (!result.ok()) {
@@ -332,7 +344,7 @@ absl::StatusOr<EditResult> Engine::Finish(Slot& s) {
   EditResult r;
   r.id = s.request.id;
   r.steps = s.sampler->num_steps();
-  r.features = ToFeatures(s.x, kModelFps);
+  r.features = ToFeatures(ToTarget(s, s.x), kModelFps);
   r.source_distance = data::ComputeSourceDistance(checkpoint_.stats, s.request.source);
   const bool root_locked = !s.request.locked_frames.empty() ||
                            std::find(s.request.locked_joints.begin(), s.request.locked_joints.end(), 0) !=

@@ -98,6 +98,9 @@ class Engine {
          std::shared_ptr<const diffusion::Schedule> schedule);
   absl::StatusOr<EditResult> Finish(Slot& slot);
   motion::Features ToFeatures(const torch::Tensor& normalised, double fps) const;
+  // The normalised target a diffusion state `x` stands for (x + source with
+  // source_residual, else x).
+  torch::Tensor ToTarget(const Slot& slot, const torch::Tensor& x) const;
 
   nn::Checkpoint checkpoint_;
   EngineOptions options_;

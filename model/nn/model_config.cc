@@ -89,6 +89,8 @@ absl::Status ValidateModelConfig(const ModelConfig& c) {
   if (!OneOf(c.joint_target, {"softdtw", "l2"})) return bad("joint_target must be softdtw or l2");
   if (!OneOf(c.sdtw_mode, {"raw", "divergence", "debiased"})) return bad("sdtw_mode must be raw, divergence or debiased");
   if (c.joint_head && c.architecture != "fusion") return bad("joint_head needs the fusion architecture");
+  if (c.source_residual && !c.retime_source)
+    return bad("source_residual needs retime_source (the source on the target's time axis)");
   if (!OneOf(c.text.kind, {"learned", "clip"})) return bad(absl::StrFormat("text.kind '%s' is not learned or clip", c.text.kind));
   return absl::OkStatus();
 }
@@ -99,7 +101,7 @@ std::string ModelConfigToJson(const ModelConfig& c) {
             {"joint_layers", c.joint_layers}, {"cond_layers", c.cond_layers}, {"fusion_layers", c.fusion_layers},
             {"dit_layers", c.dit_layers}, {"max_frames", c.max_frames}, {"relative_time", c.relative_time},
             {"target_on_source_time", c.target_on_source_time}, {"retime_source", c.retime_source},
-            {"separator_text", c.separator_text}, {"text", {{"kind", c.text.kind}, {"path", c.text.path}, {"hash", c.text.hash},
+            {"separator_text", c.separator_text}, {"source_residual", c.source_residual}, {"text", {{"kind", c.text.kind}, {"path", c.text.path}, {"hash", c.text.hash},
                       {"max_tokens", c.text.max_tokens}, {"width", c.text.width}, {"layers", c.text.layers},
                       {"heads", c.text.heads}, {"dropout", c.text.dropout}}},
             {"prediction", c.prediction}, {"timesteps", c.timesteps}, {"similarity_head", c.similarity_head},
@@ -121,7 +123,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
   try {
     static const std::vector<std::string> kKnown = {
         "preset", "name", "architecture", "d_model", "heads", "ff_mult", "dropout", "time_layers", "joint_layers",
-        "cond_layers", "fusion_layers", "dit_layers", "max_frames", "relative_time", "target_on_source_time", "retime_source", "separator_text", "text", "prediction", "timesteps",
+        "cond_layers", "fusion_layers", "dit_layers", "max_frames", "relative_time", "target_on_source_time", "retime_source", "separator_text", "source_residual", "text", "prediction", "timesteps",
         "similarity_head", "similarity_on", "joint_head", "joint_target", "sdtw_mode", "lambda_sim", "lambda_aux",
         "lambda_traj", "guidance_text", "guidance_motion"};
     for (const auto& [key, value] : j.items())
@@ -143,6 +145,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
     c.target_on_source_time = j.value("target_on_source_time", c.target_on_source_time);
     c.retime_source = j.value("retime_source", c.retime_source);
     c.separator_text = j.value("separator_text", c.separator_text);
+    c.source_residual = j.value("source_residual", c.source_residual);
     if (j.contains("text")) {
       const auto& t = j["text"];
       c.text.kind = t.value("kind", c.text.kind);

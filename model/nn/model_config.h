@@ -58,6 +58,14 @@ struct ModelConfig {
   // lack the key); the paper presets set it false. No measurement of either
   // on this project's data yet (docs/model.md).
   bool separator_text = true;
+  // Not in the paper (docs/model.md, "Source residual"): the diffusion
+  // variable is the target minus the source in normalised features (the
+  // source on the target's time axis, so this needs retime_source), and the
+  // engine adds the source back after the last step. A model that predicts
+  // no change keeps the source exactly, on any source. Dropping the source
+  // from the condition does not change the variable. false = the target
+  // itself (the paper).
+  bool source_residual = false;
   text::TextEncoderConfig text;
   // Diffusion.
   std::string prediction = "epsilon";  // "epsilon" (the paper) or "x0" (reference code)

@@ -221,9 +221,20 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
   if (from.size() + added.size() != to.size())
     return absl::FailedPreconditionError(
         absl::StrFormat("init_from %s: the checkpoint has %d tensors, this model %d", dir, from.size(), to.size()));
+  // A source-residual model started from a plain one predicts target −
+  // source, not the target: its output layer starts at zero ("no change", as
+  // a new model's does) instead of the plain model's target.
+  const bool reset_out = config_.model.source_residual && !ck->model->config().source_residual;
   torch::NoGradGuard ng;
-  for (auto& [name, tensor] : to)
+  for (auto& [name, tensor] : to) {
+    if (reset_out && absl::StartsWith(name, "out.")) {
+      tensor.zero_();
+      continue;
+    }
     if (auto it = from.find(name); it != from.end()) tensor.copy_(it->second);
+  }
+  if (reset_out)
+    std::cerr << "init_from " << dir << ": a plain checkpoint for a source_residual model; the output layer starts at zero\n";
   if (!added.empty())
     std::cerr << "init_from " << dir << ": " << added.size()
               << " relative-time tensors are new and start at zero (" << absl::StrJoin(added, ", ") << ")\n";
@@ -312,7 +323,16 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
   const torch::Tensor eps =
       torch::randn(batch.target.sizes(), gen, torch::TensorOptions().dtype(torch::kFloat32)).to(device_);
   const torch::Tensor src = batch.source.to(device_), smask = batch.source_mask.to(device_);
-  const torch::Tensor x0 = batch.target.to(device_), tmask = batch.target_mask.to(device_);
+  const torch::Tensor target = batch.target.to(device_), tmask = batch.target_mask.to(device_);
+  // source_residual: the diffusion variable is target − source (the source is
+  // on the target's time axis, so both have the same frames); padded frames 0.
+  torch::Tensor x0 = target;
+  if (config_.model.source_residual) {
+    if (src.size(1) != target.size(1))
+      return absl::InternalError(absl::StrFormat("source_residual: source has %d frames and target %d after retiming",
+                                                 src.size(1), target.size(1)));
+    x0 = (target - src) * tmask.unsqueeze(-1).to(target.dtype());
+  }
   auto text = model_->EncodeText(DropWords(batch.instructions, config_.word_dropout, MixSeed(step_seed, 0x770d)));
   if (!text.ok()) return text.status();
   const torch::Tensor drop_text = drops.drop_text.to(device_), drop_source = drops.drop_source.to(device_);
@@ -330,21 +350,22 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
     out.total = out.total + config_.model.lambda_sim * out.similarity;
   }
   if (cond.joint_change.defined()) {
-    torch::Tensor target;
+    torch::Tensor joint_target;
     if (config_.model.joint_target == "l2") {
-      target = PlainDistanceTargets(src, smask, x0, tmask);
+      joint_target = PlainDistanceTargets(src, smask, target, tmask);
     } else {
       if (!batch.sdtw.defined() || batch.sdtw.numel() == 0)
         return absl::FailedPreconditionError("batch has no Soft-DTW targets for the joint head");
-      target = batch.sdtw;
+      joint_target = batch.sdtw;
     }
-    out.aux = JointRegressionLoss(cond.joint_change, target, keep);
+    out.aux = JointRegressionLoss(cond.joint_change, joint_target, keep);
     out.total = out.total + config_.model.lambda_aux * out.aux;
   }
   if (config_.model.lambda_traj > 0) {
-    const torch::Tensor x0_hat =
+    torch::Tensor x0_hat =
         prediction_ == diffusion::Prediction::kX0 ? pred : diffusion::X0FromEpsilon(*schedule_, xt, t, pred);
-    out.trajectory = TrajectoryLoss(RootTranslation(x0_hat), RootTranslation(x0), tmask);
+    if (config_.model.source_residual) x0_hat = x0_hat + src;
+    out.trajectory = TrajectoryLoss(RootTranslation(x0_hat), RootTranslation(target), tmask);
     out.total = out.total + config_.model.lambda_traj * out.trajectory;
   }
   return out;
