@@ -8,9 +8,11 @@
 #include "absl/flags/reflection.h"
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/strip.h"
 #include "absl/time/time.h"
+#include "model/diffusion/sampler_names.h"
 
 ABSL_FLAG(std::string, listen, "127.0.0.1:50051", "gRPC address host:port (port 0 = any free port)");
 ABSL_FLAG(std::string, metrics_listen, "127.0.0.1:9464", "Prometheus /metrics address host:port ('' = off)");
@@ -98,8 +100,10 @@ absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv) {
   if (c.max_instruction_bytes < 1) return bad("--max_instruction_bytes must be >= 1");
   if (c.max_message_bytes < 1024 || c.max_message_bytes > (int64_t{1} << 31) - 1)
     return bad("--max_message_bytes must be in [1024, 2^31-1]");
-  if (c.default_sampler != "ddpm" && c.default_sampler != "ddim" && c.default_sampler != "dpmpp2m")
-    return bad("--default_sampler must be ddpm, ddim or dpmpp2m");
+  if (auto name = diffusion::CanonicalSamplerName(c.default_sampler); name.ok())
+    c.default_sampler = *name;
+  else
+    return bad(absl::StrCat("--default_sampler must be ", diffusion::SamplerNameList(), " (or an alias)"));
   if (c.drain_timeout_s < 0) return bad("--drain_timeout must be >= 0");
   if (c.tls_cert.empty() != c.tls_key.empty()) return bad("--tls_cert and --tls_key go together");
   if (!c.tls_client_ca.empty() && c.tls_cert.empty()) return bad("--tls_client_ca needs --tls_cert and --tls_key");

@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "client/motion_proto.h"
+#include "model/diffusion/sampler_names.h"
 #include "model/engine/engine.h"
 #include "model/motion/features.h"
 #include "model/motion/resample.h"
@@ -100,8 +101,11 @@ absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& r, const Ed
   out.instruction = r.instruction();
   const v1::SamplingOptions& s = r.sampling();
   out.sampler = s.sampler().empty() ? limits.default_sampler : s.sampler();
-  if (out.sampler != "ddpm" && out.sampler != "ddim" && out.sampler != "dpmpp2m")
-    return Invalid(absl::StrFormat("sampling.sampler '%s' is not one of ddpm, ddim, dpmpp2m", out.sampler));
+  auto sampler = diffusion::CanonicalSamplerName(out.sampler);
+  if (!sampler.ok())
+    return Invalid(absl::StrFormat("sampling.sampler '%s' is not one of %s (or their aliases)", out.sampler,
+                                   diffusion::SamplerNameList()));
+  out.sampler = *sampler;
   if (s.steps() < 0 || s.steps() > limits.max_steps)
     return Invalid(absl::StrFormat("sampling.steps %d is out of range [0, %d] (0 = the sampler's default)", s.steps(),
                                    limits.max_steps));

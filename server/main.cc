@@ -19,6 +19,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
+#include "model/diffusion/sampler_names.h"
 #include "model/engine/engine.h"
 #include "model/nn/checkpoint.h"
 #include "server/config.h"
@@ -78,7 +79,7 @@ v1::ModelInfo MakeInfo(const engine::Engine& e, const server::ServerConfig& c) {
   l->set_max_active(c.max_active);
   l->set_max_queue(c.max_queue);
   l->set_max_message_bytes(c.max_message_bytes);
-  for (const char* s : {"ddpm", "ddim", "dpmpp2m"}) info.add_samplers(s);
+  for (const std::string& s : diffusion::SamplerNames()) info.add_samplers(s);
   info.set_default_sampler(c.default_sampler);
   info.set_device(c.device);
   info.set_batching(c.batching);

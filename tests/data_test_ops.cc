@@ -146,6 +146,43 @@ TEST(EditOperatorTest, TempoChangesDurationOrDistance) {
   }
 }
 
+// same_length_tempo: every tempo edit keeps the window's frames; a walk
+// covers more (less) ground in them, a wave plays more (less) of its clip;
+// a faster edit whose clip ends too soon refuses.
+TEST(EditOperatorTest, SameLengthTempoKeepsTheFrames) {
+  const Motion walk = Generate(Action::kWalk, 5, [](ActionParams& p) { p.cycles = 10; });
+  const Motion wave = Generate(Action::kWave, 3);
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    for (bool faster : {true, false}) {
+      for (const Motion* clip : {&walk, &wave}) {
+        OperatorInput in;
+        in.clip = clip;
+        in.frames = clip->num_frames / 3;
+        in.same_length_tempo = true;
+        Rng rng(seed);
+        auto r = ops::ApplyOperator(faster ? "faster" : "slower", in, rng);
+        ASSERT_TRUE(r.ok()) << r.status();
+        EXPECT_EQ(r->target.num_frames, r->source.num_frames);
+        if (clip == &walk) {
+          const double distance = PathLength(r->target) / PathLength(r->source);
+          if (faster) EXPECT_GE(distance, 1.2);
+          else EXPECT_LE(distance, 0.83);
+        } else {
+          EXPECT_NE(r->target.poses, r->source.poses);
+        }
+      }
+    }
+  }
+  OperatorInput tail;
+  tail.clip = &wave;
+  tail.start = wave.num_frames / 2;
+  tail.same_length_tempo = true;  // the window runs to the clip's end: no room
+  Rng rng(1);
+  auto refused = ops::ApplyOperator("faster", tail, rng);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(refused.status().message().find("same length"), std::string::npos) << refused.status();
+}
+
 TEST(EditOperatorTest, TurnsBendThePathWithoutSkating) {
   const Motion walk = Generate(Action::kWalk, 7, [](ActionParams& p) { p.cycles = 6; p.turn = 0; });
   for (uint64_t seed = 1; seed <= 4; ++seed) {

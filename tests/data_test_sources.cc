@@ -127,6 +127,36 @@ TEST(SourcesTest, TripletsCoverTheFamiliesWithSplitsPerClip) {
   }
 }
 
+// same_length_tempo: every faster/slower triplet keeps the source's length,
+// the generator's share included (its retimed tempo samples are replaced).
+TEST(SourcesTest, SameLengthTempoKeepsEveryTempoEditsLength) {
+  auto folder = LoadSourceFolder(MakeFolder(), 30);
+  ASSERT_TRUE(folder.ok()) << folder.status();
+  SynthOptions opt;
+  opt.pairs = 76;
+  opt.seed = 4;
+  opt.num_threads = 2;
+  opt.compute_softdtw = false;
+  opt.generator_share = 0.5;
+  int tempo = 0, retimed_before = 0;
+  for (bool same : {false, true}) {
+    opt.same_length_tempo = same;
+    auto triplets = GenerateSourceTriplets(folder->clips, opt);
+    ASSERT_TRUE(triplets.ok()) << triplets.status();
+    for (const Triplet& t : *triplets) {
+      if (t.info.family != "faster" && t.info.family != "slower") continue;
+      if (!same) {
+        retimed_before += t.target.num_frames != t.source.num_frames;
+        continue;
+      }
+      ++tempo;
+      EXPECT_EQ(t.target.num_frames, t.source.num_frames) << t.info.family << " " << t.info.action;
+    }
+  }
+  EXPECT_GT(retimed_before, 0) << "without the switch some tempo edits change the length";
+  EXPECT_GE(tempo, 4);
+}
+
 TEST(SourcesTest, DataSynthSourcesWritesADataset) {
   const std::string dir = MakeFolder();
   const std::string out = testing::MakeTempDir("sources-out") + "/ds";

@@ -223,6 +223,31 @@ TEST(SamplerTest, OptionErrors) {
   }
 }
 
+// The registry is the one list: every name builds a sampler of that name,
+// aliases and case map to it, defaults are the documented ones, and an
+// unknown name's error lists the accepted names.
+TEST(SamplerNamesTest, RegistryCanonicalNamesAliasesAndDefaults) {
+  const auto s = MakeSchedule();
+  EXPECT_EQ(SamplerNames(), (std::vector<std::string>{"ddpm", "ddim", "dpmpp2m"}));
+  for (const SamplerInfo& info : Samplers()) {
+    auto sampler = MakeSampler(Options(info.name, 10, Prediction::kX0), s);
+    ASSERT_TRUE(sampler.ok()) << info.name;
+    EXPECT_EQ((*sampler)->name(), info.name);
+    EXPECT_GT(info.default_steps, 0);
+    for (const std::string& alias : info.aliases) EXPECT_EQ(*CanonicalSamplerName(alias), info.name) << alias;
+  }
+  EXPECT_EQ(*CanonicalSamplerName("DPM-Solver++"), "dpmpp2m");
+  EXPECT_EQ(*CanonicalSamplerName("DDIM"), "ddim");
+  EXPECT_EQ(DefaultSteps("ddpm"), 300);
+  EXPECT_EQ(DefaultSteps("ddim"), 50);
+  EXPECT_EQ(DefaultSteps("dpm++2m"), 20);
+  EXPECT_EQ(DefaultSteps("euler"), 0);
+  EXPECT_EQ(SamplerNameList(), "ddpm, ddim or dpmpp2m");
+  const absl::Status bad = CanonicalSamplerName("euler").status();
+  EXPECT_EQ(bad.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.message().find("'euler' (expected ddpm, ddim or dpmpp2m)"), std::string::npos) << bad;
+}
+
 TEST(SamplerTest, StepProtocolErrors) {
   const auto s = MakeSchedule();
   std::unique_ptr<Sampler> sampler = *MakeSampler(Options("ddim", 2, Prediction::kEpsilon), s);

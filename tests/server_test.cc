@@ -246,6 +246,8 @@ TEST_F(ServerTest, BadInputIsInvalidArgumentNamingTheField) {
   }
   // The server is unharmed.
   EXPECT_TRUE(RunEdit(*stub_, Request("good")).status.ok());
+  // A sampler alias that diffusion/ accepts is accepted at the edge too.
+  EXPECT_TRUE(RunEdit(*stub_, Request("alias", "DPM++2M", 3)).status.ok());
 }
 
 TEST_F(ServerTest, HealthAndReflection) {

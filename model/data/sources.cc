@@ -97,13 +97,18 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
   softdtw::internal::ParallelFor(options.pairs, options.num_threads, [&](int i, int) {
     if (Rng::For(options.seed, /*stream=*/11, static_cast<uint64_t>(i)).Chance(options.generator_share)) {
       auto t = GenerateTriplet(options, i);
-      if (t.ok()) out[i] = *std::move(t);
-      else errors[i] = t.status();
-      if (options.progress) {
-        std::lock_guard<std::mutex> lock(progress_mu);
-        options.progress("motions", ++done, options.pairs);
+      // same_length_tempo: the generator's tempo targets have another length;
+      // an operator's edit takes the place.
+      const bool retimed = options.same_length_tempo && t.ok() && (t->info.family == "faster" || t->info.family == "slower");
+      if (!retimed) {
+        if (t.ok()) out[i] = *std::move(t);
+        else errors[i] = t.status();
+        if (options.progress) {
+          std::lock_guard<std::mutex> lock(progress_mu);
+          options.progress("motions", ++done, options.pairs);
+        }
+        return;
       }
-      return;
     }
     Rng rng = Rng::For(options.seed, /*stream=*/10, static_cast<uint64_t>(i));
     absl::Status last = absl::FailedPreconditionError("no draw");
@@ -122,6 +127,7 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
         in.frames = frames;
         in.skeleton = &skeleton;
         in.max_frames = options.max_frames;
+        in.same_length_tempo = options.same_length_tempo;
         auto r = ops::ApplyOperator(families[family].name, in, rng);
         if (!r.ok()) {
           if (r.status().code() != absl::StatusCode::kFailedPrecondition) {

@@ -40,6 +40,10 @@ struct SynthOptions {
   // procedural generator's sample i (split included) instead of an operator's
   // edit of a source clip.
   double generator_share = 0.0;
+  // With sources: tempo edits keep the source's length (ops::OperatorInput::
+  // same_length_tempo), and a generator sample of a tempo family (whose
+  // target has another length) is replaced by an operator's edit.
+  bool same_length_tempo = false;
   int num_threads = 0;          // 0 = hardware concurrency
   const motion::Skeleton* skeleton = nullptr;  // default skeleton when null
   // Called as work completes (from worker threads, serialised by the generator).

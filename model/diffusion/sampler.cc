@@ -96,17 +96,6 @@ absl::StatusOr<torch::Tensor> Sampler::Step(int i, const torch::Tensor& x_t, con
   return next;
 }
 
-absl::StatusOr<std::string> CanonicalSamplerName(absl::string_view name) {
-  const std::string lower = absl::AsciiStrToLower(name);
-  if (lower == "ddpm") return std::string("ddpm");
-  if (lower == "ddim") return std::string("ddim");
-  if (lower == "dpmpp2m" || lower == "dpm++2m" || lower == "dpmpp_2m" || lower == "dpm-solver++") {
-    return std::string("dpmpp2m");
-  }
-  return absl::InvalidArgumentError(
-      absl::StrCat("unknown sampler '", name, "' (expected 'ddpm', 'ddim' or 'dpmpp2m')"));
-}
-
 torch::Tensor Noise(at::IntArrayRef shape, at::Generator& gen, torch::ScalarType dtype) {
   return torch::randn(shape, gen, torch::TensorOptions().dtype(dtype).device(gen.device()));
 }

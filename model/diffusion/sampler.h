@@ -30,6 +30,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "model/diffusion/sampler_names.h"
 #include "model/diffusion/schedule.h"
 
 namespace motionedit::diffusion {
@@ -118,10 +119,6 @@ class Sampler {
 // builds the sampler. The sampler keeps `schedule` alive.
 absl::StatusOr<std::unique_ptr<Sampler>> MakeSampler(const SamplerOptions& options,
                                                      std::shared_ptr<const Schedule> schedule);
-
-// Canonical sampler name for "ddpm", "ddim", "dpmpp2m" and their aliases;
-// error for anything else.
-absl::StatusOr<std::string> CanonicalSamplerName(absl::string_view name);
 
 // Standard normal noise of `shape` drawn from gen on gen's device: the one
 // path for the initial x_T, the SDEdit noise and the samplers' own noise.

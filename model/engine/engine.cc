@@ -86,12 +86,6 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Create(nn::Checkpoint checkpoint
   return std::unique_ptr<Engine>(new Engine(std::move(checkpoint), options, device, *schedule));
 }
 
-int Engine::DefaultSteps(const std::string& sampler) {
-  if (sampler == "ddim") return 50;
-  if (sampler == "dpmpp2m") return 20;
-  return diffusion::kDefaultNumTimesteps;
-}
-
 absl::Status Engine::Validate(const EditRequest& r) const {
   if (absl::Status s = motion::ValidateFeatures(r.source); !s.ok()) return Invalid(absl::StrFormat("source: %s", s.message()));
   if (std::abs(r.source.fps - kModelFps) > 1e-6)
@@ -166,7 +160,7 @@ absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
   so.name = *diffusion::CanonicalSamplerName(r.sampler.empty() ? "ddpm" : r.sampler);
   so.eta = r.eta;
   so.prediction = checkpoint_.config.prediction == "x0" ? diffusion::Prediction::kX0 : diffusion::Prediction::kEpsilon;
-  const int full_steps = r.steps > 0 ? r.steps : DefaultSteps(so.name);
+  const int full_steps = r.steps > 0 ? r.steps : diffusion::DefaultSteps(so.name);
   const int t_max = schedule_->num_timesteps();
   if (r.strength < 1) {
     so.start_timestep = std::max(1, static_cast<int>(std::lround(r.strength * t_max)));

@@ -85,8 +85,6 @@ class Engine {
   const EngineOptions& options() const { return options_; }
   torch::Device device() const { return device_; }
   int max_frames() const { return max_frames_; }
-  // Default step count of a sampler.
-  static int DefaultSteps(const std::string& sampler);
   // Validation alone (what Add checks first), for the server's edge.
   absl::Status Validate(const EditRequest& request) const;
 

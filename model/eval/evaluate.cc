@@ -8,6 +8,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "model/diffusion/sampler_names.h"
 #include "model/eval/alignment.h"
 #include "model/eval/eval_joints.h"
 #include "model/eval/motion_dump.h"
@@ -165,17 +166,17 @@ absl::StatusOr<std::vector<Sampling>> ParseSamplings(const std::string& list) {
   for (absl::string_view item : absl::StrSplit(list, ',', absl::SkipEmpty())) {
     const auto bad = [&] {
       return absl::InvalidArgumentError(absl::StrFormat(
-          "bad sampling '%s' (expected SAMPLER-STEPS[@TEXT:MOTION] with SAMPLER ddpm, ddim or dpmpp2m and "
+          "bad sampling '%s' (expected SAMPLER-STEPS[@TEXT:MOTION] with SAMPLER %s and "
           "guidance scales in [0, 100], e.g. ddpm-300 or dpmpp2m-20@2:1)",
-          std::string(item)));
+          std::string(item), diffusion::SamplerNameList()));
     };
     std::vector<absl::string_view> at = absl::StrSplit(item, absl::MaxSplits('@', 1));
     std::vector<std::string> parts = absl::StrSplit(at[0], '-');
     Sampling s;
-    if (parts.size() != 2 || !absl::SimpleAtoi(parts[1], &s.steps) || s.steps < 1 ||
-        (parts[0] != "ddpm" && parts[0] != "ddim" && parts[0] != "dpmpp2m"))
-      return bad();
-    s.sampler = parts[0];
+    if (parts.size() != 2 || !absl::SimpleAtoi(parts[1], &s.steps) || s.steps < 1) return bad();
+    auto name = diffusion::CanonicalSamplerName(parts[0]);
+    if (!name.ok()) return bad();
+    s.sampler = *name;
     if (at.size() == 2) {
       std::vector<std::string> g = absl::StrSplit(at[1], ':');
       if (g.size() != 2 || !absl::SimpleAtod(g[0], &s.guidance_text) || !absl::SimpleAtod(g[1], &s.guidance_motion))

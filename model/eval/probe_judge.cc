@@ -31,13 +31,6 @@ const std::map<std::string, I>& Names() {
   return *kNames;
 }
 
-double Q75(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const double pos = 0.75 * (v.size() - 1);
-  const size_t lo = static_cast<size_t>(pos), hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (v[hi] - v[lo]) * (pos - lo);
-}
-
 // What the judge measures of one motion.
 struct Measures {
   double wrist[2] = {0, 0};  // 75th-percentile wrist height above the pelvis
@@ -57,7 +50,7 @@ Measures Measure(const motion::Motion& m) {
   for (int s = 0; s < 2; ++s) {
     std::vector<double> h(n);
     for (int f = 0; f < n; ++f) h[f] = p.P(f, data::ops::Wrist(s)).z - p.P(f, 0).z;
-    out.wrist[s] = Q75(h);
+    out.wrist[s] = data::ops::Quantile(h, 0.75);
   }
   double prev = motion::HeadingOf(p.R(0, 0));
   std::vector<double> pitch(n), bottom(n);
@@ -87,15 +80,7 @@ Measures Measure(const motion::Motion& m) {
   out.squat_bottom = *std::min_element(bottom.begin(), bottom.end());
   std::nth_element(pitch.begin(), pitch.begin() + n / 2, pitch.end());
   out.pitch = pitch[n / 2];
-  for (int s = 0; s < 2; ++s) {
-    std::vector<Vec3> rel(n);
-    Vec3 mean;
-    for (int f = 0; f < n; ++f) {
-      rel[f] = p.R(f, data::ops::kSpine3).Transpose() * (p.P(f, data::ops::Wrist(s)) - p.P(f, data::ops::kSpine3));
-      mean = mean + rel[f] * (1.0 / n);
-    }
-    for (int f = 0; f < n; ++f) out.arm_spread += (rel[f] - mean).Norm() / (2.0 * n);
-  }
+  out.arm_spread = data::ops::ArmSpread(p);
   return out;
 }
 

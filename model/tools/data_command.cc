@@ -35,6 +35,9 @@ ABSL_FLAG(std::string, sources, "",
 ABSL_FLAG(double, generator_share, 0.0,
           "data synth --sources: share of triplets, 0..1, that are the procedural generator's (the rest are "
           "operator edits of the source clips)");
+ABSL_FLAG(bool, same_length_tempo, false,
+          "data synth --sources: faster/slower edits keep the source's length (more or less of the clip in the same "
+          "frames), and the generator's tempo samples are replaced by operator edits");
 ABSL_FLAG(int, clips, 1000, "data sources: number of source clips to write");
 ABSL_FLAG(double, gamma, 10.0, "Soft-DTW temperature for the targets");
 ABSL_FLAG(int, threads, 0, "worker threads (0 = all cores)");
@@ -49,7 +52,7 @@ namespace motionedit::tools {
 const char kDataUsage[] =
     "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--gamma G] [--threads T]\n"
     "      generate the synthetic edit dataset\n"
-    "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]]\n"
+    "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]] [--same_length_tempo]\n"
     "      make edit triplets from any folder of motions with the edit operators\n"
     "  data sources --out DIR --clips N --seed S [--threads T]\n"
     "      write varied source clips (layered actions, resting angles, drifting speed, jitter, mirrors)\n"
@@ -97,6 +100,7 @@ int Synth() {
   data::DatasetMeta meta;
   if (!sources.empty()) {
     opt.generator_share = absl::GetFlag(FLAGS_generator_share);
+    opt.same_length_tempo = absl::GetFlag(FLAGS_same_length_tempo);
     if (opt.generator_share == 0 && (opt.pose_variety != 0 || opt.gait_variety != 0 || opt.variety_share != 1))
       return Usage("--pose_variety, --gait_variety and --variety_share shape the procedural generator; with "
                    "--sources they need --generator_share > 0");

@@ -143,17 +143,7 @@ absl::StatusOr<OperatorResult> ArmsWider(const OpContext& c, Rng& rng) {
 absl::StatusOr<OperatorResult> KeepArmsStill(const OpContext& c, Rng& rng) {
   const PosedMotion src(c.Window(), c.skeleton);
   const int n = src.num_frames();
-  // How much the arms move: wrist spread about its mean, in the chest's frame.
-  double spread = 0;
-  for (int side = 0; side < 2; ++side) {
-    std::vector<Vec3> rel(n);
-    Vec3 mean;
-    for (int f = 0; f < n; ++f) {
-      rel[f] = src.R(f, kSpine3).Transpose() * (src.P(f, Wrist(side)) - src.P(f, kSpine3));
-      mean = mean + rel[f] * (1.0 / n);
-    }
-    for (int f = 0; f < n; ++f) spread += (rel[f] - mean).Norm() / (2.0 * n);
-  }
+  const double spread = ArmSpread(src);
   if (spread < 0.06)
     return NotApplicable("keep_arms_still", absl::StrFormat("the arms barely move (%.2f m)", spread));
   PosedMotion out = src;

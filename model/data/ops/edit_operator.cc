@@ -62,7 +62,7 @@ absl::StatusOr<OperatorResult> ApplyOperator(const std::string& family, const Op
     return absl::InvalidArgumentError(
         absl::StrFormat("edit operator: a %d-frame window is longer than max_frames %d", frames, in.max_frames));
   const motion::Skeleton& skeleton = in.skeleton ? *in.skeleton : motion::Skeleton::Default();
-  const OpContext c{*in.clip, in.start, frames, skeleton, in.max_frames};
+  const OpContext c{*in.clip, in.start, frames, skeleton, in.max_frames, in.same_length_tempo};
   auto result = it->second(c, rng);
   if (!result.ok()) return result.status();
   if (absl::Status s = motion::ValidateMotion(result->target); !s.ok())

@@ -35,15 +35,6 @@ double TrunkPitch(const PosedMotion& m, int frame) {
   return std::atan2(up.Dot(fwd), up.z);
 }
 
-double Quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * (v.size() - 1);
-  const size_t lo = static_cast<size_t>(pos);
-  const size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (v[hi] - v[lo]) * (pos - lo);
-}
-
 std::vector<double> DrawEnvelope(int n, double fps, Rng& rng) {
   if (rng.Chance(0.55) || n < 3 * fps) return WindowEnvelope(n, 0, n, 0);
   const int ramp = static_cast<int>(std::lround(rng.Uniform(0.25, 0.5) * fps));

@@ -17,6 +17,7 @@ struct OpContext {
   int start, frames;
   const motion::Skeleton& skeleton;
   int max_frames;
+  bool same_length_tempo = false;  // OperatorInput::same_length_tempo
   motion::Motion Window() const;
 };
 
@@ -45,8 +46,6 @@ double ArmElevation(const PosedMotion& m, int frame, int side);
 // Trunk pitch at a frame: how far, radians, the chest's up axis leans forward
 // of the pelvis's heading (positive forward).
 double TrunkPitch(const PosedMotion& m, int frame);
-// The q-quantile (0..1) of values.
-double Quantile(std::vector<double> values, double q);
 // A time window covering most of n frames: the whole clip (held from the
 // first frame) or a segment with ramps, as drawn.
 std::vector<double> DrawEnvelope(int n, double fps, Rng& rng);

@@ -97,4 +97,29 @@ double MeanGroundSpeed(const motion::Motion& m) {
   return len * m.fps / (m.num_frames - 1);
 }
 
+double ArmSpread(const PosedMotion& m) {
+  const int n = m.num_frames();
+  if (n == 0) return 0;
+  double spread = 0;
+  for (int side = 0; side < 2; ++side) {
+    std::vector<motion::Vec3> rel(n);
+    motion::Vec3 mean;
+    for (int f = 0; f < n; ++f) {
+      rel[f] = m.R(f, kSpine3).Transpose() * (m.P(f, Wrist(side)) - m.P(f, kSpine3));
+      mean = mean + rel[f] * (1.0 / n);
+    }
+    for (int f = 0; f < n; ++f) spread += (rel[f] - mean).Norm() / (2.0 * n);
+  }
+  return spread;
+}
+
+double Quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(pos);
+  const size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (v[hi] - v[lo]) * (pos - lo);
+}
+
 }  // namespace motionedit::data::ops

@@ -81,6 +81,11 @@ void MirrorLimbs(motion::Motion& m, bool arms);
 
 // Horizontal pelvis speed, m/s, averaged over the clip.
 double MeanGroundSpeed(const motion::Motion& m);
+// How much the arms move, metres: each wrist's mean distance from its mean
+// position in the chest's (spine3's) frame, averaged over both wrists.
+double ArmSpread(const PosedMotion& m);
+// The q-quantile (0..1) of values, linearly interpolated; 0 when empty.
+double Quantile(std::vector<double> values, double q);
 
 }  // namespace motionedit::data::ops
 

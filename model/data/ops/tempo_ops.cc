@@ -47,7 +47,11 @@ absl::StatusOr<OperatorResult> Tempo(const OpContext& c, bool faster, Rng& rng) 
   // The same stretch of clip in fewer (more) frames; a walk may instead keep
   // its length and play more (less) of the clip in it.
   const int keep_span = static_cast<int>(std::lround(c.frames * factor));
-  const bool keep_length = moving && c.start + keep_span <= c.clip.num_frames && rng.Chance(0.5);
+  const bool room = c.start + keep_span <= c.clip.num_frames;
+  if (c.same_length_tempo && !room)
+    return NotApplicable(family, absl::StrFormat("the clip has no %d frames from the window's start to play at the same length",
+                                                 keep_span));
+  const bool keep_length = c.same_length_tempo || (moving && room && rng.Chance(0.5));
   absl::StatusOr<motion::Motion> target;
   if (keep_length) {
     target = motion::Retime(Slice(c.clip, c.start, keep_span), c.frames);
