@@ -11,13 +11,15 @@ namespace motionedit::data::ops {
 using motion::Mat3;
 using motion::Vec3;
 
-motion::Motion OpContext::Window() const {
-  motion::Motion w = motion::Motion::Zeros(frames, clip.fps);
-  std::copy_n(clip.poses.begin() + static_cast<size_t>(start) * motion::kPoseDims,
-              static_cast<size_t>(frames) * motion::kPoseDims, w.poses.begin());
-  std::copy_n(clip.trans.begin() + static_cast<size_t>(start) * 3, static_cast<size_t>(frames) * 3, w.trans.begin());
+motion::Motion Frames(const motion::Motion& clip, int from, int count) {
+  motion::Motion w = motion::Motion::Zeros(count, clip.fps);
+  std::copy_n(clip.poses.begin() + static_cast<size_t>(from) * motion::kPoseDims,
+              static_cast<size_t>(count) * motion::kPoseDims, w.poses.begin());
+  std::copy_n(clip.trans.begin() + static_cast<size_t>(from) * 3, static_cast<size_t>(count) * 3, w.trans.begin());
   return w;
 }
+
+motion::Motion OpContext::Window() const { return Frames(clip, start, frames); }
 
 absl::Status NotApplicable(const std::string& family, const std::string& why) {
   return absl::FailedPreconditionError(absl::StrFormat("%s does not apply to this source: %s", family, why));

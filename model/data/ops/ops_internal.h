@@ -22,6 +22,8 @@ struct OpContext {
 };
 
 absl::Status NotApplicable(const std::string& family, const std::string& why);
+// Frames [from, from + count) of a clip (in range: the caller checks).
+motion::Motion Frames(const motion::Motion& clip, int from, int count);
 
 // arm_ops.cc
 absl::StatusOr<OperatorResult> RaiseOrLowerArm(const OpContext& c, bool raise, Rng& rng);

@@ -11,12 +11,6 @@
 namespace motionedit::data::ops {
 namespace {
 
-// frames [from, from + count) of m.
-motion::Motion Slice(const motion::Motion& m, int from, int count) {
-  const OpContext c{m, from, count, motion::Skeleton::Default(), count};
-  return c.Window();
-}
-
 // Per-frame motion energy: summed change of every body joint's local rotation
 // (radians per frame), lightly smoothed.
 std::vector<double> Energy(const motion::Motion& m) {
@@ -42,6 +36,8 @@ absl::StatusOr<OperatorResult> Tempo(const OpContext& c, bool faster, Rng& rng) 
   const double factor = faster ? rng.Uniform(1.4, 1.9) : rng.Uniform(0.5, 0.72);
   const motion::Motion window = c.Window();
   const bool moving = MeanGroundSpeed(window) > 0.4;
+  // Nothing to speed up in a clip that stands still.
+  if (!moving && Quantile(Energy(window), 0.9) < 0.02) return NotApplicable(family, "the source barely moves");
   OperatorResult r;
   r.source = window;
   // The same stretch of clip in fewer (more) frames; a walk may instead keep
@@ -54,7 +50,7 @@ absl::StatusOr<OperatorResult> Tempo(const OpContext& c, bool faster, Rng& rng) 
   const bool keep_length = c.same_length_tempo || (moving && room && rng.Chance(0.5));
   absl::StatusOr<motion::Motion> target;
   if (keep_length) {
-    target = motion::Retime(Slice(c.clip, c.start, keep_span), c.frames);
+    target = motion::Retime(Frames(c.clip, c.start, keep_span), c.frames);
   } else {
     const int frames = static_cast<int>(std::lround(c.frames / factor));
     if (frames < 12) return NotApplicable(family, "the clip would last under 12 frames");
@@ -63,10 +59,6 @@ absl::StatusOr<OperatorResult> Tempo(const OpContext& c, bool faster, Rng& rng) 
     target = motion::Retime(window, frames);
   }
   if (!target.ok()) return target.status();
-  // Nothing to speed up in a clip that stands still.
-  const std::vector<double> e = Energy(window);
-  if (!moving && Quantile(e, 0.9) < 0.02)
-    return NotApplicable(family, "the source barely moves");
   r.target = *std::move(target);
   return r;
 }
