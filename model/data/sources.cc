@@ -95,20 +95,20 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
   std::atomic<int> done{0};
   std::mutex progress_mu;
   softdtw::internal::ParallelFor(options.pairs, options.num_threads, [&](int i, int) {
-    if (Rng::For(options.seed, /*stream=*/11, static_cast<uint64_t>(i)).Chance(options.generator_share)) {
+    // same_length_tempo: the generator's tempo targets have another length;
+    // an operator's edit takes the place of such a sample.
+    const std::string& generator_family = AllEditFamilies()[GeneratorFamily(i)].name;
+    const bool generator_tempo = generator_family == "faster" || generator_family == "slower";
+    if (Rng::For(options.seed, /*stream=*/11, static_cast<uint64_t>(i)).Chance(options.generator_share) &&
+        !(options.same_length_tempo && generator_tempo)) {
       auto t = GenerateTriplet(options, i);
-      // same_length_tempo: the generator's tempo targets have another length;
-      // an operator's edit takes the place.
-      const bool retimed = options.same_length_tempo && t.ok() && (t->info.family == "faster" || t->info.family == "slower");
-      if (!retimed) {
-        if (t.ok()) out[i] = *std::move(t);
-        else errors[i] = t.status();
-        if (options.progress) {
-          std::lock_guard<std::mutex> lock(progress_mu);
-          options.progress("motions", ++done, options.pairs);
-        }
-        return;
+      if (t.ok()) out[i] = *std::move(t);
+      else errors[i] = t.status();
+      if (options.progress) {
+        std::lock_guard<std::mutex> lock(progress_mu);
+        options.progress("motions", ++done, options.pairs);
       }
+      return;
     }
     Rng rng = Rng::For(options.seed, /*stream=*/10, static_cast<uint64_t>(i));
     absl::Status last = absl::FailedPreconditionError("no draw");

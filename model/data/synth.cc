@@ -19,12 +19,14 @@ int Threads(int requested) {
 
 }  // namespace
 
+int GeneratorFamily(int index) { return index % static_cast<int>(AllEditFamilies().size()); }
+
 absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) {
   const motion::Skeleton& skeleton = options.skeleton ? *options.skeleton : motion::Skeleton::Default();
   const auto& families = AllEditFamilies();
   Rng rng = Rng::For(options.seed, /*stream=*/1, static_cast<uint64_t>(index));
   // Families in turn, so every family is equally represented.
-  const int family = index % static_cast<int>(families.size());
+  const int family = GeneratorFamily(index);
   const bool held_out = rng.Chance(options.held_out_share);
   // Redraw (deterministically) until both motions fit in max_frames, as
   // MotionFix clips do (at most 10 s).

@@ -58,6 +58,9 @@ absl::StatusOr<Triplet> MakeLabelledTriplet(const motion::Motion& source, const 
 
 // One sample without Soft-DTW targets (has_softdtw = false).
 absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index);
+// The edit family (index into AllEditFamilies()) of the generator's sample
+// `index`, known before it is generated: families in turn.
+int GeneratorFamily(int index);
 
 // All samples, with Soft-DTW targets when options.compute_softdtw.
 absl::StatusOr<std::vector<Triplet>> GenerateTriplets(const SynthOptions& options);

@@ -27,22 +27,29 @@ std::string SamplerNameList() {
   return absl::StrCat(absl::StrJoin(names.begin(), names.end() - 1, ", "), " or ", names.back());
 }
 
-absl::StatusOr<std::string> CanonicalSamplerName(absl::string_view name) {
+namespace {
+
+// The entry a name or alias (any case) names; null when none does.
+const SamplerInfo* Find(absl::string_view name) {
   const std::string lower = absl::AsciiStrToLower(name);
   for (const SamplerInfo& s : Samplers()) {
-    if (lower == s.name) return s.name;
+    if (lower == s.name) return &s;
     for (const std::string& a : s.aliases)
-      if (lower == a) return s.name;
+      if (lower == a) return &s;
   }
+  return nullptr;
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> CanonicalSamplerName(absl::string_view name) {
+  if (const SamplerInfo* s = Find(name)) return s->name;
   return absl::InvalidArgumentError(absl::StrCat("unknown sampler '", name, "' (expected ", SamplerNameList(), ")"));
 }
 
 int DefaultSteps(absl::string_view name) {
-  auto canonical = CanonicalSamplerName(name);
-  if (!canonical.ok()) return 0;
-  for (const SamplerInfo& s : Samplers())
-    if (s.name == *canonical) return s.default_steps;
-  return 0;
+  const SamplerInfo* s = Find(name);
+  return s ? s->default_steps : 0;
 }
 
 }  // namespace motionedit::diffusion

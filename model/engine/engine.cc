@@ -136,6 +136,8 @@ absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
     source = &retimed;
   }
   const int64_t ns = source->num_frames;
+  if (checkpoint_.config.source_residual && ns != nt)  // ValidateModelConfig: source_residual needs retime_source
+    return absl::InternalError(absl::StrFormat("source_residual: the source has %d frames, the target %d", ns, nt));
   auto raw = torch::from_blob(const_cast<float*>(source->data.data()), {ns, motion::kFeatureDims}, torch::kFloat)
                  .to(device_);
   slot->source = (raw - mean_) / std_;
@@ -177,10 +179,7 @@ absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
 
   const int64_t t0 = slot->sampler->Timestep(0);
   auto noise = diffusion::Noise({nt, motion::kFeatureDims}, slot->gen).to(device_);
-  const bool residual = checkpoint_.config.source_residual;
-  if (residual && ns != nt)  // ValidateModelConfig: source_residual implies retime_source
-    return absl::InternalError(absl::StrFormat("source_residual: the source has %d frames, the target %d", ns, nt));
-  slot->anchor = residual ? torch::zeros_like(slot->source) : slot->source;
+  slot->anchor = checkpoint_.config.source_residual ? torch::zeros_like(slot->source) : slot->source;
   slot->x = r.strength < 1 ? schedule_->QSample(slot->anchor, t0, noise) : noise;
   if (!r.locked_joints.empty() || !r.locked_frames.empty()) {
     slot->lock = torch::zeros({nt, motion::kFeatureDims}, torch::TensorOptions().dtype(torch::kBool).device(device_));
