@@ -1,14 +1,14 @@
 # The client library and the user-facing CLI `motionedit`. Neither links
 # LibTorch: the plain motion library, gRPC, and for `render` Cairo and giflib.
 
-# The client library: the motion <-> proto conversion and a gRPC client of the
-# motionedit API.
+# The client library: motion files in and out (through the wire codec,
+# proto/codec) and a gRPC client of the motionedit API.
 add_library(motionedit_client
   client.cc
   motion_proto.cc
 )
 target_link_libraries(motionedit_client PUBLIC
-  motionedit_motion motionedit_proto motionedit_std_protos absl::statusor absl::str_format)
+  motionedit_motion motionedit_codec motionedit_proto motionedit_std_protos absl::statusor absl::str_format)
 
 # giflib (`motionedit render` GIFs): Debian ships neither a pkg-config file nor
 # a CMake package for it.

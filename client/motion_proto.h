@@ -1,7 +1,8 @@
-// Conversions between the motion library's types and the wire messages of
-// motionedit.v1, for clients: a Motion or a features array into the request's
-// source, a result back into a Motion, and files by extension (.npz AMASS,
-// .npy features, .bvh) in and out. No LibTorch, no gRPC channel.
+// Motion files for clients: a request's source read from a file and a result
+// written to one, by extension (.npz AMASS, .npy features, .bvh). The
+// conversions themselves are the wire codec (proto/codec/motion_codec.h),
+// which the server links too; they are named here as well. No LibTorch, no
+// gRPC channel.
 // Pure functions apart from the named files; thread-safe.
 #ifndef MOTIONEDIT_CLIENT_MOTION_PROTO_H_
 #define MOTIONEDIT_CLIENT_MOTION_PROTO_H_
@@ -12,14 +13,13 @@
 #include "model/motion/features.h"
 #include "model/motion/motion.h"
 #include "motionedit/v1/motionedit.pb.h"
+#include "proto/codec/motion_codec.h"
 
 namespace motionedit::client {
 
-v1::Motion MotionToProto(const motion::Motion& motion);
-v1::Motion FeaturesToProto(const motion::Features& features, double fps);
-// poses + trans of a message (the result's motion); InvalidArgument naming the
-// field when sizes disagree.
-absl::StatusOr<motion::Motion> MotionFromProto(const v1::Motion& message);
+using codec::FeaturesToProto;
+using codec::MotionFromProto;
+using codec::MotionToProto;
 
 // A source read from a file: .npz and .bvh as poses + trans at their own
 // frame rate; .npy features as features at `features_fps`.

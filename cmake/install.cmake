@@ -1,6 +1,6 @@
 # install(): the binaries, the bundled model and samples, and the client SDK
-# (motionedit::client with its headers, the motion library and the generated
-# protos) with an exported package config, so that another CMake project can
+# (motionedit::client with its headers, the motion library, the wire codec and
+# the generated protos) with an exported package config, so that another CMake project can
 #   find_package(motionedit REQUIRED)
 #   target_link_libraries(app PRIVATE motionedit::client)
 # (tests/find_package_consumer is such a project; the test installs the `sdk`
@@ -11,14 +11,16 @@ include(CMakePackageConfigHelpers)
 set_target_properties(motionedit_client PROPERTIES EXPORT_NAME client)
 set_target_properties(motionedit_motion PROPERTIES EXPORT_NAME motion)
 set_target_properties(motionedit_proto PROPERTIES EXPORT_NAME proto)
+set_target_properties(motionedit_codec PROPERTIES EXPORT_NAME codec)
 set_target_properties(motionedit_std_protos PROPERTIES EXPORT_NAME std_protos)
 target_include_directories(motionedit_client PUBLIC $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-install(TARGETS motionedit_client motionedit_motion motionedit_proto motionedit_std_protos
+install(TARGETS motionedit_client motionedit_motion motionedit_codec motionedit_proto motionedit_std_protos
   EXPORT motionedit-targets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES client/client.h client/motion_proto.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/client COMPONENT sdk)
+install(FILES proto/codec/motion_codec.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/proto/codec COMPONENT sdk)
 install(DIRECTORY model/motion/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/model/motion COMPONENT sdk FILES_MATCHING PATTERN "*.h")
 install(FILES ${PROJECT_BINARY_DIR}/generated/model/motion/default_skeleton_json.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/model/motion COMPONENT sdk)

@@ -30,14 +30,25 @@ set_target_properties(motionedit_motion PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_subdirectory(softdtw)
 add_subdirectory(data)
 
+# --- The engine's torch-free seam: request limits and their validator, the
+# sampler registry (the server's scheduler and edge compile against these and
+# engine/edit_engine.h without LibTorch headers). ---
+set(MOTIONEDIT_ENGINE_API_SOURCES engine/limits.cc diffusion/sampler_names.cc)
+add_library(motionedit_engine_api STATIC ${MOTIONEDIT_ENGINE_API_SOURCES})
+target_link_libraries(motionedit_engine_api
+  PUBLIC motionedit_data absl::status absl::statusor
+  PRIVATE absl::strings absl::str_format)
+
 # --- The LibTorch model library (precompiled header; few torch translation units). ---
 if(MOTIONEDIT_WITH_TORCH)
   # One folder per concept; every .cc of these folders belongs to the library.
   file(GLOB MOTIONEDIT_MODEL_SOURCES CONFIGURE_DEPENDS
     data/tensor_batch.cc text/*.cc nn/*.cc diffusion/*.cc engine/*.cc train/*.cc eval/*.cc)
+  list(TRANSFORM MOTIONEDIT_ENGINE_API_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE api_sources)
+  list(REMOVE_ITEM MOTIONEDIT_MODEL_SOURCES ${api_sources})
   add_library(motionedit_model STATIC ${MOTIONEDIT_MODEL_SOURCES})
   target_link_libraries(motionedit_model
-    PUBLIC motionedit_data ${TORCH_LIBRARIES} absl::status absl::statusor
+    PUBLIC motionedit_engine_api motionedit_data ${TORCH_LIBRARIES} absl::status absl::statusor
     PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format absl::synchronization PkgConfig::CAIRO)
   # Test and tool targets that use LibTorch reuse this PCH (REUSE_FROM); the
   # library is not position-independent so that executables can share it.

@@ -37,3 +37,11 @@ motionedit_generate_proto(${GRPC_PROTO_ROOT} grpc/reflection/v1alpha/reflection.
 add_library(motionedit_std_protos STATIC ${test_srcs})
 target_include_directories(motionedit_std_protos PUBLIC $<BUILD_INTERFACE:${MOTIONEDIT_PROTO_OUT}> $<INSTALL_INTERFACE:include>)
 target_link_libraries(motionedit_std_protos PUBLIC PkgConfig::GRPCPP PkgConfig::PROTOBUF)
+
+# motionedit_codec: the one wire codec (motion library <-> v1::Motion) that the
+# server and the client both link (codec/motion_codec.h).
+add_library(motionedit_codec STATIC codec/motion_codec.cc)
+target_link_libraries(motionedit_codec PUBLIC motionedit_motion motionedit_proto absl::statusor
+  PRIVATE absl::str_format)
+target_include_directories(motionedit_codec PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
+set_target_properties(motionedit_codec PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -4,9 +4,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "client/motion_proto.h"
 #include "model/diffusion/sampler_names.h"
-#include "model/engine/engine.h"
+#include "proto/codec/motion_codec.h"
+#include "model/engine/limits.h"
 #include "model/motion/features.h"
 #include "model/motion/resample.h"
 #include "model/motion/skeleton.h"
@@ -25,10 +25,13 @@ absl::Status CheckFinite(const Repeated& values, const char* field) {
 }
 
 // The source as features at the model's frame rate, and where it stands.
-absl::Status ConvertSource(const v1::Motion& m, const EdgeLimits& limits, engine::EditRequest* out) {
+absl::Status ConvertSource(const v1::Motion& m, const engine::Limits& limits, engine::EditRequest* out) {
   if (!(m.fps() > 0) || !std::isfinite(m.fps()))
     return Invalid(absl::StrFormat("source.fps must be > 0 (got %g)", m.fps()));
   if (m.num_frames() <= 0) return Invalid(absl::StrFormat("source.num_frames must be > 0 (got %d)", m.num_frames()));
+  // Bounded before any decoding or resampling (a few frames at a low rate
+  // would otherwise resample to a huge clip); ValidateRequest checks the
+  // converted source again.
   const double at_model_rate = m.num_frames() * engine::kModelFps / m.fps();
   if (m.num_frames() > 100000 || at_model_rate > limits.max_frames + 0.5)
     return Invalid(absl::StrFormat("source has %d frames at %g fps = %.0f frames at the model's %g fps; at most %d",
@@ -88,27 +91,18 @@ absl::Status ConvertSource(const v1::Motion& m, const EdgeLimits& limits, engine
 
 }  // namespace
 
-absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& r, const EdgeLimits& limits) {
+absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& r, const engine::Limits& limits,
+                                              const std::string& default_sampler) {
   engine::EditRequest out;
   out.id = r.request_id();
   if (out.id.size() > 256) return Invalid("request_id is longer than 256 bytes");
   if (!r.has_source()) return Invalid("source is missing");
   if (absl::Status s = ConvertSource(r.source(), limits, &out); !s.ok()) return s;
-  if (r.instruction().empty()) return Invalid("instruction is empty");
-  if (static_cast<int>(r.instruction().size()) > limits.max_instruction_bytes)
-    return Invalid(absl::StrFormat("instruction has %d bytes; at most %d", r.instruction().size(),
-                                   limits.max_instruction_bytes));
   out.instruction = r.instruction();
   const v1::SamplingOptions& s = r.sampling();
-  out.sampler = s.sampler().empty() ? limits.default_sampler : s.sampler();
-  auto sampler = diffusion::CanonicalSamplerName(out.sampler);
-  if (!sampler.ok())
-    return Invalid(absl::StrFormat("sampling.sampler '%s' is not one of %s (or their aliases)", out.sampler,
-                                   diffusion::SamplerNameList()));
-  out.sampler = *sampler;
-  if (s.steps() < 0 || s.steps() > limits.max_steps)
-    return Invalid(absl::StrFormat("sampling.steps %d is out of range [0, %d] (0 = the sampler's default)", s.steps(),
-                                   limits.max_steps));
+  // The wire's zeros mean "the default"; ValidateRequest checks the ranges.
+  out.sampler = s.sampler().empty() ? default_sampler : s.sampler();
+  if (auto canonical = diffusion::CanonicalSamplerName(out.sampler); canonical.ok()) out.sampler = *canonical;
   out.steps = s.steps();
   if (!std::isfinite(s.guidance_text()) || s.guidance_text() < 0)
     return Invalid("sampling.guidance_text must be finite and >= 0 (0 = the model's default)");
@@ -117,34 +111,19 @@ absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& r, const Ed
   out.guidance_text = s.guidance_text() > 0 ? s.guidance_text() : -1;
   out.guidance_motion = s.guidance_motion() > 0 ? s.guidance_motion() : -1;
   out.seed = s.seed() != 0 ? s.seed() : std::hash<std::string>{}(out.id.empty() ? "motionedit" : out.id);
-  if (r.target_frames() < 0 || r.target_frames() > limits.max_frames)
-    return Invalid(absl::StrFormat("target_frames %d is out of range [0, %d] (0 = as the source)", r.target_frames(),
-                                   limits.max_frames));
   out.target_frames = r.target_frames();
-  if (r.preview_every() < 0) return Invalid("preview_every must be >= 0");
   out.preview_every = r.preview_every();
   const v1::EditControls& c = r.controls();
-  if (!std::isfinite(c.strength()) || c.strength() < 0 || c.strength() > 1)
-    return Invalid(absl::StrFormat("controls.strength %g must be in (0, 1] (0 = 1)", c.strength()));
-  out.strength = c.strength() > 0 ? c.strength() : 1.0;
-  for (int j : c.locked_joints()) {
-    if (j < 0 || j >= motion::kNumJoints)
-      return Invalid(absl::StrFormat("controls.locked_joints: joint %d is out of range [0, 21]", j));
-    out.locked_joints.push_back(j);
-  }
-  for (int f : c.locked_frames()) {
-    if (f < 0 || f >= out.source.num_frames)
-      return Invalid(absl::StrFormat("controls.locked_frames: frame %d is out of range [0, %d)", f,
-                                     out.source.num_frames));
-    out.locked_frames.push_back(f);
-  }
+  out.strength = c.strength() == 0 ? 1.0 : c.strength();
+  out.locked_joints.assign(c.locked_joints().begin(), c.locked_joints().end());
+  out.locked_frames.assign(c.locked_frames().begin(), c.locked_frames().end());
   return out;
 }
 
 v1::EditResult ToProto(const engine::EditResult& r) {
   v1::EditResult out;
   out.set_request_id(r.id);
-  *out.mutable_motion() = client::MotionToProto(r.motion);
+  *out.mutable_motion() = codec::MotionToProto(r.motion);
   out.mutable_joints()->Assign(r.joints.begin(), r.joints.end());
   out.mutable_joint_change()->Assign(r.joint_change.begin(), r.joint_change.end());
   out.mutable_frame_similarity()->Assign(r.frame_similarity.begin(), r.frame_similarity.end());
@@ -157,6 +136,29 @@ v1::EditResult ToProto(const engine::EditResult& r) {
   d->set_worst_group(data::JointGroupNames()[r.source_distance.worst()]);
   d->set_worst(r.source_distance.group[r.source_distance.worst()]);
   d->set_warn_above(data::kSourceDistanceWarn);
+  return out;
+}
+
+v1::EditEvent ToProto(const JobEvent& e, const std::string& request_id) {
+  v1::EditEvent out;
+  switch (e.kind) {
+    case JobEvent::Kind::kQueued:
+      out.mutable_queued()->set_request_id(request_id);
+      out.mutable_queued()->set_position(e.position);
+      break;
+    case JobEvent::Kind::kProgress:
+      out.mutable_progress()->set_step(e.step);
+      out.mutable_progress()->set_total_steps(e.total_steps);
+      break;
+    case JobEvent::Kind::kPreview:
+      out.mutable_preview()->set_step(e.step);
+      *out.mutable_preview()->mutable_motion() = codec::FeaturesToProto(e.preview, engine::kModelFps);
+      break;
+    case JobEvent::Kind::kResult:
+      *out.mutable_result() = ToProto(e.result);
+      out.mutable_result()->set_total_seconds(e.total_seconds);
+      break;
+  }
   return out;
 }
 

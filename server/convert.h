@@ -1,9 +1,11 @@
 // The server's edge: wire messages (motionedit.v1) to the engine's native
-// types and back, once per request. Validation names the offending field
-// (INVALID_ARGUMENT "source.poses: ..."). Sources at another frame rate are
-// resampled to the model's (engine::kModelFps); poses + trans are encoded to
-// features with the default skeleton and the result is placed where the
-// source stands.
+// types and back, once per request. FromProto checks only the wire's shape
+// (sizes, finite values, the wire's "0 = default" conventions), naming the
+// field (INVALID_ARGUMENT "source.poses: ..."); what a request may ask for is
+// engine::ValidateRequest's (model/engine/limits.h), called next. Sources at
+// another frame rate are resampled to the model's (engine::kModelFps); poses
+// + trans are encoded to features with the default skeleton and the result
+// is placed where the source stands.
 // Pure functions; thread-safe.
 #ifndef MOTIONEDIT_SERVER_CONVERT_H_
 #define MOTIONEDIT_SERVER_CONVERT_H_
@@ -12,22 +14,21 @@
 
 #include "absl/status/statusor.h"
 #include "model/engine/edit_request.h"
+#include "model/engine/limits.h"
 #include "motionedit/v1/motionedit.pb.h"
+#include "server/job.h"
 
 namespace motionedit::server {
 
-struct EdgeLimits {
-  int max_frames = 300;             // source and target, at the model's rate
-  int max_steps = 1000;
-  int max_instruction_bytes = 512;
-  std::string default_sampler = "ddpm";
-};
-
-absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& request, const EdgeLimits& limits);
+// `limits.max_frames` bounds the source before it is decoded or resampled;
+// an empty sampler becomes `default_sampler`.
+absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& request, const engine::Limits& limits,
+                                              const std::string& default_sampler);
 
 // The result message (motion at the model's rate: poses, trans and features).
-// Previews use client::FeaturesToProto (client/motion_proto.h).
 v1::EditResult ToProto(const engine::EditResult& result);
+// One event of a job's stream (previews through codec::FeaturesToProto).
+v1::EditEvent ToProto(const JobEvent& event, const std::string& request_id);
 
 }  // namespace motionedit::server
 

@@ -1,5 +1,8 @@
 #include "server/job.h"
 
+#include <tuple>
+#include <utility>
+
 namespace motionedit::server {
 
 Job::Job(engine::EditRequest request) : request_(std::move(request)), created_(Clock::now()) {}
@@ -7,10 +10,7 @@ Job::Job(engine::EditRequest request) : request_(std::move(request)), created_(C
 void Job::PostQueued(int position) {
   {
     std::lock_guard<std::mutex> l(mu_);
-    v1::Queued q;
-    q.set_request_id(request_.id);
-    q.set_position(position);
-    queued_ = q;
+    queued_ = position;
   }
   Notify();
 }
@@ -19,30 +19,31 @@ void Job::PostProgress(int step, int total_steps) {
   {
     std::lock_guard<std::mutex> l(mu_);
     if (done_) return;
-    v1::Progress p;
-    p.set_step(step);
-    p.set_total_steps(total_steps);
-    progress_ = p;  // replaces an unsent one: progress coalesces
+    progress_ = {step, total_steps};  // replaces an unsent one: progress coalesces
   }
   Notify();
 }
 
-void Job::PostPreview(v1::Preview preview) {
+void Job::PostPreview(int step, motion::Features preview) {
   {
     std::lock_guard<std::mutex> l(mu_);
     if (done_) return;
-    previews_.push_back(std::move(preview));
+    previews_.emplace_back(step, std::move(preview));
     while (previews_.size() > kMaxPendingPreviews) previews_.pop_front();
   }
   Notify();
 }
 
-void Job::Finish(v1::EditResult result) {
+void Job::Finish(engine::EditResult result, double total_seconds) {
   {
     std::lock_guard<std::mutex> l(mu_);
     if (done_) return;
     done_ = true;
-    result_ = std::move(result);
+    JobEvent ev;
+    ev.kind = JobEvent::Kind::kResult;
+    ev.result = std::move(result);
+    ev.total_seconds = total_seconds;
+    result_ = std::move(ev);
   }
   Notify();
 }
@@ -64,46 +65,45 @@ bool Job::finished() const {
 
 void Job::SetNotify(std::function<void()> notify) {
   {
-    std::lock_guard<std::mutex> l(mu_);
+    std::lock_guard<std::mutex> l(notify_mu_);
     notify_ = std::move(notify);
   }
   Notify();
 }
 
 void Job::Notify() {
-  std::function<void()> n;
-  {
-    std::lock_guard<std::mutex> l(mu_);
-    n = notify_;
-  }
-  if (n) n();
+  std::lock_guard<std::mutex> l(notify_mu_);
+  if (notify_) notify_();
 }
 
-std::optional<v1::EditEvent> Job::TakeEvent(bool* final) {
+std::optional<JobEvent> Job::TakeEvent(bool* final) {
   std::lock_guard<std::mutex> l(mu_);
   *final = false;
-  v1::EditEvent ev;
+  JobEvent ev;
   if (queued_) {
-    *ev.mutable_queued() = *queued_;
+    ev.kind = JobEvent::Kind::kQueued;
+    ev.position = *queued_;
     queued_.reset();
     return ev;
   }
   if (error_) return std::nullopt;  // an error ends the stream without further events
   if (!previews_.empty()) {
-    *ev.mutable_preview() = std::move(previews_.front());
+    ev.kind = JobEvent::Kind::kPreview;
+    ev.step = previews_.front().first;
+    ev.preview = std::move(previews_.front().second);
     previews_.pop_front();
     return ev;
   }
   if (progress_) {
-    *ev.mutable_progress() = *progress_;
+    ev.kind = JobEvent::Kind::kProgress;
+    std::tie(ev.step, ev.total_steps) = *progress_;
     progress_.reset();
     return ev;
   }
   if (result_ && !result_taken_) {
-    *ev.mutable_result() = std::move(*result_);
     result_taken_ = true;
     *final = true;
-    return ev;
+    return std::move(*result_);
   }
   return std::nullopt;
 }

@@ -1,11 +1,15 @@
 // One accepted edit, shared by the gRPC handler that streams it and the
-// engine thread that computes it. The engine thread posts what happens
-// (queued, progress, previews, the result or an error); the handler takes the
-// next event to write whenever its previous write is done. Progress coalesces:
-// a slow reader sees only the latest step, so it never holds up the batch.
+// engine thread that computes it. The engine thread posts native events
+// (queued, progress, previews, the result or an error: no protobuf); the
+// handler takes the next one whenever its previous write is done and converts
+// it to the wire on its own (gRPC) thread. Progress coalesces: a slow reader
+// sees only the latest step, so it never holds up the batch.
 //
 // Ownership: shared (std::shared_ptr) by the scheduler and the handler.
-// Thread-safety: every method may be called from any thread.
+// Thread-safety: every method may be called from any thread. The notify
+// callback runs on the posting thread, outside the job's lock, and must not
+// block or call back into the job's poster (the reactor only schedules its
+// pump there); SetNotify(nullptr) returns once no notify is running.
 #ifndef MOTIONEDIT_SERVER_JOB_H_
 #define MOTIONEDIT_SERVER_JOB_H_
 
@@ -19,11 +23,21 @@
 
 #include "absl/status/status.h"
 #include "model/engine/edit_request.h"
-#include "motionedit/v1/motionedit.pb.h"
 
 namespace motionedit::server {
 
 using Clock = std::chrono::steady_clock;
+
+// What a job's stream carries, in native types.
+struct JobEvent {
+  enum class Kind { kQueued, kProgress, kPreview, kResult };
+  Kind kind = Kind::kQueued;
+  int position = 0;                // kQueued: requests ahead of it
+  int step = 0, total_steps = 0;   // kProgress; kPreview: its step
+  motion::Features preview;        // kPreview: the x0 estimate (raw features)
+  engine::EditResult result;       // kResult
+  double total_seconds = 0;        // kResult: from acceptance to the result
+};
 
 class Job {
  public:
@@ -35,9 +49,9 @@ class Job {
   // --- Engine side. ---
   void PostQueued(int position);
   void PostProgress(int step, int total_steps);
-  void PostPreview(v1::Preview preview);  // at most kMaxPendingPreviews kept (oldest dropped)
+  void PostPreview(int step, motion::Features preview);  // at most kMaxPendingPreviews kept (oldest dropped)
   // The final event; exactly one of Finish/Fail takes effect.
-  void Finish(v1::EditResult result);
+  void Finish(engine::EditResult result, double total_seconds);
   void Fail(absl::Status status);
   bool finished() const;
 
@@ -45,7 +59,7 @@ class Job {
   // Called (from the posting thread) whenever something new can be taken.
   void SetNotify(std::function<void()> notify);
   // The next event to write, if any; *final is set when it is the result.
-  std::optional<v1::EditEvent> TakeEvent(bool* final);
+  std::optional<JobEvent> TakeEvent(bool* final);
   // The end status once everything is written (OK after the result).
   std::optional<absl::Status> TakeEnd();
   // The client went away or its deadline passed; the engine frees the slot.
@@ -61,13 +75,14 @@ class Job {
   const Clock::time_point created_;
   std::atomic<bool> cancelled_{false};
   mutable std::mutex mu_;
+  std::mutex notify_mu_;  // held while notify_ runs and while it is replaced
   std::function<void()> notify_;
-  std::optional<v1::Queued> queued_;
-  std::optional<v1::Progress> progress_;
-  std::deque<v1::Preview> previews_;
-  std::optional<v1::EditResult> result_;
+  std::optional<int> queued_;
+  std::optional<std::pair<int, int>> progress_;
+  std::deque<std::pair<int, motion::Features>> previews_;
+  std::optional<JobEvent> result_;
   std::optional<absl::Status> error_;
-  bool done_ = false;       // result or error posted
+  bool done_ = false;  // result or error posted
   bool result_taken_ = false;
 };
 

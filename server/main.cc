@@ -20,8 +20,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/time/clock.h"
 #include "model/diffusion/sampler_names.h"
-#include "model/engine/engine.h"
-#include "model/nn/checkpoint.h"
+#include "model/engine/engine_factory.h"
 #include "server/config.h"
 #include "server/metrics.h"
 #include "server/scheduler.h"
@@ -65,17 +64,17 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> Credentials(const serve
   return grpc::SslServerCredentials(o);
 }
 
-v1::ModelInfo MakeInfo(const engine::Engine& e, const server::ServerConfig& c) {
+v1::ModelInfo MakeInfo(const engine::EditEngine& e, const server::ServerConfig& c) {
   v1::ModelInfo info;
-  const nn::ModelConfig& m = e.config();
+  const engine::ModelDescription& m = e.description();
   info.set_name(m.name);
   info.set_architecture(m.architecture);
-  info.set_config_json(nn::ModelConfigToJson(m));
+  info.set_config_json(m.config_json);
   info.set_fps(static_cast<float>(engine::kModelFps));
   v1::Limits* l = info.mutable_limits();
-  l->set_max_frames(e.max_frames());
-  l->set_max_steps(c.max_steps);
-  l->set_max_instruction_bytes(c.max_instruction_bytes);
+  l->set_max_frames(e.limits().max_frames);
+  l->set_max_steps(e.limits().max_steps);
+  l->set_max_instruction_bytes(e.limits().max_instruction_bytes);
   l->set_max_active(c.max_active);
   l->set_max_queue(c.max_queue);
   l->set_max_message_bytes(c.max_message_bytes);
@@ -91,7 +90,7 @@ v1::ModelInfo MakeInfo(const engine::Engine& e, const server::ServerConfig& c) {
 
 int Run(const server::ServerConfig& config) {
   server::ServiceOptions so;
-  so.limits = {config.max_frames, config.max_steps, config.max_instruction_bytes, config.default_sampler};
+  so.default_sampler = config.default_sampler;
   if (!config.token_file.empty()) {
     auto tokens = server::ReadTokens(config.token_file);
     if (!tokens.ok()) return Log("error: " + std::string(tokens.status().message())), 1;
@@ -125,22 +124,14 @@ int Run(const server::ServerConfig& config) {
                                                                       (*metrics)->port())));
 
   const auto t0 = std::chrono::steady_clock::now();
-  auto ck = nn::LoadCheckpoint(config.model);
-  if (!ck.ok()) {
-    Log("error: cannot load the model: " + std::string(ck.status().message()));
-    grpc_server->Shutdown();
-    return 1;
-  }
   engine::EngineOptions eo;
   eo.device = config.device;
-  eo.max_frames = config.max_frames;
-  eo.max_steps = config.max_steps;
-  eo.max_instruction_bytes = config.max_instruction_bytes;
+  eo.limits = {config.max_frames, config.max_steps, config.max_instruction_bytes};  // the one place limits are set
   eo.threads = config.threads;
   eo.anchor_to_floor = config.anchor_to_floor;
-  auto eng = engine::Engine::Create(*std::move(ck), eo);
+  auto eng = engine::LoadEngine(config.model, eo);
   if (!eng.ok()) {
-    Log("error: " + std::string(eng.status().message()));
+    Log("error: cannot load the model: " + std::string(eng.status().message()));
     grpc_server->Shutdown();
     return 1;
   }

@@ -3,8 +3,6 @@
 #include <algorithm>
 
 #include "absl/strings/str_format.h"
-#include "client/motion_proto.h"
-#include "server/convert.h"
 
 namespace motionedit::server {
 namespace {
@@ -13,7 +11,7 @@ double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<Scheduler>> Scheduler::Create(std::unique_ptr<engine::Engine> engine,
+absl::StatusOr<std::unique_ptr<Scheduler>> Scheduler::Create(std::unique_ptr<engine::EditEngine> engine,
                                                              const SchedulerOptions& options, Metrics* metrics) {
   if (!engine) return absl::InvalidArgumentError("scheduler needs an engine");
   if (options.batching != "continuous" && options.batching != "request" && options.batching != "none")
@@ -26,8 +24,12 @@ absl::StatusOr<std::unique_ptr<Scheduler>> Scheduler::Create(std::unique_ptr<eng
   return std::unique_ptr<Scheduler>(new Scheduler(std::move(engine), options, metrics));
 }
 
-Scheduler::Scheduler(std::unique_ptr<engine::Engine> engine, const SchedulerOptions& options, Metrics* metrics)
-    : engine_(std::move(engine)), options_(options), metrics_(metrics) {
+Scheduler::Scheduler(std::unique_ptr<engine::EditEngine> engine, const SchedulerOptions& options, Metrics* metrics)
+    : engine_(std::move(engine)),
+      limits_(engine_->limits()),
+      description_(engine_->description()),
+      options_(options),
+      metrics_(metrics) {
   thread_ = std::thread([this] { Run(); });
 }
 
@@ -88,11 +90,16 @@ void Scheduler::Stop(const absl::Status& status) {
   }
   cv_.notify_all();
   if (thread_.joinable()) thread_.join();
-  std::lock_guard<std::mutex> l(mu_);
-  for (auto& job : queue_) job->Fail(status);
-  for (auto& [slot, job] : active_) job->Fail(status);
-  queue_.clear();
-  active_.clear();
+  std::vector<std::shared_ptr<Job>> failed;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    failed.assign(queue_.begin(), queue_.end());
+    for (auto& [slot, job] : active_) failed.push_back(job);
+    queue_.clear();
+    active_.clear();
+    active_tokens_ = 0;
+  }
+  for (auto& job : failed) job->Fail(status);
   if (metrics_) metrics_->SetQueued(0), metrics_->SetActive(0);
 }
 
@@ -104,7 +111,7 @@ bool Scheduler::CanAdmit(const Job& job) const {
   return true;
 }
 
-void Scheduler::Admit(std::unique_lock<std::mutex>& lock) {
+void Scheduler::Admit(std::unique_lock<std::mutex>& lock, Posts& posts) {
   if (options_.batching == "request") {
     if (!active_.empty() && !batch_open_) return;  // the formed batch runs to completion
     if (active_.empty()) {
@@ -122,7 +129,7 @@ void Scheduler::Admit(std::unique_lock<std::mutex>& lock) {
     queue_.pop_front();
     if (metrics_) metrics_->SetQueued(static_cast<int>(queue_.size()));
     if (job->cancelled()) {
-      job->Fail(absl::CancelledError("cancelled by the client (or its deadline) while queued"));
+      posts.push_back([job] { job->Fail(absl::CancelledError("cancelled by the client (or its deadline) while queued")); });
       continue;
     }
     active_tokens_ += Tokens(job->request());
@@ -131,7 +138,7 @@ void Scheduler::Admit(std::unique_lock<std::mutex>& lock) {
     lock.lock();
     if (!slot.ok()) {
       active_tokens_ -= Tokens(job->request());
-      job->Fail(slot.status());
+      posts.push_back([job, status = slot.status()] { job->Fail(status); });
       continue;
     }
     if (metrics_) metrics_->QueueTime(Since(job->created()));
@@ -141,12 +148,12 @@ void Scheduler::Admit(std::unique_lock<std::mutex>& lock) {
   if (options_.batching == "request") batch_open_ = false;
 }
 
-void Scheduler::DropCancelled() {
+void Scheduler::DropCancelled(Posts& posts) {
   std::lock_guard<std::mutex> l(mu_);
   for (auto it = active_.begin(); it != active_.end();) {
     if (it->second->cancelled()) {
       engine_->Cancel(it->first);
-      it->second->Fail(absl::CancelledError("cancelled by the client (or its deadline)"));
+      posts.push_back([job = it->second] { job->Fail(absl::CancelledError("cancelled by the client (or its deadline)")); });
       active_tokens_ -= Tokens(it->second->request());
       it = active_.erase(it);
     } else {
@@ -156,7 +163,7 @@ void Scheduler::DropCancelled() {
   if (metrics_) metrics_->SetActive(static_cast<int>(active_.size()));
 }
 
-void Scheduler::StepOnce() {
+void Scheduler::StepOnce(Posts& posts) {
   const auto start = Clock::now();
   const int slots = engine_->active();
   std::vector<engine::SlotEvent> events = engine_->Step();  // the engine thread alone touches the engine
@@ -167,24 +174,23 @@ void Scheduler::StepOnce() {
     if (it == active_.end()) continue;
     std::shared_ptr<Job> job = it->second;
     if (ev.step == 1 && metrics_) metrics_->FirstProgress(Since(job->created()));  // its first step done
+    const bool leaves = !ev.error.ok() || ev.result;
     if (!ev.error.ok()) {
-      job->Fail(ev.error);
+      posts.push_back([job, status = ev.error] { job->Fail(status); });
     } else {
-      if (ev.step > 0) job->PostProgress(ev.step, ev.total_steps);
-      if (ev.preview) {
-        v1::Preview p;
-        p.set_step(ev.step);
-        *p.mutable_motion() = client::FeaturesToProto(*ev.preview, engine::kModelFps);
-        job->PostPreview(std::move(p));
-      }
+      if (ev.step > 0) posts.push_back([job, step = ev.step, total = ev.total_steps] { job->PostProgress(step, total); });
+      if (ev.preview)
+        posts.push_back([job, step = ev.step, preview = std::make_shared<motion::Features>(std::move(*ev.preview))] {
+          job->PostPreview(step, std::move(*preview));
+        });
       if (ev.result) {
-        v1::EditResult r = ToProto(*ev.result);
-        if (metrics_) metrics_->SourceDistance(r.source_distance().worst());
-        r.set_total_seconds(Since(job->created()));
-        job->Finish(std::move(r));
+        const engine::EditResult& r = *ev.result;
+        if (metrics_) metrics_->SourceDistance(r.source_distance.group[r.source_distance.worst()]);
+        posts.push_back([job, result = std::make_shared<engine::EditResult>(std::move(*ev.result)),
+                         seconds = Since(job->created())] { job->Finish(std::move(*result), seconds); });
       }
     }
-    if (!ev.error.ok() || ev.result) {
+    if (leaves) {
       active_tokens_ -= Tokens(job->request());
       active_.erase(it);
     }
@@ -194,8 +200,18 @@ void Scheduler::StepOnce() {
 
 void Scheduler::Run() {
   std::unique_lock<std::mutex> lock(mu_);
+  Posts posts;
+  auto deliver = [&] {  // with the lock released
+    for (auto& post : posts) post();
+    posts.clear();
+  };
   while (!stopping_) {
-    Admit(lock);
+    Admit(lock, posts);
+    if (!posts.empty()) {
+      lock.unlock();
+      deliver();
+      lock.lock();
+    }
     if (stopping_) break;
     if (active_.empty()) {
       // Nothing to run: sleep until work arrives (the request policy also
@@ -209,8 +225,9 @@ void Scheduler::Run() {
       continue;
     }
     lock.unlock();
-    DropCancelled();
-    StepOnce();
+    DropCancelled(posts);
+    if (engine_->active() > 0) StepOnce(posts);  // not when every slot was just cancelled
+    deliver();
     lock.lock();
   }
 }

@@ -10,22 +10,30 @@
 // Admission is bounded by max_active slots and a token budget (source +
 // target frames of the active slots); behind it a bounded queue.
 //
-// Ownership: created by main, owns the Engine and its thread; outlives the
+// The engine is reached through its torch-free interface
+// (model/engine/edit_engine.h), so tests drive the scheduler with a fake.
+// Jobs receive native events; the engine thread posts them after releasing
+// the scheduler's lock and never calls into gRPC.
+//
+// Ownership: created by main, owns the engine and its thread; outlives the
 // service's handlers (Stop first, then destroy). Thread-safety: Enqueue,
-// StartDrain, Stop and the counters may be called from any thread.
+// StartDrain, Stop, the counters, limits() and description() may be called
+// from any thread.
 #ifndef MOTIONEDIT_SERVER_SCHEDULER_H_
 #define MOTIONEDIT_SERVER_SCHEDULER_H_
 
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "absl/status/statusor.h"
-#include "model/engine/engine.h"
+#include "model/engine/edit_engine.h"
 #include "server/job.h"
 #include "server/metrics.h"
 
@@ -41,7 +49,7 @@ struct SchedulerOptions {
 
 class Scheduler {
  public:
-  static absl::StatusOr<std::unique_ptr<Scheduler>> Create(std::unique_ptr<engine::Engine> engine,
+  static absl::StatusOr<std::unique_ptr<Scheduler>> Create(std::unique_ptr<engine::EditEngine> engine,
                                                            const SchedulerOptions& options, Metrics* metrics);
   ~Scheduler();
 
@@ -57,20 +65,26 @@ class Scheduler {
 
   int queued() const;
   int active() const;
-  const engine::Engine& engine() const { return *engine_; }
+  // The engine's, copied at creation.
+  const engine::Limits& limits() const { return limits_; }
+  const engine::ModelDescription& description() const { return description_; }
   const SchedulerOptions& options() const { return options_; }
 
  private:
-  Scheduler(std::unique_ptr<engine::Engine> engine, const SchedulerOptions& options, Metrics* metrics);
+  Scheduler(std::unique_ptr<engine::EditEngine> engine, const SchedulerOptions& options, Metrics* metrics);
   void Run();
   // Moves queued jobs into the engine as the policy allows (engine thread).
-  void Admit(std::unique_lock<std::mutex>& lock);
-  void StepOnce();
-  void DropCancelled();
+  // Events for jobs, posted once the lock is released.
+  using Posts = std::vector<std::function<void()>>;
+  void Admit(std::unique_lock<std::mutex>& lock, Posts& posts);
+  void StepOnce(Posts& posts);
+  void DropCancelled(Posts& posts);
   bool CanAdmit(const Job& job) const;
   static int64_t Tokens(const engine::EditRequest& r);
 
-  std::unique_ptr<engine::Engine> engine_;
+  std::unique_ptr<engine::EditEngine> engine_;
+  const engine::Limits limits_;
+  const engine::ModelDescription description_;
   const SchedulerOptions options_;
   Metrics* metrics_;
   mutable std::mutex mu_;

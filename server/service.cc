@@ -2,6 +2,9 @@
 
 #include <memory>
 #include <mutex>
+#include <vector>
+
+#include <grpcpp/alarm.h>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
@@ -11,27 +14,21 @@ namespace {
 
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-// Streams one job: a write at a time, the next event taken when the previous
-// write is done, the status once the final event is out. Deletes itself in
-// OnDone (the callback API's contract). The job reaches it through a Hook
-// that OnDone clears under the hook's (recursive) mutex, so a notification
-// from the engine thread never runs on a deleted reactor; Pump touches no
-// member after Finish, in case OnDone runs inline.
+// Streams one job: a write at a time, the next event taken (and converted to
+// the wire, on a gRPC thread) when the previous write is done, the status
+// once the final event is out. The job's notify comes from the engine thread:
+// it only arms an alarm (grpc::Alarm with a callback), whose callback pumps
+// on one of gRPC's threads, so no gRPC call and no conversion runs on the
+// engine thread. Deletes itself when gRPC is done with it (OnDone) and no
+// alarm callback is still to run; Pump touches no member after Finish, in
+// case OnDone runs inline.
 class EditReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
  public:
-  struct Hook {
-    std::recursive_mutex mu;
-    EditReactor* reactor = nullptr;
-  };
-
-  EditReactor(std::shared_ptr<Job> job, Metrics* metrics)
-      : job_(std::move(job)), metrics_(metrics), hook_(std::make_shared<Hook>()) {
-    hook_->reactor = this;
-  }
+  EditReactor(std::shared_ptr<Job> job, Metrics* metrics) : job_(std::move(job)), metrics_(metrics) {}
 
   // Called once, before the reactor is returned to gRPC.
   void Start() {
-    job_->SetNotify([hook = hook_] { Notify(hook); });
+    job_->SetNotify([this] { Wake(); });
   }
 
   void OnWriteDone(bool ok) override {
@@ -40,7 +37,7 @@ class EditReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
       writing_ = false;
       if (!ok) broken_ = true;  // the client is gone; OnCancel follows
     }
-    Notify(hook_);
+    Pump();
   }
 
   void OnCancel() override {
@@ -49,27 +46,56 @@ class EditReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
       std::lock_guard<std::mutex> l(mu_);
       broken_ = true;
     }
-    Notify(hook_);
+    Pump();
   }
 
   void OnDone() override {
-    job_->SetNotify(nullptr);
+    job_->SetNotify(nullptr);  // returns once no Wake is running; none follows
+    bool last;
     {
-      std::lock_guard<std::recursive_mutex> l(hook_->mu);
-      hook_->reactor = nullptr;
+      std::lock_guard<std::mutex> l(mu_);
+      done_ = true;
+      last = !alarm_armed_;
     }
-    delete this;
+    if (last) delete this;
   }
 
  private:
-  // Pumps the reactor behind `hook` unless OnDone has cleared it. Takes the
-  // hook by value so it outlives a reactor deleted during the pump.
-  static void Notify(std::shared_ptr<Hook> hook) {
-    std::lock_guard<std::recursive_mutex> l(hook->mu);
-    if (hook->reactor) hook->reactor->Pump();
+  // From the job's notify (any thread, often the engine's): arms the alarm,
+  // or asks the armed one's callback to pump once more.
+  void Wake() {
+    std::lock_guard<std::mutex> l(mu_);
+    if (done_) return;
+    wake_again_ = true;
+    if (alarm_armed_) return;
+    alarm_armed_ = true;
+    alarms_.push_back(std::make_unique<grpc::Alarm>());
+    alarms_.back()->Set(gpr_now(GPR_CLOCK_MONOTONIC), [this](bool) { OnAlarm(); });
   }
 
-  // Writes the next event or finishes; call with the hook's mutex held.
+  // On a gRPC thread: pumps while wakes keep coming, then disarms; deletes
+  // the reactor if gRPC was done with it meanwhile (OnDone left that to us).
+  void OnAlarm() {
+    for (;;) {
+      bool pump, last = false;
+      {
+        std::lock_guard<std::mutex> l(mu_);
+        pump = wake_again_ && !done_;
+        wake_again_ = false;
+        if (!pump) {
+          alarm_armed_ = false;
+          last = done_;
+        }
+      }
+      if (!pump) {
+        if (last) delete this;
+        return;
+      }
+      Pump();
+    }
+  }
+
+  // Writes the next event or finishes.
   void Pump() {
     std::unique_lock<std::mutex> l(mu_);
     if (writing_ || finished_) return;
@@ -80,8 +106,8 @@ class EditReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
       end_code = absl::StatusCode::kCancelled;
     } else {
       bool final = false;
-      if (std::optional<v1::EditEvent> ev = job_->TakeEvent(&final)) {
-        event_ = std::move(*ev);
+      if (std::optional<JobEvent> ev = job_->TakeEvent(&final)) {
+        event_ = ToProto(*ev, job_->request().id);
         writing_ = true;
         l.unlock();
         StartWrite(&event_);
@@ -100,10 +126,15 @@ class EditReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
 
   std::shared_ptr<Job> job_;
   Metrics* metrics_;
-  std::shared_ptr<Hook> hook_;
   std::mutex mu_;
   v1::EditEvent event_;
   bool writing_ = false, finished_ = false, broken_ = false;
+  bool done_ = false;         // OnDone ran
+  bool alarm_armed_ = false;  // an alarm callback is still to run (or running)
+  bool wake_again_ = false;   // a Wake since the callback last looked
+  // Every alarm armed so far (a fired grpc::Alarm is destroyed only with the
+  // reactor, never from its own callback).
+  std::vector<std::unique_ptr<grpc::Alarm>> alarms_;
 };
 
 // Fails an Edit before it is accepted.
@@ -155,9 +186,9 @@ grpc::ServerWriteReactor<v1::EditEvent>* MotionEditorService::Edit(grpc::Callbac
   if (grpc::Status auth = Authenticate(*context); !auth.ok()) return reject(auth);
   Scheduler* scheduler = scheduler_.load();
   if (!scheduler) return reject(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the model is not loaded yet"));
-  absl::StatusOr<engine::EditRequest> native = FromProto(*request, options_.limits);
+  absl::StatusOr<engine::EditRequest> native = FromProto(*request, scheduler->limits(), options_.default_sampler);
   if (native.ok()) {
-    absl::Status valid = scheduler->engine().Validate(*native);
+    absl::Status valid = engine::ValidateRequest(*native, scheduler->limits());  // the one validator
     if (!valid.ok()) native = valid;
   }
   if (!native.ok()) return reject(ToGrpc(native.status()));

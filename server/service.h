@@ -1,7 +1,9 @@
-// The MotionEditor gRPC service on the callback API. Edit validates and
-// converts the request at the edge, enqueues it with the scheduler and
-// streams the job's events with one write in flight (progress coalesces in
-// the job meanwhile); GetModelInfo answers from the loaded model. Both check
+// The MotionEditor gRPC service on the callback API. Edit converts the
+// request at the edge (FromProto, wire shape), validates it once
+// (engine::ValidateRequest under the scheduler's limits), enqueues it with
+// the scheduler and streams the job's events with one write in flight
+// (progress coalesces in the job meanwhile), converting each to the wire on a
+// gRPC thread; GetModelInfo answers from the loaded model. Both check
 // the bearer token when tokens are configured; the health service, separate,
 // stays open for probes.
 //
@@ -24,7 +26,7 @@
 namespace motionedit::server {
 
 struct ServiceOptions {
-  EdgeLimits limits;
+  std::string default_sampler = "ddpm";  // for requests that name none
   std::set<std::string> tokens;  // empty = no authentication
   v1::ModelInfo info;            // filled once the model is loaded
 };

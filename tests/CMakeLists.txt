@@ -45,6 +45,11 @@ if(MOTIONEDIT_WITH_TORCH)
     target_link_libraries(server_test PRIVATE motionedit_client motionedit_proto motionedit_std_protos)
     add_dependencies(server_test motionedit-server motionedit)
   endif()
+  if(TARGET motionedit_server)
+    # The scheduler, job and edge without a model: a scripted fake engine
+    # (fake_engine.h), no LibTorch headers, no sleeps.
+    motionedit_test(serving_test motionedit_server)
+  endif()
   if(TARGET train_test)
     add_dependencies(train_test motionedit-train)  # the kill-and-resume test runs the tool
   endif()

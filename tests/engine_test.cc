@@ -468,10 +468,10 @@ TEST(EngineTest, PreviewsCancelAndValidation) {
   expect_error(bad, "resample");
   bad = r;
   bad.locked_joints = {22};
-  expect_error(bad, "locked joint 22");
+  expect_error(bad, "locked_joints: joint 22");
   bad = r;
   bad.locked_frames = {1000};
-  expect_error(bad, "locked frame 1000");
+  expect_error(bad, "locked_frames: frame 1000");
   bad = r;
   bad.strength = 0;
   expect_error(bad, "strength");

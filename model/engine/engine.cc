@@ -46,8 +46,12 @@ struct Engine::Slot {
 Engine::Engine(nn::Checkpoint checkpoint, const EngineOptions& options, torch::Device device,
                std::shared_ptr<const diffusion::Schedule> schedule)
     : checkpoint_(std::move(checkpoint)), options_(options), device_(device), schedule_(std::move(schedule)) {
-  max_frames_ = options.max_frames > 0 ? std::min(options.max_frames, checkpoint_.config.max_frames)
-                                       : checkpoint_.config.max_frames;
+  limits_ = options.limits;
+  limits_.max_frames = options.limits.max_frames > 0 ? std::min(options.limits.max_frames, checkpoint_.config.max_frames)
+                                                     : checkpoint_.config.max_frames;
+  limits_.max_steps = std::min(options.limits.max_steps, schedule_->num_timesteps());
+  description_ = {checkpoint_.config.name, checkpoint_.config.architecture, nn::ModelConfigToJson(checkpoint_.config),
+                  checkpoint_.config.guidance_text, checkpoint_.config.guidance_motion};
   auto opts = torch::TensorOptions().dtype(torch::kFloat);
   mean_ = torch::tensor(std::vector<double>(checkpoint_.stats.mean.begin(), checkpoint_.stats.mean.end()), opts.dtype(torch::kDouble))
               .to(device_, torch::kFloat);
@@ -86,41 +90,8 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Create(nn::Checkpoint checkpoint
   return std::unique_ptr<Engine>(new Engine(std::move(checkpoint), options, device, *schedule));
 }
 
-absl::Status Engine::Validate(const EditRequest& r) const {
-  if (absl::Status s = motion::ValidateFeatures(r.source); !s.ok()) return Invalid(absl::StrFormat("source: %s", s.message()));
-  if (std::abs(r.source.fps - kModelFps) > 1e-6)
-    return Invalid(absl::StrFormat("source is at %g fps; the engine takes features at %g fps (resample first)", r.source.fps, kModelFps));
-  if (r.source.num_frames > max_frames_)
-    return Invalid(absl::StrFormat("source has %d frames; at most %d are allowed", r.source.num_frames, max_frames_));
-  if (r.target_frames < 0 || r.target_frames > max_frames_)
-    return Invalid(absl::StrFormat("target_frames %d is out of range [0, %d]", r.target_frames, max_frames_));
-  const std::string text(absl::StripAsciiWhitespace(r.instruction));
-  if (text.empty()) return Invalid("instruction is empty");
-  if (static_cast<int>(r.instruction.size()) > options_.max_instruction_bytes)
-    return Invalid(absl::StrFormat("instruction is %d bytes; at most %d are allowed", r.instruction.size(), options_.max_instruction_bytes));
-  auto name = diffusion::CanonicalSamplerName(r.sampler.empty() ? "ddpm" : r.sampler);
-  if (!name.ok()) return Invalid(absl::StrFormat("sampler: %s", name.status().message()));
-  const int max_steps = std::min(options_.max_steps, schedule_->num_timesteps());
-  if (r.steps < 0 || r.steps > max_steps)
-    return Invalid(absl::StrFormat("steps %d is out of range [1, %d] (0 = default)", r.steps, max_steps));
-  if (!std::isfinite(r.eta) || r.eta < 0) return Invalid("eta must be finite and >= 0");
-  for (double g : {r.guidance_text, r.guidance_motion})
-    if (!std::isfinite(g) || g > 100) return Invalid(absl::StrFormat("guidance scale %g is out of range (< 0 = default, at most 100)", g));
-  if (!(r.strength > 0 && r.strength <= 1)) return Invalid(absl::StrFormat("strength %g must be in (0, 1]", r.strength));
-  if (r.preview_every < 0) return Invalid("preview_every must be >= 0");
-  const bool aligned = r.strength < 1 || !r.locked_joints.empty() || !r.locked_frames.empty();
-  if (aligned && r.target_frames != 0 && r.target_frames != r.source.num_frames)
-    return Invalid("strength < 1 and locks need target_frames equal to the source's frames");
-  for (int j : r.locked_joints)
-    if (j < 0 || j >= motion::kNumJoints) return Invalid(absl::StrFormat("locked joint %d is out of range [0, 21]", j));
-  for (int f : r.locked_frames)
-    if (f < 0 || f >= r.source.num_frames)
-      return Invalid(absl::StrFormat("locked frame %d is out of range [0, %d)", f, r.source.num_frames));
-  return absl::OkStatus();
-}
-
 absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
-  if (absl::Status s = Validate(r); !s.ok()) return s;
+  if (absl::Status s = ValidateRequest(r, limits_); !s.ok()) return s;
   torch::NoGradGuard no_grad;
   auto slot = std::make_unique<Slot>();
   slot->id = next_id_++;

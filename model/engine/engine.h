@@ -8,8 +8,9 @@
 // each slot's guided sampler update. Slots join
 // (Add) and leave (finish, Cancel) between steps: continuous batching.
 //
-// Ownership and threads: one Engine per model, owned by the thread that runs
-// it (the server's engine thread); no method is thread-safe. Results of a
+// The EditEngine (edit_engine.h) on a LibTorch model. Ownership and threads:
+// one Engine per model, owned by the thread that runs it (the server's engine
+// thread); no method is thread-safe. Results of a
 // request do not depend on what else is batched with it (per-slot generators,
 // masks), up to float rounding.
 #ifndef MOTIONEDIT_MODEL_ENGINE_ENGINE_H_
@@ -24,69 +25,37 @@
 #include "absl/status/statusor.h"
 #include "model/diffusion/sampler.h"
 #include "model/diffusion/schedule.h"
+#include "model/engine/edit_engine.h"
 #include "model/engine/edit_request.h"
 #include "model/nn/checkpoint.h"
 
 namespace motionedit::engine {
 
-// The frame rate the model works at (MotionFix): sources arrive resampled.
-inline constexpr double kModelFps = 30.0;
-
-struct EngineOptions {
-  std::string device = "cpu";  // "cpu" or "cuda"
-  int max_frames = 0;          // 0 = the model's max_frames
-  int max_steps = 1000;        // upper bound on a request's steps
-  int max_instruction_bytes = 512;
-  // Intra-op threads of LibTorch's own pool (process-wide; the engine always
-  // sets it). 0 = automatic: 1 on the CPU, where the BLAS library (OpenBLAS)
-  // already runs one thread per core inside every matrix product and a second
-  // pool on the same cores contends with it (measured 5x slower at one slot,
-  // docs/performance.md); one per core on CUDA (host-side work only).
-  int threads = 0;
-  // Leave out the guidance branches a slot's scales give weight 0 (u when
-  // s_m = 1, m when s_m = s_t); false runs all three for every slot (tests).
-  bool skip_unused_branches = true;
-  // Re-anchor every edit's root height so that its planted feet stand on the
-  // source's floor (motion/floor_contact.h): the feature integrates the
-  // height, and a generated clip otherwise drifts up or down. Not where a
-  // request locks the root or frames (the lock keeps the source's height).
-  bool anchor_to_floor = true;
-};
-
-// What one Step produced for one slot.
-struct SlotEvent {
-  int64_t slot = 0;
-  std::string id;
-  int step = 0;         // steps done
-  int total_steps = 0;
-  std::optional<motion::Features> preview;  // x0 estimate (raw features)
-  std::optional<EditResult> result;         // set when the slot finished (and left)
-  absl::Status error;                       // a failed slot (it left)
-};
-
-class Engine {
+class Engine final : public EditEngine {
  public:
   // Takes ownership of the loaded checkpoint (model moved to the device).
   static absl::StatusOr<std::unique_ptr<Engine>> Create(nn::Checkpoint checkpoint, const EngineOptions& options);
 
   // Validates the request (InvalidArgument naming the field) and admits it:
   // encodes its conditions and draws its start noise. Returns the slot id.
-  absl::StatusOr<int64_t> Add(const EditRequest& request);
+  absl::StatusOr<int64_t> Add(const EditRequest& request) override;
   // One batched denoising step of every active slot; finished slots leave.
-  std::vector<SlotEvent> Step();
+  std::vector<SlotEvent> Step() override;
   // Removes a slot (client cancel, deadline); false if it is not active.
-  bool Cancel(int64_t slot);
+  bool Cancel(int64_t slot) override;
 
-  int active() const { return static_cast<int>(slots_.size()); }
+  int active() const override { return static_cast<int>(slots_.size()); }
+  // The options' limits narrowed to the model: max_frames to its max_frames,
+  // max_steps to the schedule's timesteps.
+  const Limits& limits() const override { return limits_; }
+  const ModelDescription& description() const override { return description_; }
   // Denoiser rows run so far (slots × the guidance branches they need, summed
   // over steps): the engine's unit of work.
   int64_t rows_denoised() const { return rows_denoised_; }
   const nn::ModelConfig& config() const { return checkpoint_.config; }
   const EngineOptions& options() const { return options_; }
   torch::Device device() const { return device_; }
-  int max_frames() const { return max_frames_; }
-  // Validation alone (what Add checks first), for the server's edge.
-  absl::Status Validate(const EditRequest& request) const;
+  int max_frames() const { return limits_.max_frames; }
 
   ~Engine();
 
@@ -103,7 +72,8 @@ class Engine {
   nn::Checkpoint checkpoint_;
   EngineOptions options_;
   torch::Device device_;
-  int max_frames_;
+  Limits limits_;
+  ModelDescription description_;
   std::shared_ptr<const diffusion::Schedule> schedule_;
   torch::Tensor mean_, std_;  // [207] on device
   torch::Tensor first_mean_, first_std_;  // [3]: frame 0's translation slot (undefined for v1 statistics)
