@@ -35,7 +35,7 @@ add_executable(motionedit
   cli/stick_figure.cc
   cli/gif_writer.cc
 )
-target_link_libraries(motionedit PRIVATE motionedit_client motionedit_motion
+target_link_libraries(motionedit PRIVATE motionedit_client motionedit_motion motionedit_tools_util
   nlohmann_json::nlohmann_json PkgConfig::CAIRO giflib::giflib
   absl::flags absl::flags_parse absl::strings absl::str_format absl::status absl::statusor)
 set_target_properties(motionedit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

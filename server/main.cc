@@ -161,9 +161,9 @@ int Run(const server::ServerConfig& config) {
   sigwait(&set, &sig);
   Log(absl::StrFormat("%s: draining (up to %.0f s for %d active and %d queued edits)", sig == SIGTERM ? "SIGTERM" : "SIGINT",
                       config.drain_timeout_s, (*sched)->active(), (*sched)->queued()));
+  (*sched)->StartDrain();  // first: once health says NOT_SERVING, no new edit is admitted
   health->SetServingStatus(false);
   health->SetServingStatus(kService, false);
-  (*sched)->StartDrain();
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(config.drain_timeout_s);
   while (!(*sched)->Idle() && std::chrono::steady_clock::now() < deadline)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

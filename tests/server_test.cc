@@ -90,40 +90,81 @@ std::unique_ptr<v1::MotionEditor::Stub> Stub(const testing::ServerProcess& s) {
   return v1::MotionEditor::NewStub(grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials()));
 }
 
-// Runs a DDPM-300 edit of a source of `frames` frames on its own thread and
-// returns once its first denoising step has been reported, so that it is
-// surely in flight (not queued, not done). Used from the test's thread only.
+// Runs an edit (by default DDPM-300 of a source of `frames` frames) on its
+// own thread and returns once its first denoising step has been reported, so
+// that it is surely in flight (not queued, not done). `on_event` sees every
+// event on the edit's thread. Used from the test's thread only.
 class InFlightEdit {
  public:
-  InFlightEdit(const testing::ServerProcess& server, int frames) : stub_(Stub(server)) {
-    v1::EditRequest r = Request("inflight", "ddpm", 300);
-    *r.mutable_source() = SourceMotion(frames);
+  InFlightEdit(const testing::ServerProcess& server, int frames) : InFlightEdit(server, InFlightRequest(frames)) {}
+  InFlightEdit(const testing::ServerProcess& server, v1::EditRequest r,
+               std::function<void(const v1::EditEvent&)> on_event = {})
+      : stub_(Stub(server)) {
     std::promise<void> started;
     std::future<void> running = started.get_future();
     // Told once, from the edit's thread: at its first step, or at its end.
-    thread_ = std::thread([this, r, started = std::move(started)]() mutable {
+    thread_ = std::thread([this, r, on_event, started = std::move(started)]() mutable {
       bool told = false;
       auto tell = [&] {
         if (!told) started.set_value(), told = true;
       };
       outcome_ = RunEdit(*stub_, r, 120, "", [&](const v1::EditEvent& ev) {
         if (ev.has_progress()) tell();
+        if (on_event) on_event(ev);
       });
+      done_ = true;
       tell();
     });
     running.wait();
   }
+  ~InFlightEdit() {
+    if (thread_.joinable()) thread_.join();
+  }
+  // Whether the edit has ended.
+  bool done() const { return done_; }
   // Waits for the edit to end and returns how it ended.
   EditOutcome Finish() {
-    thread_.join();
+    if (thread_.joinable()) thread_.join();
     return outcome_;
   }
 
  private:
+  static v1::EditRequest InFlightRequest(int frames) {
+    v1::EditRequest r = Request("inflight", "ddpm", 300);
+    *r.mutable_source() = SourceMotion(frames);
+    return r;
+  }
   std::unique_ptr<v1::MotionEditor::Stub> stub_;
   EditOutcome outcome_;
+  std::atomic<bool> done_{false};
   std::thread thread_;
 };
+
+// Waits until the health service reports NOT_SERVING (false after 20 s).
+bool WaitForNotServing(const testing::ServerProcess& s) {
+  auto health = grpc::health::v1::Health::NewStub(grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials()));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < deadline) {
+    grpc::ClientContext ctx;
+    grpc::health::v1::HealthCheckRequest req;
+    grpc::health::v1::HealthCheckResponse resp;
+    if (health->Check(&ctx, req, &resp).ok() && resp.status() == grpc::health::v1::HealthCheckResponse::NOT_SERVING)
+      return true;
+    std::this_thread::yield();
+  }
+  return false;
+}
+
+// Scrapes the metrics until `name` reads `value` (the server records a
+// request's end just before or after the client sees it); false after 20 s.
+bool WaitForMetric(int port, const std::string& name, double value) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (testing::MetricValue(testing::ScrapeMetrics(port), name) != value) {
+    if (std::chrono::steady_clock::now() > deadline) return false;
+    std::this_thread::yield();
+  }
+  return true;
+}
 
 class ServerTest : public ::testing::Test {
  protected:
@@ -305,20 +346,13 @@ TEST_F(ServerTest, ConcurrentEditsShareBatchesAndAreCounted) {
 
 TEST_F(ServerTest, ShortRequestFinishesWhileLongOnesRun) {
   StartServer();
-  std::vector<std::thread> longs;
-  std::atomic<int> long_done{0};
-  for (int i = 0; i < 2; ++i)
-    longs.emplace_back([&, i] {
-      auto stub = Stub(server_);
-      EXPECT_TRUE(RunEdit(*stub, Request("long" + std::to_string(i), "ddpm", 300)).status.ok());
-      ++long_done;
-    });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  InFlightEdit long0(server_, Request("long0", "ddpm", 300)), long1(server_, Request("long1", "ddpm", 300));
   EditOutcome quick = RunEdit(*stub_, Request("short", "ddim", 5));
   EXPECT_TRUE(quick.status.ok());
-  const int longs_finished_before_short = long_done.load();
-  for (auto& t : longs) t.join();
-  EXPECT_EQ(longs_finished_before_short, 0) << "the short edit waited for the long ones";
+  const bool longs_finished_before_short = long0.done() || long1.done();
+  EXPECT_TRUE(long0.Finish().status.ok());
+  EXPECT_TRUE(long1.Finish().status.ok());
+  EXPECT_FALSE(longs_finished_before_short) << "the short edit waited for the long ones";
 }
 
 TEST_F(ServerTest, SameSeedSameResultAloneAndUnderLoad) {
@@ -327,16 +361,14 @@ TEST_F(ServerTest, SameSeedSameResultAloneAndUnderLoad) {
   r.mutable_sampling()->set_seed(1234);
   EditOutcome alone = RunEdit(*stub_, r);
   ASSERT_TRUE(alone.status.ok());
-  std::vector<std::thread> load;
-  for (int i = 0; i < 3; ++i)
-    load.emplace_back([&, i] {
-      v1::EditRequest other = Request("load" + std::to_string(i), "ddpm", 100);
-      other.mutable_source()->CopyFrom(SourceMotion(30 + 10 * i, i + 1));  // other lengths in the batch
-      EXPECT_TRUE(RunEdit(*Stub(server_), other).status.ok());
-    });
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::vector<std::unique_ptr<InFlightEdit>> load;
+  for (int i = 0; i < 3; ++i) {
+    v1::EditRequest other = Request("load" + std::to_string(i), "ddpm", 100);
+    other.mutable_source()->CopyFrom(SourceMotion(30 + 10 * i, i + 1));  // other lengths in the batch
+    load.push_back(std::make_unique<InFlightEdit>(server_, other));
+  }
   EditOutcome loaded = RunEdit(*stub_, r);
-  for (auto& t : load) t.join();
+  for (auto& edit : load) EXPECT_TRUE(edit->Finish().status.ok());
   ASSERT_TRUE(loaded.status.ok());
   const auto &a = alone.events.back().result().features(), &b = loaded.events.back().result().features();
   ASSERT_EQ(a.size(), b.size());
@@ -350,26 +382,16 @@ TEST_F(ServerTest, SlowReaderDoesNotStallTheBatch) {
   // A reader that takes 20 ms per event on a 300-step edit with a 33 kB
   // preview every step (enough to fill gRPC's flow-control window, so the
   // server's writes really wait), beside a normal edit.
-  int slow_events = 0;
-  grpc::Status slow_status;
-  std::thread slow([&] {
-    auto stub = Stub(server_);
-    grpc::ClientContext ctx;
-    v1::EditRequest r = Request("slow-reader", "ddpm", 300);
-    r.set_preview_every(1);
-    auto reader = stub->Edit(&ctx, r);
-    v1::EditEvent ev;
-    while (reader->Read(&ev)) {
-      ++slow_events;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-    slow_status = reader->Finish();
-  });
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  v1::EditRequest r = Request("slow-reader", "ddpm", 300);
+  r.set_preview_every(1);
+  // The reader's slowness is the behaviour under test, not a wait.
+  InFlightEdit slow(server_, r, [](const v1::EditEvent&) { std::this_thread::sleep_for(std::chrono::milliseconds(20)); });
   const auto start = std::chrono::steady_clock::now();
   EditOutcome fast = RunEdit(*stub_, Request("fast-reader", "ddpm", 100));
   const double fast_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  slow.join();
+  const EditOutcome slow_outcome = slow.Finish();
+  const grpc::Status slow_status = slow_outcome.status;
+  const int slow_events = static_cast<int>(slow_outcome.events.size());
   EXPECT_TRUE(fast.status.ok());
   EXPECT_TRUE(slow_status.ok()) << slow_status.error_message();
   // 300 progress events and 300 previews were produced: most coalesced or
@@ -409,18 +431,19 @@ TEST_F(ServerTest, EngineFailureIsInternalAndTheServerKeepsServing) {
 
 TEST_F(ServerTest, FullQueueIsResourceExhausted) {
   StartServer({"--max_active=1", "--max_queue=1"});
+  // The first edit takes the one slot before the others arrive (else two
+  // arrivals can both find it still queued, and only one fits).
+  InFlightEdit first(server_, Request("q0", "ddpm", 300));
   std::vector<std::thread> threads;
   std::vector<grpc::StatusCode> codes(5);
-  for (int i = 0; i < 5; ++i) {
+  for (int i = 1; i < 5; ++i) {
     threads.emplace_back([&, i] {
       auto stub = Stub(server_);
       codes[i] = RunEdit(*stub, Request("q" + std::to_string(i), "ddpm", 300)).status.error_code();
     });
-    // The first edit takes the one slot before the others arrive (else two
-    // arrivals can both find it still queued, and only one fits).
-    if (i == 0) std::this_thread::sleep_for(std::chrono::milliseconds(300));
   }
   for (auto& t : threads) t.join();
+  codes[0] = first.Finish().status.error_code();
   const int exhausted = std::count(codes.begin(), codes.end(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   const int ok = std::count(codes.begin(), codes.end(), grpc::StatusCode::OK);
   EXPECT_GE(exhausted, 1);
@@ -444,9 +467,8 @@ TEST_F(ServerTest, CancelAndDeadlineFreeTheSlot) {
   }
   // The single slot is free again: a new edit runs to the end.
   EXPECT_TRUE(RunEdit(*stub_, Request("after")).status.ok());
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  EXPECT_TRUE(WaitForMetric(server_.metrics_port(), "motionedit_requests_total{status=\"CANCELLED\"}", 2));
   const std::string m = testing::ScrapeMetrics(server_.metrics_port());
-  EXPECT_EQ(testing::MetricValue(m, "motionedit_requests_total{status=\"CANCELLED\"}"), 2) << m;
   EXPECT_EQ(testing::MetricValue(m, "motionedit_active_requests"), 0);
 }
 
@@ -529,7 +551,7 @@ TEST_F(ServerTest, SigtermDrainsInFlightEditsAndRefusesNewOnes) {
   StartServer({"--drain_timeout=60s"});
   InFlightEdit edit(server_, 40);
   kill(server_.pid(), SIGTERM);
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_TRUE(WaitForNotServing(server_));  // the server stops admitting before it says so
   EditOutcome refused = RunEdit(*stub_, Request("refused"));
   EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::UNAVAILABLE) << refused.status.error_message();
   EditOutcome inflight = edit.Finish();

@@ -3,6 +3,8 @@
 // one-line errors, cancellation and retry on UNAVAILABLE.
 #include <cmath>
 #include <fstream>
+#include <future>
+#include <mutex>
 #include <thread>
 
 #include <gmock/gmock.h>
@@ -235,8 +237,12 @@ TEST_F(ClientTest, LibraryCallbacksAsyncCancelAndRetry) {
   EXPECT_TRUE((*c)->Health().ok());
   EXPECT_EQ((*c)->GetModelInfo()->name(), "tiny");
   // Async + cancel.
-  auto pending = (*c)->EditAsync(WalkRequest(walk_, "ddpm", 300));
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::promise<void> running;
+  std::once_flag once;
+  client::EditCallbacks on_first;
+  on_first.on_progress = [&](const v1::Progress&) { std::call_once(once, [&] { running.set_value(); }); };
+  auto pending = (*c)->EditAsync(WalkRequest(walk_, "ddpm", 300), on_first);
+  ASSERT_EQ(running.get_future().wait_for(std::chrono::seconds(60)), std::future_status::ready);  // it runs
   pending->Cancel();
   EXPECT_EQ(pending->Wait().status().code(), absl::StatusCode::kCancelled);
   // A deadline.
@@ -252,8 +258,9 @@ TEST_F(ClientTest, LibraryCallbacksAsyncCancelAndRetry) {
   lo.initial_backoff_s = 0.3;
   lo.max_backoff_s = 1.0;
   auto lc = client::Client::Create(lo);
+  // Its first attempt finds nothing listening: starting a server process and
+  // loading its model takes far longer than the attempt.
   auto waiting = (*lc)->EditAsync(WalkRequest(walk_, "ddim", 2));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   ASSERT_TRUE(late.Start({"--model=" + ClientModel(), "--max_frames=128", "--listen=" + lo.target})) << late.log();
   auto after = waiting->Wait();
   EXPECT_TRUE(after.ok()) << after.status();

@@ -17,6 +17,7 @@
 #include "client/cli/batch_edit.h"
 #include "client/cli/connection.h"
 #include "client/motion_proto.h"
+#include "model/tools/progress_bar.h"
 #include "model/motion/motion_file.h"
 #include "model/motion/skeleton.h"
 #include "nlohmann/json.hpp"
@@ -98,15 +99,6 @@ std::vector<std::pair<std::string, float>> ChangedJoints(const v1::EditResult& r
   return out;
 }
 
-void DrawBar(int step, int total, double elapsed) {
-  const int width = 30;
-  const int filled = total > 0 ? width * step / total : 0;
-  const double eta = step > 0 ? elapsed * (total - step) / step : 0;
-  std::fprintf(stderr, "\r[%s%s] step %d/%d  %.1fs  ETA %.1fs ", std::string(filled, '=').c_str(),
-               std::string(width - filled, ' ').c_str(), step, total, elapsed, eta);
-  std::fflush(stderr);
-}
-
 int Run(const std::vector<std::string>& args) {
   ConnectionFlags conn;
   std::string in, out, instruction, sampler, lock_joints, lock_frames, id;
@@ -183,7 +175,7 @@ int Run(const std::vector<std::string>& args) {
 
   auto client = Connect(conn);
   if (!client.ok()) return Failure(client.status());
-  const bool bar = !json && isatty(2);
+  tools::ProgressBar bar("edit", !json && isatty(2));  // the project's one progress bar, on a terminal only
   const auto start = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   client::EditCallbacks cb;
@@ -196,12 +188,12 @@ int Run(const std::vector<std::string>& args) {
                                           {"elapsed_s", elapsed()}})
                               .dump()
                               .c_str());
-    if (bar) DrawBar(pr.step(), pr.total_steps(), elapsed());
+    bar.Update(pr.step(), pr.total_steps());
   };
   client::CallOptions call;
   call.timeout_s = conn.timeout_s;
   auto result = (*client)->Edit(r, cb, call);
-  if (bar) std::fputs("\n", stderr);
+  bar.Finish();
   if (!result.ok()) {
     return Failure(absl::Status(result.status().code(), absl::StrFormat("%s: %s", absl::StatusCodeToString(result.status().code()),
                                                                         result.status().message())));
