@@ -1,6 +1,8 @@
 #include "server/convert.h"
 
 #include <cmath>
+#include <mutex>
+#include <random>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -91,10 +93,23 @@ absl::Status ConvertSource(const v1::Motion& m, const engine::Limits& limits, en
 
 }  // namespace
 
+std::string NewRequestId() {
+  static std::mutex mu;
+  static std::mt19937_64 rng{std::random_device{}()};
+  std::lock_guard<std::mutex> l(mu);
+  return absl::StrFormat("req-%016x", rng());
+}
+
+uint64_t SeedFromRequestId(const std::string& id) {
+  uint64_t h = 0xcbf29ce484222325ull;  // FNV-1a, 64 bits
+  for (unsigned char c : id) h = (h ^ c) * 0x100000001b3ull;
+  return h != 0 ? h : 1;
+}
+
 absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& r, const engine::Limits& limits,
                                               const std::string& default_sampler) {
   engine::EditRequest out;
-  out.id = r.request_id();
+  out.id = r.request_id().empty() ? NewRequestId() : r.request_id();  // "" = server-assigned
   if (out.id.size() > 256) return Invalid("request_id is longer than 256 bytes");
   if (!r.has_source()) return Invalid("source is missing");
   if (absl::Status s = ConvertSource(r.source(), limits, &out); !s.ok()) return s;
@@ -110,7 +125,9 @@ absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& r, const en
     return Invalid("sampling.guidance_motion must be finite and >= 0 (0 = the model's default)");
   out.guidance_text = s.guidance_text() > 0 ? s.guidance_text() : -1;
   out.guidance_motion = s.guidance_motion() > 0 ? s.guidance_motion() : -1;
-  out.seed = s.seed() != 0 ? s.seed() : std::hash<std::string>{}(out.id.empty() ? "motionedit" : out.id);
+  // 0 = derived from the request id: the same id gives the same edit on any
+  // build; a server-assigned id is random, and so is its seed.
+  out.seed = s.seed() != 0 ? s.seed() : SeedFromRequestId(out.id);
   out.target_frames = r.target_frames();
   out.preview_every = r.preview_every();
   const v1::EditControls& c = r.controls();

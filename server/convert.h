@@ -10,6 +10,7 @@
 #ifndef MOTIONEDIT_SERVER_CONVERT_H_
 #define MOTIONEDIT_SERVER_CONVERT_H_
 
+#include <cstdint>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -19,6 +20,13 @@
 #include "server/job.h"
 
 namespace motionedit::server {
+
+// A fresh random request id ("req-" + 16 hex digits) for requests that send
+// none. Thread-safe.
+std::string NewRequestId();
+// The seed of a request that asks for seed 0: FNV-1a of its id (portable:
+// the same id gives the same seed on every build and machine).
+uint64_t SeedFromRequestId(const std::string& id);
 
 // `limits.max_frames` bounds the source before it is decoded or resampled;
 // an empty sampler becomes `default_sampler`.

@@ -7,6 +7,16 @@ namespace motionedit::server {
 
 Job::Job(engine::EditRequest request) : request_(std::move(request)), created_(Clock::now()) {}
 
+void Job::MarkAdmitted() {
+  std::lock_guard<std::mutex> l(mu_);
+  if (!admitted_) admitted_ = Clock::now();
+}
+
+double Job::queue_seconds() const {
+  std::lock_guard<std::mutex> l(mu_);
+  return std::chrono::duration<double>(admitted_.value_or(Clock::now()) - created_).count();
+}
+
 void Job::PostQueued(int position) {
   {
     std::lock_guard<std::mutex> l(mu_);

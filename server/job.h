@@ -45,6 +45,10 @@ class Job {
 
   const engine::EditRequest& request() const { return request_; }
   Clock::time_point created() const { return created_; }
+  // The engine took it (the scheduler calls this once at admission).
+  void MarkAdmitted();
+  // Seconds from acceptance to admission (to now while it is still queued).
+  double queue_seconds() const;
 
   // --- Engine side. ---
   void PostQueued(int position);
@@ -73,6 +77,7 @@ class Job {
 
   const engine::EditRequest request_;
   const Clock::time_point created_;
+  std::optional<Clock::time_point> admitted_;  // under mu_
   std::atomic<bool> cancelled_{false};
   mutable std::mutex mu_;
   std::mutex notify_mu_;  // held while notify_ runs and while it is replaced

@@ -4,6 +4,7 @@
 // drain on SIGTERM/SIGINT. Flags (and MOTIONEDIT_* variables): server/config.cc.
 #include <signal.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -22,6 +23,7 @@
 #include "model/diffusion/sampler_names.h"
 #include "model/engine/engine_factory.h"
 #include "server/config.h"
+#include "server/log.h"
 #include "server/metrics.h"
 #include "server/scheduler.h"
 #include "server/service.h"
@@ -30,11 +32,7 @@ namespace {
 
 using namespace motionedit;
 
-void Log(const std::string& line) {
-  std::fprintf(stderr, "%s motionedit-server: %s\n", absl::FormatTime("%Y-%m-%dT%H:%M:%E3SZ", absl::Now(),
-                                                                       absl::UTCTimeZone()).c_str(), line.c_str());
-  std::fflush(stderr);
-}
+using server::Log;
 
 absl::StatusOr<std::string> ReadFile(const std::string& path, const char* what) {
   std::FILE* f = std::fopen(path.c_str(), "rb");
@@ -146,6 +144,14 @@ int Run(const server::ServerConfig& config) {
   }
   (*metrics)->SetModelInfo({{"name", info.name()}, {"architecture", info.architecture()},
                             {"device", info.device()}, {"batching", info.batching()}});
+  // An engine whose steps keep failing takes the replica out of rotation
+  // (NOT_SERVING) until a step succeeds again; a drain keeps it out.
+  auto draining = std::make_shared<std::atomic<bool>>(false);
+  (*sched)->SetHealthCallback([health, kService, draining](bool healthy) {
+    if (draining->load()) return;
+    health->SetServingStatus(healthy);
+    health->SetServingStatus(kService, healthy);
+  });
   service.SetScheduler(sched->get(), info);
   health->SetServingStatus(true);
   health->SetServingStatus(kService, true);
@@ -161,6 +167,7 @@ int Run(const server::ServerConfig& config) {
   sigwait(&set, &sig);
   Log(absl::StrFormat("%s: draining (up to %.0f s for %d active and %d queued edits)", sig == SIGTERM ? "SIGTERM" : "SIGINT",
                       config.drain_timeout_s, (*sched)->active(), (*sched)->queued()));
+  draining->store(true);
   (*sched)->StartDrain();  // first: once health says NOT_SERVING, no new edit is admitted
   health->SetServingStatus(false);
   health->SetServingStatus(kService, false);

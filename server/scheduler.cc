@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "absl/strings/str_format.h"
+#include "server/log.h"
 
 namespace motionedit::server {
 namespace {
@@ -45,18 +46,33 @@ absl::StatusOr<std::shared_ptr<Job>> Scheduler::Enqueue(engine::EditRequest requ
         "the edit needs %d frames (source + target), more than the server's token budget %d", Tokens(request),
         options_.max_tokens));
   auto job = std::make_shared<Job>(std::move(request));
-  int position;
+  int position = 0;
+  absl::Status refused;
+  std::vector<std::shared_ptr<Job>> gave_up;
   {
     std::lock_guard<std::mutex> l(mu_);
     if (draining_ || stopping_) return absl::UnavailableError("the server is draining; retry on another replica");
+    // Requests that gave up while queued (cancel, deadline) hold no place.
+    for (auto it = queue_.begin(); it != queue_.end();) {
+      if ((*it)->cancelled()) {
+        gave_up.push_back(*it);
+        it = queue_.erase(it);
+      } else {
+        ++it;
+      }
+    }
     if (static_cast<int>(queue_.size()) >= options_.max_queue &&
-        !(queue_.empty() && static_cast<int>(active_.size()) < options_.max_active))
-      return absl::ResourceExhaustedError(absl::StrFormat(
+        !(queue_.empty() && static_cast<int>(active_.size()) < options_.max_active)) {
+      refused = absl::ResourceExhaustedError(absl::StrFormat(
           "the queue is full (%d waiting, %d active); retry later", queue_.size(), active_.size()));
-    position = static_cast<int>(queue_.size());
-    queue_.push_back(job);
+    } else {
+      position = static_cast<int>(queue_.size());
+      queue_.push_back(job);
+    }
     if (metrics_) metrics_->SetQueued(static_cast<int>(queue_.size()));
   }
+  for (auto& j : gave_up) j->Fail(absl::CancelledError("cancelled by the client (or its deadline) while queued"));
+  if (!refused.ok()) return refused;
   job->PostQueued(position);
   cv_.notify_all();
   return job;
@@ -134,13 +150,14 @@ void Scheduler::Admit(std::unique_lock<std::mutex>& lock, Posts& posts) {
     }
     active_tokens_ += Tokens(job->request());
     lock.unlock();
-    absl::StatusOr<int64_t> slot = engine_->Add(job->request());  // encodes the conditions
+    absl::StatusOr<int64_t> slot = AddToEngine(job->request());  // encodes the conditions
     lock.lock();
     if (!slot.ok()) {
       active_tokens_ -= Tokens(job->request());
       posts.push_back([job, status = slot.status()] { job->Fail(status); });
       continue;
     }
+    job->MarkAdmitted();
     if (metrics_) metrics_->QueueTime(Since(job->created()));
     active_[*slot] = job;
     if (metrics_) metrics_->SetActive(static_cast<int>(active_.size()));
@@ -166,8 +183,38 @@ void Scheduler::DropCancelled(Posts& posts) {
 void Scheduler::StepOnce(Posts& posts) {
   const auto start = Clock::now();
   const int slots = engine_->active();
-  std::vector<engine::SlotEvent> events = engine_->Step();  // the engine thread alone touches the engine
+  std::vector<engine::SlotEvent> events;
+  try {
+    events = engine_->Step();  // the engine thread alone touches the engine
+  } catch (const std::exception& e) {
+    // An engine that throws: fail the batch it was running, free its slots.
+    const absl::Status failed =
+        absl::InternalError(absl::StrFormat("the engine failed a denoising step: %s", e.what()));
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      for (auto& [slot, job] : active_) {
+        try {
+          engine_->Cancel(slot);
+        } catch (const std::exception&) {
+        }
+        posts.push_back([job = job, failed] { job->Fail(failed); });
+      }
+      LogJson({{"event", "engine_error"}, {"message", std::string(failed.message())}, {"slots", active_.size()}});
+      active_.clear();
+      active_tokens_ = 0;
+      if (metrics_) metrics_->SetActive(0);
+    }
+    NoteStep(true, posts);
+    return;
+  }
   if (metrics_) metrics_->Step(slots, Since(start));
+  int errors = 0;
+  for (const engine::SlotEvent& ev : events)
+    if (!ev.error.ok()) {
+      ++errors;
+      LogJson({{"event", "engine_error"}, {"request_id", ev.id}, {"message", std::string(ev.error.message())}});
+    }
+  NoteStep(!events.empty() && errors == static_cast<int>(events.size()), posts);
   std::lock_guard<std::mutex> l(mu_);
   for (engine::SlotEvent& ev : events) {
     auto it = active_.find(ev.slot);
@@ -196,6 +243,33 @@ void Scheduler::StepOnce(Posts& posts) {
     }
   }
   if (metrics_) metrics_->SetActive(static_cast<int>(active_.size()));
+}
+
+absl::StatusOr<int64_t> Scheduler::AddToEngine(const engine::EditRequest& request) {
+  try {
+    return engine_->Add(request);
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrFormat("the engine could not admit the edit: %s", e.what()));
+  }
+}
+
+void Scheduler::SetHealthCallback(std::function<void(bool healthy)> callback) {
+  std::lock_guard<std::mutex> l(mu_);
+  health_callback_ = std::move(callback);
+}
+
+void Scheduler::NoteStep(bool failed, Posts& posts) {
+  failed_steps_ = failed ? failed_steps_ + 1 : 0;
+  const bool healthy = failed_steps_ < kUnhealthyAfterFailedSteps;
+  if (healthy == healthy_) return;
+  healthy_ = healthy;
+  LogJson({{"event", healthy ? "engine_healthy" : "engine_unhealthy"}, {"failed_steps_in_a_row", failed_steps_}});
+  std::function<void(bool)> callback;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    callback = health_callback_;
+  }
+  if (callback) posts.push_back([callback, healthy] { callback(healthy); });
 }
 
 void Scheduler::Run() {

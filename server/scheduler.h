@@ -65,6 +65,11 @@ class Scheduler {
 
   int queued() const;
   int active() const;
+  // Told (on the engine thread) when the engine turns unhealthy — this many
+  // denoising steps in a row failed every slot they ran — and when a step
+  // succeeds again. Set before the first Enqueue.
+  static constexpr int kUnhealthyAfterFailedSteps = 3;
+  void SetHealthCallback(std::function<void(bool healthy)> callback);
   // The engine's, copied at creation.
   const engine::Limits& limits() const { return limits_; }
   const engine::ModelDescription& description() const { return description_; }
@@ -79,6 +84,10 @@ class Scheduler {
   void Admit(std::unique_lock<std::mutex>& lock, Posts& posts);
   void StepOnce(Posts& posts);
   void DropCancelled(Posts& posts);
+  // The engine's Add and Step, with any exception turned into an error.
+  absl::StatusOr<int64_t> AddToEngine(const engine::EditRequest& request);
+  // Counts a step that failed every slot (or a good one) toward health.
+  void NoteStep(bool failed, Posts& posts);
   bool CanAdmit(const Job& job) const;
   static int64_t Tokens(const engine::EditRequest& r);
 
@@ -94,6 +103,9 @@ class Scheduler {
   std::map<int64_t, std::shared_ptr<Job>> active_;  // engine slot -> job (engine thread; size under mu_)
   int64_t active_tokens_ = 0;
   bool batch_open_ = true;  // request policy: may the current batch still take jobs?
+  std::function<void(bool)> health_callback_;
+  int failed_steps_ = 0;  // in a row (engine thread)
+  bool healthy_ = true;   // engine thread
   std::thread thread_;
 };
 

@@ -8,11 +8,24 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
+#include "server/log.h"
 
 namespace motionedit::server {
 namespace {
 
 double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// The request log: one JSON line per finished (or refused) Edit.
+void LogRequest(const std::string& id, const std::string& peer, const grpc::Status& status, double total_s,
+                nlohmann::json fields = nlohmann::json::object()) {
+  fields["event"] = "edit";
+  fields["request_id"] = id;
+  fields["peer"] = peer;
+  fields["status"] = absl::StatusCodeToString(static_cast<absl::StatusCode>(status.error_code()));
+  if (!status.ok()) fields["message"] = status.error_message();
+  fields["total_seconds"] = total_s;
+  LogJson(std::move(fields));
+}
 
 // Streams one job: a write at a time, the next event taken (and converted to
 // the wire, on a gRPC thread) when the previous write is done, the status
@@ -24,7 +37,8 @@ double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 // case OnDone runs inline.
 class EditReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
  public:
-  EditReactor(std::shared_ptr<Job> job, Metrics* metrics) : job_(std::move(job)), metrics_(metrics) {}
+  EditReactor(std::shared_ptr<Job> job, Metrics* metrics, std::string peer)
+      : job_(std::move(job)), metrics_(metrics), peer_(std::move(peer)) {}
 
   // Called once, before the reactor is returned to gRPC.
   void Start() {
@@ -120,12 +134,21 @@ class EditReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
     }
     finished_ = true;
     l.unlock();
-    if (metrics_) metrics_->RequestDone(end_code, Since(job_->created()));
+    const double total = Since(job_->created());
+    if (metrics_) metrics_->RequestDone(end_code, total);
+    const engine::EditRequest& r = job_->request();
+    LogRequest(r.id, peer_, end_status, total,
+               {{"source_frames", r.source.num_frames},
+                {"target_frames", r.target_frames > 0 ? r.target_frames : r.source.num_frames},
+                {"sampler", r.sampler},
+                {"steps", r.steps},
+                {"queue_seconds", job_->queue_seconds()}});
     Finish(end_status);  // may run OnDone (and delete this): nothing after it
   }
 
   std::shared_ptr<Job> job_;
   Metrics* metrics_;
+  const std::string peer_;
   std::mutex mu_;
   v1::EditEvent event_;
   bool writing_ = false, finished_ = false, broken_ = false;
@@ -179,8 +202,10 @@ grpc::Status MotionEditorService::Authenticate(const grpc::CallbackServerContext
 grpc::ServerWriteReactor<v1::EditEvent>* MotionEditorService::Edit(grpc::CallbackServerContext* context,
                                                                    const v1::EditRequest* request) {
   const auto start = Clock::now();
+  const std::string peer = context->peer();
   auto reject = [&](const grpc::Status& status) {
     if (metrics_) metrics_->RequestDone(static_cast<absl::StatusCode>(status.error_code()), Since(start));
+    LogRequest(request->request_id(), peer, status, Since(start));
     return new RejectReactor(status);
   };
   if (grpc::Status auth = Authenticate(*context); !auth.ok()) return reject(auth);
@@ -194,7 +219,7 @@ grpc::ServerWriteReactor<v1::EditEvent>* MotionEditorService::Edit(grpc::Callbac
   if (!native.ok()) return reject(ToGrpc(native.status()));
   absl::StatusOr<std::shared_ptr<Job>> job = scheduler->Enqueue(*std::move(native));
   if (!job.ok()) return reject(ToGrpc(job.status()));
-  auto* reactor = new EditReactor(*job, metrics_);
+  auto* reactor = new EditReactor(*job, metrics_, peer);
   reactor->Start();
   return reactor;
 }

@@ -1,7 +1,9 @@
 // A scripted EditEngine for the scheduler, job and reactor tests: no model,
 // no torch. Each slot runs request.steps steps (3 when 0), an x0 preview
 // every preview_every steps, and finishes with a result whose features are
-// its source's. Step() blocks until the test allows it, and reports to the
+// its source's. Requests whose instruction is "fail to add" are refused;
+// "throw in add" / "throw in step" make Add / every Step with that slot throw
+// (a LibTorch-like fault). Step() blocks until the test allows it, and reports to the
 // test which requests it runs, so a test drives the engine thread one step
 // at a time and waits on events, never on time.
 //
@@ -18,6 +20,7 @@
 #include <mutex>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -35,6 +38,7 @@ class FakeEngine final : public engine::EditEngine {
   absl::StatusOr<int64_t> Add(const engine::EditRequest& request) override {
     if (absl::Status s = engine::ValidateRequest(request, limits_); !s.ok()) return s;
     if (request.instruction == "fail to add") return absl::InternalError("the fake refuses this request");
+    if (request.instruction == "throw in add") throw std::runtime_error("the fake's device is lost in Add");
     std::lock_guard<std::mutex> l(mu_);
     const int64_t id = next_id_++;
     slots_[id] = {request, 0};
@@ -50,6 +54,8 @@ class FakeEngine final : public engine::EditEngine {
     cv_.notify_all();
     cv_.wait(l, [&] { return free_run_ || allowed_ > 0; });
     if (!free_run_) --allowed_;
+    for (const auto& [id, s] : slots_)
+      if (s.request.instruction == "throw in step") throw std::runtime_error("the fake's device is lost in Step");
     std::vector<engine::SlotEvent> events;
     for (auto it = slots_.begin(); it != slots_.end();) {
       Slot& s = it->second;

@@ -3,6 +3,8 @@
 // No model, no LibTorch, no sleeps: every step of the engine thread is
 // released by the test, and every wait is on an event.
 #include <memory>
+#include <mutex>
+#include <vector>
 #include <set>
 #include <string>
 
@@ -187,6 +189,61 @@ TEST(SchedulerTest, AnEngineRefusalFailsOnlyThatJob) {
   EXPECT_EQ(wx.end()->code(), absl::StatusCode::kInternal);
   EXPECT_THAT(std::string(wx.end()->message()), ::testing::HasSubstr("the fake refuses"));
   EXPECT_TRUE(wok.end()->ok());
+}
+
+TEST(SchedulerTest, RequestsThatGaveUpWhileQueuedHoldNoPlace) {
+  Harness h = Start({.batching = "continuous", .max_active = 1, .max_queue = 2});
+  auto a = Enqueue(*h.scheduler, FakeRequest("a", 2));
+  EXPECT_EQ(h.fake->WaitForStep(1), Batch({"a"}));
+  auto b = Enqueue(*h.scheduler, FakeRequest("b", 2));
+  auto c = Enqueue(*h.scheduler, FakeRequest("c", 2));
+  b->Cancel();  // their deadlines passed while a runs
+  c->Cancel();
+  auto d = h.scheduler->Enqueue(FakeRequest("d", 2));
+  ASSERT_TRUE(d.ok()) << d.status();  // the queue has room: b and c left it
+  EXPECT_EQ(h.scheduler->queued(), 1);
+  JobWatcher wb(b), wd(*d);
+  ASSERT_TRUE(wb.WaitForEnd());  // told at once, not when it would have reached the front
+  EXPECT_EQ(wb.end()->code(), absl::StatusCode::kCancelled);
+  h.fake->FreeRun();
+  ASSERT_TRUE(wd.WaitForEnd());
+  EXPECT_TRUE(wd.end()->ok());
+}
+
+TEST(SchedulerTest, AnEngineThatThrowsFailsItsBatchAndTheSchedulerGoesOn) {
+  Harness h = Start({.batching = "continuous", .max_active = 4});
+  std::vector<bool> health;
+  std::mutex health_mu;
+  h.scheduler->SetHealthCallback([&](bool healthy) {
+    std::lock_guard<std::mutex> l(health_mu);
+    health.push_back(healthy);
+  });
+  engine::EditRequest bad_add = FakeRequest("bad-add");
+  bad_add.instruction = "throw in add";
+  auto x = Enqueue(*h.scheduler, bad_add);
+  JobWatcher wx(x);
+  ASSERT_TRUE(wx.WaitForEnd());
+  EXPECT_EQ(wx.end()->code(), absl::StatusCode::kInternal);
+  EXPECT_THAT(std::string(wx.end()->message()), ::testing::HasSubstr("device is lost in Add"));
+
+  // Three batches in a row whose step throws: each fails exactly its own jobs.
+  h.fake->FreeRun();
+  for (int round = 0; round < Scheduler::kUnhealthyAfterFailedSteps; ++round) {
+    engine::EditRequest bad = FakeRequest("bad" + std::to_string(round), 5);
+    bad.instruction = "throw in step";
+    auto job = Enqueue(*h.scheduler, bad);
+    JobWatcher w(job);
+    ASSERT_TRUE(w.WaitForEnd());
+    EXPECT_EQ(w.end()->code(), absl::StatusCode::kInternal);
+    EXPECT_THAT(std::string(w.end()->message()), ::testing::HasSubstr("device is lost in Step"));
+  }
+  EXPECT_EQ(h.scheduler->active(), 0);
+  auto good = Enqueue(*h.scheduler, FakeRequest("good", 2));
+  JobWatcher wg(good);
+  ASSERT_TRUE(wg.WaitForEnd());
+  EXPECT_TRUE(wg.end()->ok());  // the scheduler kept serving
+  std::lock_guard<std::mutex> l(health_mu);
+  EXPECT_EQ(health, std::vector<bool>({false, true}));  // unhealthy after 3 failed steps, healthy again after a good one
 }
 
 TEST(SchedulerTest, StopFailsEveryQueuedAndActiveJob) {

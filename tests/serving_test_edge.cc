@@ -70,6 +70,20 @@ TEST(EdgeTest, FromProtoAppliesTheWireDefaults) {
   EXPECT_THAT(std::string(big.status().message()), HasSubstr("at most 200"));
 }
 
+TEST(EdgeTest, RequestIdsAreAssignedAndSeedsArePortable) {
+  v1::EditRequest w = WireRequest();
+  w.clear_request_id();
+  auto a = server::FromProto(w, {}, "ddpm"), b = server::FromProto(w, {}, "ddpm");
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_THAT(a->id, ::testing::StartsWith("req-"));
+  EXPECT_NE(a->id, b->id);      // server-assigned, fresh each time
+  EXPECT_NE(a->seed, b->seed);  // seed 0 without an id: random
+  w.set_request_id("abc");
+  EXPECT_EQ(server::FromProto(w, {}, "ddpm")->seed, 0xe71fa2190541574bull);  // FNV-1a("abc") on every build
+  w.mutable_sampling()->set_seed(42);
+  EXPECT_EQ(server::FromProto(w, {}, "ddpm")->seed, 42u);
+}
+
 TEST(EdgeTest, TheValidatorNamesTheField) {
   const engine::Limits limits{.max_frames = 64, .max_steps = 50, .max_instruction_bytes = 24};
   struct Case {

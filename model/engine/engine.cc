@@ -18,6 +18,12 @@ namespace {
 
 absl::Status Invalid(const std::string& msg) { return absl::InvalidArgumentError(msg); }
 
+// The first line of an exception's message (LibTorch appends a C++ backtrace).
+std::string FirstLine(const char* what) {
+  std::string s(what ? what : "unknown error");
+  return s.substr(0, s.find('\n'));
+}
+
 // Channels of a locked joint: the root's [0:15] (path, tilt, heading) or the
 // joint's 6D local rotation. Joint positions [141:207] follow from these.
 void MarkJoint(torch::Tensor& mask, int joint) {
@@ -90,7 +96,7 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Create(nn::Checkpoint checkpoint
   return std::unique_ptr<Engine>(new Engine(std::move(checkpoint), options, device, *schedule));
 }
 
-absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
+absl::StatusOr<int64_t> Engine::AddSlot(const EditRequest& r) {
   if (absl::Status s = ValidateRequest(r, limits_); !s.ok()) return s;
   torch::NoGradGuard no_grad;
   auto slot = std::make_unique<Slot>();
@@ -182,7 +188,7 @@ motion::Features Engine::ToFeatures(const torch::Tensor& normalised, double fps)
   return f;
 }
 
-std::vector<SlotEvent> Engine::Step() {
+std::vector<SlotEvent> Engine::StepSlots() {
   std::vector<SlotEvent> events;
   if (slots_.empty()) return events;
   torch::NoGradGuard no_grad;
@@ -348,6 +354,37 @@ absl::StatusOr<EditResult> Engine::Finish(Slot& s) {
     }
   }
   return r;
+}
+
+// LibTorch reports failures (out of memory, a device error, a shape bug) as
+// exceptions: none may leave the engine (it would end the process and every
+// stream on it). A failed admission fails that request; a failed step fails
+// the slots of that batch, and the engine goes on with the next.
+absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
+  try {
+    return AddSlot(r);
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrFormat("the engine could not admit the edit: %s", FirstLine(e.what())));
+  }
+}
+
+std::vector<SlotEvent> Engine::Step() {
+  try {
+    return StepSlots();
+  } catch (const std::exception& e) {
+    const std::string what = FirstLine(e.what());
+    std::vector<SlotEvent> events;
+    for (auto& [id, slot] : slots_) {
+      SlotEvent ev;
+      ev.slot = id;
+      ev.id = slot->request.id;
+      ev.error = absl::InternalError(absl::StrFormat("the engine failed a denoising step: %s", what));
+      events.push_back(std::move(ev));
+    }
+    slots_.clear();
+    batch_ids_.clear();
+    return events;
+  }
 }
 
 }  // namespace motionedit::engine

@@ -63,6 +63,9 @@ class Engine final : public EditEngine {
   struct Slot;
   Engine(nn::Checkpoint checkpoint, const EngineOptions& options, torch::Device device,
          std::shared_ptr<const diffusion::Schedule> schedule);
+  // Add and Step without the exception guard (engine.cc).
+  absl::StatusOr<int64_t> AddSlot(const EditRequest& request);
+  std::vector<SlotEvent> StepSlots();
   absl::StatusOr<EditResult> Finish(Slot& slot);
   motion::Features ToFeatures(const torch::Tensor& normalised, double fps) const;
   // The normalised target a diffusion state `x` stands for (x + source with
