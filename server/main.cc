@@ -7,6 +7,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <thread>
 
@@ -80,7 +81,10 @@ v1::ModelInfo MakeInfo(const engine::EditEngine& e, const server::ServerConfig& 
   info.set_default_sampler(c.default_sampler);
   info.set_device(c.device);
   info.set_batching(c.batching);
-  info.set_checkpoint(c.model);
+  // The model folder's name, not its path on the server (no filesystem layout leaks).
+  info.set_checkpoint(std::filesystem::path(c.model).lexically_normal().filename().empty()
+                          ? std::filesystem::path(c.model).lexically_normal().parent_path().filename().string()
+                          : std::filesystem::path(c.model).lexically_normal().filename().string());
   info.set_guidance_text(static_cast<float>(m.guidance_text));
   info.set_guidance_motion(static_cast<float>(m.guidance_motion));
   return info;
@@ -93,6 +97,9 @@ int Run(const server::ServerConfig& config) {
     auto tokens = server::ReadTokens(config.token_file);
     if (!tokens.ok()) return Log("error: " + std::string(tokens.status().message())), 1;
     so.tokens = *tokens;
+    if (config.tls_cert.empty())
+      Log("warning: bearer tokens without TLS travel in clear text; serve with --tls_cert/--tls_key "
+          "(docs/api.md)");
   }
   auto metrics = server::Metrics::Create(config.metrics_listen);
   if (!metrics.ok()) return Log("error: " + std::string(metrics.status().message())), 1;

@@ -1,5 +1,6 @@
 #include "server/service.h"
 
+#include <algorithm>
 #include <memory>
 #include <mutex>
 #include <vector>
@@ -169,6 +170,25 @@ class RejectReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
 
 }  // namespace
 
+bool ConstantTimeEqual(absl::string_view a, absl::string_view b) {
+  // Every byte of the longer string is looked at whatever matches: the time
+  // depends on the lengths only, not on where the strings first differ.
+  const size_t n = std::max(a.size(), b.size());
+  unsigned char diff = a.size() == b.size() ? 0 : 1;
+  for (size_t i = 0; i < n; ++i) {
+    const unsigned char x = i < a.size() ? static_cast<unsigned char>(a[i]) : 0;
+    const unsigned char y = i < b.size() ? static_cast<unsigned char>(b[i]) : 0;
+    diff |= x ^ y;
+  }
+  return diff == 0;
+}
+
+bool TokenAccepted(const std::set<std::string>& tokens, absl::string_view token) {
+  bool accepted = false;
+  for (const std::string& t : tokens) accepted |= ConstantTimeEqual(t, token);  // no early exit
+  return accepted;
+}
+
 grpc::Status ToGrpc(const absl::Status& status) {
   return grpc::Status(static_cast<grpc::StatusCode>(status.code()), std::string(status.message()));
 }
@@ -194,7 +214,7 @@ grpc::Status MotionEditorService::Authenticate(const grpc::CallbackServerContext
   constexpr absl::string_view kBearer = "Bearer ";
   if (!absl::StartsWithIgnoreCase(value, kBearer))
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "the authorization metadata is not 'Bearer <token>'");
-  if (!options_.tokens.count(value.substr(kBearer.size())))
+  if (!TokenAccepted(options_.tokens, value.substr(kBearer.size())))
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "the bearer token is not valid");
   return grpc::Status::OK;
 }

@@ -18,6 +18,7 @@
 #include <set>
 #include <string>
 
+#include "absl/strings/string_view.h"
 #include "motionedit/v1/motionedit.grpc.pb.h"
 #include "server/convert.h"
 #include "server/metrics.h"
@@ -54,6 +55,11 @@ class MotionEditorService final : public v1::MotionEditor::CallbackService {
   std::mutex info_mu_;
   v1::ModelInfo info_;
 };
+
+// Whether `token` is one of `tokens`, compared in constant time (every
+// token, every byte; no early exit on the first difference).
+bool TokenAccepted(const std::set<std::string>& tokens, absl::string_view token);
+bool ConstantTimeEqual(absl::string_view a, absl::string_view b);
 
 // absl::Status -> grpc::Status (same code and message).
 grpc::Status ToGrpc(const absl::Status& status);

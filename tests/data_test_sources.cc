@@ -229,6 +229,9 @@ TEST(SourceMakerTest, DataSourcesWritesClipsThatSynthReads) {
   auto ds = Dataset::Load(out);
   ASSERT_TRUE(ds.ok()) << ds.status();
   EXPECT_EQ(ds->meta().origin, "sources+synthetic");
+  EXPECT_DOUBLE_EQ(ds->meta().generator_share, 0.5);  // the manifest records how it was made
+  EXPECT_FALSE(ds->meta().same_length_tempo);
+  EXPECT_EQ(ds->meta().sources, dir);
   int generated = 0;
   SynthOptions plain;
   plain.seed = 5;
@@ -247,6 +250,11 @@ TEST(SourceMakerTest, DataSourcesWritesClipsThatSynthReads) {
   }
   EXPECT_GT(generated, 4);
   EXPECT_LT(generated, 20);
+  // The switches of source triplets without --sources: a usage error, not ignored.
+  for (const std::string flag : {"--generator_share 0.5", "--same_length_tempo"}) {
+    EXPECT_EQ(testing::RunCommand(tool + " data synth --out " + out + "3 --pairs 4 --seed 1 " + flag, &log), 2) << flag;
+    EXPECT_NE(log.find("--sources"), std::string::npos) << log;
+  }
   ASSERT_EQ(testing::RunCommand(tool + " data sources --out " + dir + "2 --clips 0", &log), 1) << log;
   EXPECT_NE(log.find("--clips"), std::string::npos) << log;
 }

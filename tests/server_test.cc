@@ -31,6 +31,7 @@ namespace motionedit {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 std::string Model() {
   static const std::string dir = testing::WriteTinyCheckpoint(testing::MakeTempDir("server_model") + "/ck", 128);
@@ -255,6 +256,9 @@ TEST_F(ServerTest, ModelInfo) {
   EXPECT_EQ(info.limits().max_active(), 5);
   EXPECT_EQ(info.limits().max_frames(), 128);
   EXPECT_THAT(info.config_json(), HasSubstr("\"d_model\": 32"));
+  // The model folder's name, not the server's filesystem path.
+  EXPECT_FALSE(info.checkpoint().empty());
+  EXPECT_EQ(info.checkpoint().find('/'), std::string::npos) << info.checkpoint();
 }
 
 TEST_F(ServerTest, BadInputIsInvalidArgumentNamingTheField) {
@@ -537,6 +541,12 @@ TEST_F(ServerTest, TokensOverTlsAndOpenHealth) {
   EXPECT_TRUE(health->Check(&ctx, {}, &resp).ok());
   // Plain text to a TLS port fails.
   EXPECT_FALSE(RunEdit(*Stub(server_), Request("plain"), 5, "secret-one").status.ok());
+  EXPECT_THAT(server_.log(), Not(HasSubstr("clear text")));  // with TLS: no warning
+  // Tokens without TLS work, with a warning at start.
+  testing::ServerProcess plain;
+  ASSERT_TRUE(plain.Start({"--model=" + Model(), "--max_frames=128", "--token_file=" + dir + "/tokens"})) << plain.log();
+  EXPECT_THAT(plain.log(), HasSubstr("warning: bearer tokens without TLS travel in clear text"));
+  EXPECT_TRUE(RunEdit(*Stub(plain), Request("plain-ok"), 60, "secret-one").status.ok());
 }
 
 TEST_F(ServerTest, EnvironmentConfiguresFlagsButTheCommandLineWins) {

@@ -2,6 +2,7 @@
 // defaults, the one validator (engine::ValidateRequest) and the events'
 // conversion to the wire. Torch-free.
 #include <cmath>
+#include <set>
 #include <string>
 
 #include <gmock/gmock.h>
@@ -10,6 +11,7 @@
 #include "model/engine/limits.h"
 #include "proto/codec/motion_codec.h"
 #include "server/convert.h"
+#include "server/service.h"
 #include "tests/serving_test_util.h"
 
 namespace motionedit::testing {
@@ -116,6 +118,18 @@ TEST(EdgeTest, TheValidatorNamesTheField) {
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << c.expect;
     EXPECT_THAT(std::string(s.message()), HasSubstr(c.expect));
   }
+}
+
+TEST(EdgeTest, TokensCompareInConstantTime) {
+  EXPECT_TRUE(server::ConstantTimeEqual("secret", "secret"));
+  EXPECT_FALSE(server::ConstantTimeEqual("secret", "secreT"));
+  EXPECT_FALSE(server::ConstantTimeEqual("secret", "secret2"));  // a prefix is not a match
+  EXPECT_FALSE(server::ConstantTimeEqual("", "x"));
+  EXPECT_TRUE(server::ConstantTimeEqual("", ""));
+  const std::set<std::string> tokens = {"alpha", "beta"};
+  EXPECT_TRUE(server::TokenAccepted(tokens, "beta"));
+  EXPECT_FALSE(server::TokenAccepted(tokens, "gamma"));
+  EXPECT_FALSE(server::TokenAccepted({}, "alpha"));
 }
 
 TEST(EdgeTest, EventsConvertToTheWire) {

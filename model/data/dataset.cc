@@ -117,7 +117,8 @@ absl::Status WriteDataset(const std::string& dir, const std::vector<Triplet>& tr
       {"format", kDatasetFormat}, {"version", kDatasetVersion}, {"origin", meta.origin},
       {"fps", meta.fps}, {"feature_dims", motion::kFeatureDims}, {"seed", meta.seed},
       {"pose_variety", meta.pose_variety}, {"gait_variety", meta.gait_variety},
-      {"variety_share", meta.variety_share},
+      {"variety_share", meta.variety_share}, {"generator_share", meta.generator_share},
+      {"same_length_tempo", meta.same_length_tempo}, {"sources", meta.sources},
       {"labels", labels ? json(meta.labels) : json(nullptr)},
       {"similarity_classes", {"kept", "partial", "changed"}},
       {"softdtw", sdtw ? json{{"gamma", meta.softdtw_gamma},
@@ -158,6 +159,9 @@ absl::StatusOr<Dataset> Dataset::Load(const std::string& dir) {
     d.meta_.pose_variety = m.value("pose_variety", 0.0);
     d.meta_.gait_variety = m.value("gait_variety", 0.0);
     d.meta_.variety_share = m.value("variety_share", 1.0);
+    d.meta_.generator_share = m.value("generator_share", 0.0);
+    d.meta_.same_length_tempo = m.value("same_length_tempo", false);
+    d.meta_.sources = m.value("sources", std::string());
     if (m.contains("labels") && m["labels"].is_string()) d.meta_.labels = m["labels"].get<std::string>();
     if (m.contains("softdtw") && m["softdtw"].is_object()) d.meta_.softdtw_gamma = m["softdtw"].value("gamma", 10.0);
     for (const auto& s : m.at("samples")) {

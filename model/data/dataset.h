@@ -52,6 +52,9 @@ struct DatasetMeta {
   double pose_variety = 0.0;       // generator pose variety (synthetic; SynthOptions)
   double gait_variety = 0.0;       // generator gait variety (synthetic; SynthOptions)
   double variety_share = 1.0;      // share of triplets given the varieties (synthetic; SynthOptions)
+  double generator_share = 0.0;    // share of generator triplets mixed into source triplets (sources)
+  bool same_length_tempo = false;  // tempo edits keep the source's length (sources)
+  std::string sources;             // the source folder (sources)
   std::string labels = "derived";  // how the labels were made
 };
 

@@ -96,6 +96,8 @@ int Synth() {
     if (done == total) bar->Finish();
   };
   const std::string sources = absl::GetFlag(FLAGS_sources);
+  if (sources.empty() && (absl::GetFlag(FLAGS_generator_share) != 0 || absl::GetFlag(FLAGS_same_length_tempo)))
+    return Usage("--generator_share and --same_length_tempo apply to triplets from --sources DIR");
   absl::StatusOr<std::vector<data::Triplet>> triplets;
   data::DatasetMeta meta;
   if (!sources.empty()) {
@@ -112,6 +114,9 @@ int Synth() {
     triplets = data::GenerateSourceTriplets(folder->clips, opt);
     meta.origin = opt.generator_share > 0 ? "sources+synthetic" : "sources";
     meta.labels = "operators";
+    meta.generator_share = opt.generator_share;
+    meta.same_length_tempo = opt.same_length_tempo;
+    meta.sources = sources;
   } else {
     triplets = data::GenerateTriplets(opt);
     meta.origin = "synthetic";

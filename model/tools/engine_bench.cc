@@ -9,20 +9,27 @@
 //                [--threads N (default: as the engine, 1 on the CPU)] [--full]   (--full: also run paper DDPM-300 end to end)
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <torch/torch.h>
 
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
 #include "absl/strings/str_split.h"
 #include "model/data/synth.h"
 #include "model/engine/engine.h"
 #include "model/motion/floor_contact.h"
 #include "model/nn/edit_model.h"
 #include "model/text/learned_text_encoder.h"
+
+ABSL_FLAG(int, frames, 120, "source and target frames of every slot, in [2, 300]");
+ABSL_FLAG(std::string, configs, "small,paper", "comma-separated presets (small, paper) or model config JSON files");
+ABSL_FLAG(std::string, device, "cpu", "cpu or cuda");
+ABSL_FLAG(int, threads, 0, "LibTorch intra-op threads (0 = as the engine: 1 on the CPU, one per core on CUDA)");
+ABSL_FLAG(bool, full, false, "also run the paper config's DDPM-300 end to end");
 
 namespace {
 
@@ -195,21 +202,19 @@ void BenchConfig(const std::string& preset, int frames, const torch::Device& dev
 }  // namespace
 
 int main(int argc, char** argv) {
-  int frames = 120, threads = 0;
-  std::string configs = "small,paper", device_name = "cpu";
-  bool full = false;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    auto next = [&]() -> std::string { return i + 1 < argc ? argv[++i] : ""; };
-    if (a == "--frames") frames = std::atoi(next().c_str());
-    else if (a == "--configs") configs = next();
-    else if (a == "--device") device_name = next();
-    else if (a == "--threads") threads = std::atoi(next().c_str());
-    else if (a == "--full") full = true;
-    else {
-      std::fprintf(stderr, "engine_bench: error: unknown argument '%s'\n", a.c_str());
-      return 2;
-    }
+  absl::SetProgramUsageMessage(
+      "engine_bench [--frames 120] [--configs small,paper|CONFIG.json,...] [--device cpu|cuda] [--threads N] [--full]");
+  const std::vector<char*> rest = absl::ParseCommandLine(argc, argv);
+  if (rest.size() > 1) {
+    std::fprintf(stderr, "engine_bench: error: unknown argument '%s'\n", rest[1]);
+    return 2;
+  }
+  const int frames = absl::GetFlag(FLAGS_frames), threads = absl::GetFlag(FLAGS_threads);
+  const std::string configs = absl::GetFlag(FLAGS_configs), device_name = absl::GetFlag(FLAGS_device);
+  const bool full = absl::GetFlag(FLAGS_full);
+  if (device_name != "cpu" && device_name != "cuda") {
+    std::fprintf(stderr, "engine_bench: error: --device must be cpu or cuda\n");
+    return 2;
   }
   if (frames < 2 || frames > 300) {
     std::fprintf(stderr, "engine_bench: error: --frames must be in [2, 300]\n");
