@@ -22,9 +22,11 @@ absl::Status WriteResult(const std::string& path, const v1::EditResult& result) 
   auto format = motion::MotionFormatFromPath(path);
   if (!format.ok()) return format.status();
   if (*format == motion::MotionFormat::kFeaturesNpy) {
+    // Features are at the model's 30 fps whatever rate the motion came back at.
     motion::Features f;
-    f.num_frames = result.motion().num_frames();
-    if (static_cast<size_t>(result.features_size()) != static_cast<size_t>(f.num_frames) * motion::kFeatureDims)
+    f.fps = 30.0;
+    f.num_frames = result.features_size() / motion::kFeatureDims;
+    if (f.num_frames == 0 || static_cast<size_t>(result.features_size()) != static_cast<size_t>(f.num_frames) * motion::kFeatureDims)
       return absl::InvalidArgumentError("the result carries no features to write as .npy");
     f.data.assign(result.features().begin(), result.features().end());
     return motion::WriteFeaturesNpy(path, f);

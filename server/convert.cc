@@ -3,6 +3,7 @@
 #include <cmath>
 #include <mutex>
 #include <random>
+#include <set>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -10,6 +11,7 @@
 #include "proto/codec/motion_codec.h"
 #include "model/engine/limits.h"
 #include "model/motion/features.h"
+#include "model/motion/kinematics.h"
 #include "model/motion/resample.h"
 #include "model/motion/skeleton.h"
 
@@ -133,15 +135,54 @@ absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& r, const en
   const v1::EditControls& c = r.controls();
   out.strength = c.strength() == 0 ? 1.0 : c.strength();
   out.locked_joints.assign(c.locked_joints().begin(), c.locked_joints().end());
-  out.locked_frames.assign(c.locked_frames().begin(), c.locked_frames().end());
+  // Locked frames index the source as sent; the engine locks the model-rate
+  // frames they fall on.
+  const v1::Motion& src = r.source();
+  const bool resampled = std::abs(src.fps() - engine::kModelFps) > 1e-6;
+  std::set<int> frames;
+  for (int f : c.locked_frames()) {
+    if (f < 0 || f >= src.num_frames())
+      return Invalid(absl::StrFormat("controls.locked_frames: frame %d is out of range [0, %d) (the source's frames as sent)",
+                                     f, src.num_frames()));
+    const int at_model = resampled ? static_cast<int>(std::lround(f * engine::kModelFps / src.fps())) : f;
+    frames.insert(std::min(at_model, out.source.num_frames - 1));
+  }
+  out.locked_frames.assign(frames.begin(), frames.end());
+  // The result goes back at the source's rate (or output_fps), with the
+  // source's frame count when it keeps the source's length.
+  if (!std::isfinite(r.output_fps()) || r.output_fps() < 0)
+    return Invalid(absl::StrFormat("output_fps %g must be finite and >= 0 (0 = the source's)", r.output_fps()));
+  out.output_fps = r.output_fps() > 0 ? r.output_fps() : src.fps();
+  if (r.target_frames() == 0 && std::abs(out.output_fps - src.fps()) < 1e-6) out.output_frames = src.num_frames();
   return out;
 }
 
-v1::EditResult ToProto(const engine::EditResult& r) {
+v1::EditResult ToProto(const engine::EditResult& r, double output_fps, int output_frames) {
   v1::EditResult out;
   out.set_request_id(r.id);
-  *out.mutable_motion() = codec::MotionToProto(r.motion);
-  out.mutable_joints()->Assign(r.joints.begin(), r.joints.end());
+  const int n = r.motion.num_frames;
+  const bool same_rate = !(output_fps > 0) || std::abs(output_fps - engine::kModelFps) < 1e-6;
+  if (same_rate && (output_frames <= 0 || output_frames == n)) {
+    *out.mutable_motion() = codec::MotionToProto(r.motion);
+    out.mutable_joints()->Assign(r.joints.begin(), r.joints.end());
+  } else {
+    // Back to the asked rate: the same time span (first and last frames
+    // kept), rotations slerped, translation linear; joints by FK again.
+    const double fps = same_rate ? engine::kModelFps : output_fps;
+    const int frames = output_frames > 0 ? output_frames
+                                         : static_cast<int>(std::floor((n - 1) * fps / engine::kModelFps + 1e-9)) + 1;
+    auto m = motion::Retime(r.motion, frames);
+    auto joints = m.ok() ? motion::ForwardKinematics(motion::Skeleton::Default(), *m)
+                         : absl::StatusOr<std::vector<double>>(m.status());
+    if (m.ok() && joints.ok()) {
+      m->fps = fps;
+      *out.mutable_motion() = codec::MotionToProto(*m);
+      out.mutable_joints()->Assign(joints->begin(), joints->end());
+    } else {  // cannot happen for a decoded result; keep the model's rate rather than fail the edit
+      *out.mutable_motion() = codec::MotionToProto(r.motion);
+      out.mutable_joints()->Assign(r.joints.begin(), r.joints.end());
+    }
+  }
   out.mutable_joint_change()->Assign(r.joint_change.begin(), r.joint_change.end());
   out.mutable_frame_similarity()->Assign(r.frame_similarity.begin(), r.frame_similarity.end());
   out.mutable_features()->Assign(r.features.data.begin(), r.features.data.end());
@@ -172,8 +213,9 @@ v1::EditEvent ToProto(const JobEvent& e, const std::string& request_id) {
       *out.mutable_preview()->mutable_motion() = codec::FeaturesToProto(e.preview, engine::kModelFps);
       break;
     case JobEvent::Kind::kResult:
-      *out.mutable_result() = ToProto(e.result);
+      *out.mutable_result() = ToProto(e.result, e.output_fps, e.output_frames);
       out.mutable_result()->set_total_seconds(e.total_seconds);
+      out.mutable_result()->set_queue_seconds(e.queue_seconds);
       break;
   }
   return out;

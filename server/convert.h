@@ -33,8 +33,10 @@ uint64_t SeedFromRequestId(const std::string& id);
 absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& request, const engine::Limits& limits,
                                               const std::string& default_sampler);
 
-// The result message (motion at the model's rate: poses, trans and features).
-v1::EditResult ToProto(const engine::EditResult& result);
+// The result message: features at the model's rate; the motion (poses,
+// trans) and joints at `output_fps` in `output_frames` frames (0 = the
+// model's rate; frames 0 = the same time span at that rate).
+v1::EditResult ToProto(const engine::EditResult& result, double output_fps = 0, int output_frames = 0);
 // One event of a job's stream (previews through codec::FeaturesToProto).
 v1::EditEvent ToProto(const JobEvent& event, const std::string& request_id);
 

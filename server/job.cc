@@ -53,6 +53,9 @@ void Job::Finish(engine::EditResult result, double total_seconds) {
     ev.kind = JobEvent::Kind::kResult;
     ev.result = std::move(result);
     ev.total_seconds = total_seconds;
+    ev.queue_seconds = std::chrono::duration<double>(admitted_.value_or(Clock::now()) - created_).count();
+    ev.output_fps = request_.output_fps;
+    ev.output_frames = request_.output_frames;
     result_ = std::move(ev);
   }
   Notify();

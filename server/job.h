@@ -37,6 +37,9 @@ struct JobEvent {
   motion::Features preview;        // kPreview: the x0 estimate (raw features)
   engine::EditResult result;       // kResult
   double total_seconds = 0;        // kResult: from acceptance to the result
+  double queue_seconds = 0;        // kResult: from acceptance to admission
+  double output_fps = 0;           // kResult: the request's (server/convert.h)
+  int output_frames = 0;
 };
 
 class Job {

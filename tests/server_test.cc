@@ -238,8 +238,30 @@ TEST_F(ServerTest, EditStreamsQueuedProgressPreviewsAndResult) {
   r60.set_target_frames(30);
   EditOutcome o60 = RunEdit(*stub_, r60);
   ASSERT_TRUE(o60.status.ok()) << o60.status.error_message();
-  EXPECT_EQ(o60.events.back().result().motion().num_frames(), 30);
+  // The motion comes back at the source's 60 fps: 30 model frames (29/30 s) are 59 frames.
+  EXPECT_FLOAT_EQ(o60.events.back().result().motion().fps(), 60.0f);
+  EXPECT_EQ(o60.events.back().result().motion().num_frames(), 59);
+  EXPECT_EQ(o60.events.back().result().joints_size(), 59 * 22 * 3);
+  EXPECT_EQ(o60.events.back().result().features_size(), 30 * 207);  // features stay at the model's rate
   EXPECT_EQ(o60.events.back().result().frame_similarity_size(), 20);  // 40 frames at 60 fps = 20 at 30
+  // At the source's length the edit goes back frame for frame; every frame
+  // of the source as sent can be locked.
+  v1::EditRequest same = Request("sixty-same");
+  same.mutable_source()->set_fps(60);
+  for (int f = 0; f < 40; ++f) same.mutable_controls()->add_locked_frames(f);
+  EditOutcome o_same = RunEdit(*stub_, same);
+  ASSERT_TRUE(o_same.status.ok()) << o_same.status.error_message();
+  EXPECT_EQ(o_same.events.back().result().motion().num_frames(), 40);
+  EXPECT_FLOAT_EQ(o_same.events.back().result().motion().fps(), 60.0f);
+  EXPECT_GE(o_same.events.back().result().queue_seconds(), 0);
+  // output_fps asks for another rate.
+  v1::EditRequest at30 = Request("sixty-at-30");
+  at30.mutable_source()->set_fps(60);
+  at30.set_output_fps(30);
+  EditOutcome o30 = RunEdit(*stub_, at30);
+  ASSERT_TRUE(o30.status.ok()) << o30.status.error_message();
+  EXPECT_EQ(o30.events.back().result().motion().num_frames(), 20);
+  EXPECT_FLOAT_EQ(o30.events.back().result().motion().fps(), 30.0f);
 }
 
 TEST_F(ServerTest, ModelInfo) {

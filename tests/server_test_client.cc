@@ -46,18 +46,19 @@ class ClientTest : public ::testing::Test {
 
 TEST_F(ClientTest, EditWritesEveryFormat) {
   std::string out;
-  // .npz in -> .npz out with joints; the edit is at 30 fps (the sample is 60).
+  // .npz in -> .npz out with joints; the edit comes back at the sample's own
+  // 60 fps, frame for frame (the model works at 30).
   ASSERT_EQ(Cli("edit" + Server() + " --in " + walk_ + " --instruction 'raise your left arm' --out " + dir_ +
                     "/a.npz --sampler ddim --steps 3",
                 &out),
             0)
       << out;
-  EXPECT_THAT(out, HasSubstr("wrote " + dir_ + "/a.npz (120 frames, 3 steps"));
+  EXPECT_THAT(out, HasSubstr("wrote " + dir_ + "/a.npz (240 frames, 3 steps"));
   EXPECT_THAT(out, HasSubstr("changed joints:"));
   auto a = motion::ReadMotionFile(dir_ + "/a.npz");
   ASSERT_TRUE(a.ok()) << a.status();
-  EXPECT_EQ(a->num_frames, 120);
-  EXPECT_DOUBLE_EQ(a->fps, 30.0);
+  EXPECT_EQ(a->num_frames, 240);
+  EXPECT_DOUBLE_EQ(a->fps, 60.0);
   // .bvh and .npy out; then those as inputs.
   ASSERT_EQ(Cli("edit" + Server() + " --in " + dir_ + "/a.npz --instruction 'walk faster' --out " + dir_ +
                     "/b.bvh --sampler ddim --steps 2",
@@ -201,7 +202,7 @@ TEST(BundledModelTest, DefaultServerAnswersARealEdit) {
       << out;
   auto m = motion::ReadMotionFile(dir + "/squat_deeper.npz");
   ASSERT_TRUE(m.ok()) << m.status();
-  EXPECT_EQ(m->num_frames, 120);
+  EXPECT_EQ(m->num_frames, 240);  // back at the sample's 60 fps, frame for frame
   for (double v : m->poses) ASSERT_TRUE(std::isfinite(v));
 }
 
@@ -233,7 +234,8 @@ TEST_F(ClientTest, LibraryCallbacksAsyncCancelAndRetry) {
   EXPECT_EQ(queued, 1);
   EXPECT_GE(progress, 1);
   EXPECT_GE(previews, 1);
-  EXPECT_EQ(res->motion().num_frames(), 120);
+  EXPECT_EQ(res->motion().num_frames(), 240);  // the walk's own 240 frames at 60 fps
+  EXPECT_FLOAT_EQ(res->motion().fps(), 60.0f);
   EXPECT_TRUE((*c)->Health().ok());
   EXPECT_EQ((*c)->GetModelInfo()->name(), "tiny");
   // Async + cancel.

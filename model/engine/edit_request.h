@@ -36,7 +36,11 @@ struct EditRequest {
   // Joints (SMPL indices 0..21; 0 = the root's orientation and path) and frames
   // kept equal to the source: replaced by the noised source at every step.
   std::vector<int> locked_joints;
-  std::vector<int> locked_frames;
+  std::vector<int> locked_frames;  // at the model's rate (the server maps the wire's)
+  // Where the result goes back, applied at the server's edge (not by the
+  // engine): the motion's frame rate and frame count; 0 = the model's.
+  double output_fps = 0;
+  int output_frames = 0;
 };
 
 struct EditResult {

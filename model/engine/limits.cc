@@ -42,6 +42,10 @@ absl::Status ValidateRequest(const EditRequest& r, const Limits& limits) {
   if (!(r.strength > 0 && r.strength <= 1))
     return Invalid(absl::StrFormat("controls.strength %g must be in (0, 1]", r.strength));
   if (r.preview_every < 0) return Invalid("preview_every must be >= 0");
+  if (!std::isfinite(r.output_fps) || r.output_fps < 0 || r.output_fps > 1000)
+    return Invalid(absl::StrFormat("output_fps %g is out of range [0, 1000] (0 = the source's)", r.output_fps));
+  if (r.output_frames < 0 || r.output_frames > 100000)
+    return Invalid(absl::StrFormat("output frames %d are out of range [0, 100000]", r.output_frames));
   const bool aligned = r.strength < 1 || !r.locked_joints.empty() || !r.locked_frames.empty();
   if (aligned && r.target_frames != 0 && r.target_frames != r.source.num_frames)
     return Invalid("controls: strength < 1 and locks need target_frames equal to the source's frames (or 0)");
