@@ -197,11 +197,11 @@ v1::EditResult ToProto(const engine::EditResult& r, double output_fps, int outpu
   return out;
 }
 
-v1::EditEvent ToProto(const JobEvent& e, const std::string& request_id) {
+v1::EditEvent ToProto(const JobEvent& e, const engine::EditRequest& request) {
   v1::EditEvent out;
   switch (e.kind) {
     case JobEvent::Kind::kQueued:
-      out.mutable_queued()->set_request_id(request_id);
+      out.mutable_queued()->set_request_id(request.id);
       out.mutable_queued()->set_position(e.position);
       break;
     case JobEvent::Kind::kProgress:
@@ -213,7 +213,7 @@ v1::EditEvent ToProto(const JobEvent& e, const std::string& request_id) {
       *out.mutable_preview()->mutable_motion() = codec::FeaturesToProto(e.preview, engine::kModelFps);
       break;
     case JobEvent::Kind::kResult:
-      *out.mutable_result() = ToProto(e.result, e.output_fps, e.output_frames);
+      *out.mutable_result() = ToProto(e.result, request.output_fps, request.output_frames);
       out.mutable_result()->set_total_seconds(e.total_seconds);
       out.mutable_result()->set_queue_seconds(e.queue_seconds);
       break;

@@ -38,7 +38,9 @@ absl::StatusOr<engine::EditRequest> FromProto(const v1::EditRequest& request, co
 // model's rate; frames 0 = the same time span at that rate).
 v1::EditResult ToProto(const engine::EditResult& result, double output_fps = 0, int output_frames = 0);
 // One event of a job's stream (previews through codec::FeaturesToProto).
-v1::EditEvent ToProto(const JobEvent& event, const std::string& request_id);
+// `request` is the job's: its id and where the result goes back (output_fps,
+// output_frames).
+v1::EditEvent ToProto(const JobEvent& event, const engine::EditRequest& request);
 
 }  // namespace motionedit::server
 

@@ -12,9 +12,13 @@ void Job::MarkAdmitted() {
   if (!admitted_) admitted_ = Clock::now();
 }
 
+double Job::QueueSecondsLocked() const {
+  return std::chrono::duration<double>(admitted_.value_or(Clock::now()) - created_).count();
+}
+
 double Job::queue_seconds() const {
   std::lock_guard<std::mutex> l(mu_);
-  return std::chrono::duration<double>(admitted_.value_or(Clock::now()) - created_).count();
+  return QueueSecondsLocked();
 }
 
 void Job::PostQueued(int position) {
@@ -53,9 +57,7 @@ void Job::Finish(engine::EditResult result, double total_seconds) {
     ev.kind = JobEvent::Kind::kResult;
     ev.result = std::move(result);
     ev.total_seconds = total_seconds;
-    ev.queue_seconds = std::chrono::duration<double>(admitted_.value_or(Clock::now()) - created_).count();
-    ev.output_fps = request_.output_fps;
-    ev.output_frames = request_.output_frames;
+    ev.queue_seconds = QueueSecondsLocked();
     result_ = std::move(ev);
   }
   Notify();

@@ -38,8 +38,6 @@ struct JobEvent {
   engine::EditResult result;       // kResult
   double total_seconds = 0;        // kResult: from acceptance to the result
   double queue_seconds = 0;        // kResult: from acceptance to admission
-  double output_fps = 0;           // kResult: the request's (server/convert.h)
-  int output_frames = 0;
 };
 
 class Job {
@@ -77,6 +75,7 @@ class Job {
 
  private:
   void Notify();
+  double QueueSecondsLocked() const;  // with mu_ held
 
   const engine::EditRequest request_;
   const Clock::time_point created_;

@@ -82,9 +82,9 @@ v1::ModelInfo MakeInfo(const engine::EditEngine& e, const server::ServerConfig& 
   info.set_device(c.device);
   info.set_batching(c.batching);
   // The model folder's name, not its path on the server (no filesystem layout leaks).
-  info.set_checkpoint(std::filesystem::path(c.model).lexically_normal().filename().empty()
-                          ? std::filesystem::path(c.model).lexically_normal().parent_path().filename().string()
-                          : std::filesystem::path(c.model).lexically_normal().filename().string());
+  std::filesystem::path dir = std::filesystem::path(c.model).lexically_normal();
+  if (dir.filename().empty()) dir = dir.parent_path();  // "models/default/"
+  info.set_checkpoint(dir.filename().string());
   info.set_guidance_text(static_cast<float>(m.guidance_text));
   info.set_guidance_motion(static_cast<float>(m.guidance_motion));
   return info;

@@ -122,7 +122,7 @@ class EditReactor final : public grpc::ServerWriteReactor<v1::EditEvent> {
     } else {
       bool final = false;
       if (std::optional<JobEvent> ev = job_->TakeEvent(&final)) {
-        event_ = ToProto(*ev, job_->request().id);
+        event_ = ToProto(*ev, job_->request());
         writing_ = true;
         l.unlock();
         StartWrite(&event_);

@@ -414,16 +414,22 @@ TEST_F(ServerTest, SameSeedSameResultAloneAndUnderLoad) {
 
 TEST_F(ServerTest, SlowReaderDoesNotStallTheBatch) {
   StartServer();
-  // A reader that takes 20 ms per event on a 300-step edit with a 33 kB
-  // preview every step (enough to fill gRPC's flow-control window, so the
-  // server's writes really wait), beside a normal edit.
+  // A reader that stops reading after its first progress, on a 300-step edit
+  // with a 33 kB preview every step (enough to fill gRPC's flow-control
+  // window, so the server's writes really wait), beside a normal edit. It
+  // reads on only once the engine has finished both edits.
   v1::EditRequest r = Request("slow-reader", "ddpm", 300);
   r.set_preview_every(1);
-  // The reader's slowness is the behaviour under test, not a wait.
-  InFlightEdit slow(server_, r, [](const v1::EditEvent&) { std::this_thread::sleep_for(std::chrono::milliseconds(20)); });
+  std::promise<void> release;
+  std::shared_future<void> released = release.get_future().share();
+  InFlightEdit slow(server_, r, [released, blocked = false](const v1::EditEvent& ev) mutable {
+    if (!blocked && ev.has_progress()) blocked = true, released.wait();
+  });
   const auto start = std::chrono::steady_clock::now();
   EditOutcome fast = RunEdit(*stub_, Request("fast-reader", "ddpm", 100));
   const double fast_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_TRUE(WaitForMetric(server_.metrics_port(), "motionedit_active_requests", 0));  // the slow edit is done too
+  release.set_value();
   const EditOutcome slow_outcome = slow.Finish();
   const grpc::Status slow_status = slow_outcome.status;
   const int slow_events = static_cast<int>(slow_outcome.events.size());

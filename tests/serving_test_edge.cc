@@ -136,14 +136,14 @@ TEST(EdgeTest, EventsConvertToTheWire) {
   server::JobEvent q;
   q.kind = server::JobEvent::Kind::kQueued;
   q.position = 3;
-  v1::EditEvent e = server::ToProto(q, "id-1");
+  v1::EditEvent e = server::ToProto(q, FakeRequest("id-1"));
   EXPECT_EQ(e.queued().request_id(), "id-1");
   EXPECT_EQ(e.queued().position(), 3);
   server::JobEvent p;
   p.kind = server::JobEvent::Kind::kPreview;
   p.step = 4;
   p.preview = StillSource(5);
-  e = server::ToProto(p, "id-1");
+  e = server::ToProto(p, FakeRequest("id-1"));
   EXPECT_EQ(e.preview().step(), 4);
   EXPECT_EQ(e.preview().motion().features_size(), 5 * motion::kFeatureDims);
   EXPECT_FLOAT_EQ(e.preview().motion().fps(), engine::kModelFps);
@@ -153,7 +153,7 @@ TEST(EdgeTest, EventsConvertToTheWire) {
   r.result.steps = 7;
   r.result.source_distance.group = {1, 2, 9, 1, 1, 1};
   r.total_seconds = 2.5;
-  e = server::ToProto(r, "id-1");
+  e = server::ToProto(r, FakeRequest("id-1"));
   EXPECT_EQ(e.result().request_id(), "id-1");
   EXPECT_EQ(e.result().steps(), 7);
   EXPECT_FLOAT_EQ(e.result().total_seconds(), 2.5);

@@ -372,13 +372,14 @@ std::vector<SlotEvent> Engine::Step() {
   try {
     return StepSlots();
   } catch (const std::exception& e) {
-    const std::string what = FirstLine(e.what());
+    const absl::Status failed =
+        absl::InternalError(absl::StrFormat("the engine failed a denoising step: %s", FirstLine(e.what())));
     std::vector<SlotEvent> events;
     for (auto& [id, slot] : slots_) {
       SlotEvent ev;
       ev.slot = id;
       ev.id = slot->request.id;
-      ev.error = absl::InternalError(absl::StrFormat("the engine failed a denoising step: %s", what));
+      ev.error = failed;
       events.push_back(std::move(ev));
     }
     slots_.clear();
