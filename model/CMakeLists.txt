@@ -33,7 +33,7 @@ add_subdirectory(data)
 # --- The engine's torch-free seam: request limits and their validator, the
 # sampler registry (the server's scheduler and edge compile against these and
 # engine/edit_engine.h without LibTorch headers). ---
-set(MOTIONEDIT_ENGINE_API_SOURCES engine/limits.cc diffusion/sampler_names.cc)
+set(MOTIONEDIT_ENGINE_API_SOURCES engine/limits.cc engine/errors.cc diffusion/sampler_names.cc)
 add_library(motionedit_engine_api STATIC ${MOTIONEDIT_ENGINE_API_SOURCES})
 target_link_libraries(motionedit_engine_api
   PUBLIC motionedit_data absl::status absl::statusor

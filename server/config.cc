@@ -13,6 +13,7 @@
 #include "absl/strings/strip.h"
 #include "absl/time/time.h"
 #include "model/diffusion/sampler_names.h"
+#include "server/log.h"
 
 ABSL_FLAG(std::string, listen, "127.0.0.1:50051", "gRPC address host:port (port 0 = any free port)");
 ABSL_FLAG(std::string, metrics_listen, "127.0.0.1:9464", "Prometheus /metrics address host:port ('' = off)");
@@ -34,6 +35,16 @@ ABSL_FLAG(absl::Duration, drain_timeout, absl::Seconds(30), "on SIGTERM: how lon
 ABSL_FLAG(std::string, tls_cert, "", "PEM server certificate (with --tls_key: serve TLS)");
 ABSL_FLAG(std::string, tls_key, "", "PEM server private key");
 ABSL_FLAG(std::string, tls_client_ca, "", "PEM CA bundle: require and verify client certificates");
+ABSL_FLAG(int, max_queue_per_caller, 0,
+          "edits one caller (token, or host without tokens) may have waiting at most (0 = all of --max_queue)");
+ABSL_FLAG(int64_t, max_memory, int64_t{2} << 30,
+          "bytes the queued and active edits may hold, estimated at admission (0 = no bound; docs/reliability.md)");
+ABSL_FLAG(int64_t, grpc_memory, 0, "gRPC's ResourceQuota: bytes for its buffers across connections (0 = gRPC's default)");
+ABSL_FLAG(int, max_streams, 100, "concurrent calls per client connection at most (HTTP/2 MAX_CONCURRENT_STREAMS)");
+ABSL_FLAG(absl::Duration, keepalive_time, absl::Seconds(60),
+          "ping an idle connection this often; one that does not answer within --keepalive_timeout is closed");
+ABSL_FLAG(absl::Duration, keepalive_timeout, absl::Seconds(20), "how long a keepalive ping may go unanswered");
+ABSL_FLAG(std::string, log_level, "info", "least severe log line written: info, warning or error");
 ABSL_FLAG(std::string, token_file, "", "file of accepted bearer tokens, one per line (UNAUTHENTICATED without one)");
 
 namespace motionedit::server {
@@ -42,7 +53,9 @@ namespace {
 constexpr const char* kFlags[] = {"listen", "metrics_listen", "model", "device", "threads", "batching",
                                   "max_active", "max_queue", "max_tokens", "max_queue_delay", "max_frames",
                                   "max_steps", "max_instruction_bytes", "max_message_bytes", "anchor_to_floor", "default_sampler",
-                                  "drain_timeout", "tls_cert", "tls_key", "tls_client_ca", "token_file"};
+                                  "drain_timeout", "tls_cert", "tls_key", "tls_client_ca", "token_file",
+                                  "max_queue_per_caller", "max_memory", "grpc_memory", "max_streams",
+                                  "keepalive_time", "keepalive_timeout", "log_level"};
 
 bool OnCommandLine(int argc, char** argv, const std::string& name) {
   for (int i = 1; i < argc; ++i) {
@@ -92,6 +105,13 @@ absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv) {
   c.tls_key = absl::GetFlag(FLAGS_tls_key);
   c.tls_client_ca = absl::GetFlag(FLAGS_tls_client_ca);
   c.token_file = absl::GetFlag(FLAGS_token_file);
+  c.max_queue_per_caller = absl::GetFlag(FLAGS_max_queue_per_caller);
+  c.max_memory_bytes = absl::GetFlag(FLAGS_max_memory);
+  c.grpc_memory_bytes = absl::GetFlag(FLAGS_grpc_memory);
+  c.max_streams = absl::GetFlag(FLAGS_max_streams);
+  c.keepalive_time_s = absl::ToDoubleSeconds(absl::GetFlag(FLAGS_keepalive_time));
+  c.keepalive_timeout_s = absl::ToDoubleSeconds(absl::GetFlag(FLAGS_keepalive_timeout));
+  c.log_level = absl::AsciiStrToLower(absl::GetFlag(FLAGS_log_level));
   auto bad = [](const std::string& m) { return absl::InvalidArgumentError(m); };
   if (c.listen.empty()) return bad("--listen must be host:port");
   if (c.device != "cpu" && c.device != "cuda") return bad("--device must be cpu or cuda");
@@ -105,6 +125,13 @@ absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv) {
   else
     return bad(absl::StrCat("--default_sampler must be ", diffusion::SamplerNameList(), " (or an alias)"));
   if (c.drain_timeout_s < 0) return bad("--drain_timeout must be >= 0");
+  if (c.max_queue_per_caller < 0) return bad("--max_queue_per_caller must be >= 0");
+  if (c.max_memory_bytes < 0) return bad("--max_memory must be >= 0 bytes");
+  if (c.grpc_memory_bytes < 0) return bad("--grpc_memory must be >= 0 bytes");
+  if (c.max_streams < 1) return bad("--max_streams must be >= 1");
+  if (c.keepalive_time_s < 1) return bad("--keepalive_time must be >= 1s");
+  if (c.keepalive_timeout_s <= 0) return bad("--keepalive_timeout must be > 0");
+  if (!ParseLogLevel(c.log_level).ok()) return bad("--log_level must be info, warning or error");
   if (c.tls_cert.empty() != c.tls_key.empty()) return bad("--tls_cert and --tls_key go together");
   if (!c.tls_client_ca.empty() && c.tls_cert.empty()) return bad("--tls_client_ca needs --tls_cert and --tls_key");
   return c;
@@ -114,12 +141,15 @@ std::string DescribeConfig(const ServerConfig& c) {
   return absl::StrFormat(
       "listen=%s metrics_listen=%s model=%s device=%s threads=%d batching=%s max_active=%d max_queue=%d "
       "max_tokens=%d max_queue_delay=%gs max_frames=%d max_steps=%d max_instruction_bytes=%d max_message_bytes=%d "
-      "anchor_to_floor=%s default_sampler=%s drain_timeout=%gs tls=%s client_ca=%s token_file=%s",
+      "anchor_to_floor=%s default_sampler=%s drain_timeout=%gs tls=%s client_ca=%s token_file=%s "
+      "max_queue_per_caller=%d max_memory=%d grpc_memory=%d max_streams=%d keepalive_time=%gs "
+      "keepalive_timeout=%gs log_level=%s",
       c.listen, c.metrics_listen.empty() ? "(off)" : c.metrics_listen, c.model, c.device, c.threads, c.batching,
       c.max_active, c.max_queue, c.max_tokens, c.max_queue_delay_s, c.max_frames, c.max_steps,
       c.max_instruction_bytes, c.max_message_bytes, c.anchor_to_floor ? "true" : "false", c.default_sampler, c.drain_timeout_s,
       c.tls_cert.empty() ? "off" : "on", c.tls_client_ca.empty() ? "(none)" : c.tls_client_ca,
-      c.token_file.empty() ? "(none)" : c.token_file);
+      c.token_file.empty() ? "(none)" : c.token_file, c.max_queue_per_caller, c.max_memory_bytes,
+      c.grpc_memory_bytes, c.max_streams, c.keepalive_time_s, c.keepalive_timeout_s, c.log_level);
 }
 
 absl::StatusOr<std::set<std::string>> ReadTokens(const std::string& path) {

@@ -22,6 +22,10 @@ struct ServerConfig {
   double max_queue_delay_s = 0, drain_timeout_s = 0;
   bool anchor_to_floor = true;
   std::string tls_cert, tls_key, tls_client_ca, token_file;
+  int max_queue_per_caller = 0, max_streams = 100;
+  int64_t max_memory_bytes = 0, grpc_memory_bytes = 0;
+  double keepalive_time_s = 60, keepalive_timeout_s = 20;
+  std::string log_level = "info";
 };
 
 // Applies MOTIONEDIT_* variables to flags not on `argv`, then reads every flag.

@@ -5,7 +5,8 @@
 
 namespace motionedit::server {
 
-Job::Job(engine::EditRequest request) : request_(std::move(request)), created_(Clock::now()) {}
+Job::Job(engine::EditRequest request, std::string caller, int64_t memory_bytes)
+    : request_(std::move(request)), caller_(std::move(caller)), memory_bytes_(memory_bytes), created_(Clock::now()) {}
 
 void Job::MarkAdmitted() {
   std::lock_guard<std::mutex> l(mu_);

@@ -42,9 +42,13 @@ struct JobEvent {
 
 class Job {
  public:
-  explicit Job(engine::EditRequest request);
+  // `caller`: who sent it, for fair admission (a token's name or a host);
+  // `memory_bytes`: what it holds while accepted (Scheduler::EstimateBytes).
+  explicit Job(engine::EditRequest request, std::string caller = "", int64_t memory_bytes = 0);
 
   const engine::EditRequest& request() const { return request_; }
+  const std::string& caller() const { return caller_; }
+  int64_t memory_bytes() const { return memory_bytes_; }
   Clock::time_point created() const { return created_; }
   // The engine took it (the scheduler calls this once at admission).
   void MarkAdmitted();
@@ -78,6 +82,8 @@ class Job {
   double QueueSecondsLocked() const;  // with mu_ held
 
   const engine::EditRequest request_;
+  const std::string caller_;
+  const int64_t memory_bytes_;
   const Clock::time_point created_;
   std::optional<Clock::time_point> admitted_;  // under mu_
   std::atomic<bool> cancelled_{false};

@@ -5,14 +5,18 @@
 #include <signal.h>
 
 #include <atomic>
+#include <condition_variable>
+#include <mutex>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <memory>
 #include <thread>
 
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
+#include <grpcpp/resource_quota.h>
 #include <grpcpp/health_check_service_interface.h>
 
 #include "absl/flags/parse.h"
@@ -90,7 +94,51 @@ v1::ModelInfo MakeInfo(const engine::EditEngine& e, const server::ServerConfig& 
   return info;
 }
 
+// SIGTERM/SIGINT (blocked in every thread since main began) are taken by
+// one thread from the start: while the model loads they stop the process
+// at once (nothing is in flight, and a load can take minutes); once the
+// server is ready they start the drain.
+class ShutdownSignal {
+ public:
+  ShutdownSignal() {
+    std::thread([this] {
+      sigset_t set;
+      sigemptyset(&set);
+      sigaddset(&set, SIGTERM);
+      sigaddset(&set, SIGINT);
+      int sig = 0;
+      sigwait(&set, &sig);
+      std::lock_guard<std::mutex> l(mu_);
+      if (!serving_) {
+        Log(absl::StrFormat("%s while loading the model: stopping", sig == SIGTERM ? "SIGTERM" : "SIGINT"));
+        std::_Exit(0);
+      }
+      sig_ = sig;
+      cv_.notify_all();
+    }).detach();  // it ends with the first signal (or with the process)
+  }
+  // From now on a signal starts the drain instead of stopping the process.
+  void Serving() {
+    std::lock_guard<std::mutex> l(mu_);
+    serving_ = true;
+  }
+  // Waits for the signal; returns it.
+  int Wait() {
+    std::unique_lock<std::mutex> l(mu_);
+    cv_.wait(l, [&] { return sig_ != 0; });
+    return sig_;
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable cv_;
+  bool serving_ = false;
+  int sig_ = 0;
+};
+
 int Run(const server::ServerConfig& config) {
+  // Leaked on purpose: its thread may still be waiting when Run returns.
+  ShutdownSignal* signals = new ShutdownSignal();
   server::ServiceOptions so;
   so.default_sampler = config.default_sampler;
   if (!config.token_file.empty()) {
@@ -115,6 +163,21 @@ int Run(const server::ServerConfig& config) {
   builder.RegisterService(&service);
   builder.SetMaxReceiveMessageSize(static_cast<int>(config.max_message_bytes));
   builder.SetMaxSendMessageSize(static_cast<int>(config.max_message_bytes));
+  // Bounded resources (docs/reliability.md): gRPC's own buffers, calls per
+  // connection, and keepalive pings that close half-open connections (a
+  // reactor would otherwise wait mid-write forever).
+  if (config.grpc_memory_bytes > 0) {
+    grpc::ResourceQuota quota("motionedit-server");
+    quota.Resize(static_cast<size_t>(config.grpc_memory_bytes));
+    builder.SetResourceQuota(quota);
+  }
+  builder.AddChannelArgument(GRPC_ARG_MAX_CONCURRENT_STREAMS, config.max_streams);
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIME_MS, static_cast<int>(config.keepalive_time_s * 1000));
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, static_cast<int>(config.keepalive_timeout_s * 1000));
+  // Clients may ping idle connections every 10 s or more (the motionedit
+  // client pings every 30 s); faster pingers get GOAWAY "too_many_pings".
+  builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
+  builder.AddChannelArgument(GRPC_ARG_HTTP2_MIN_RECV_PING_INTERVAL_WITHOUT_DATA_MS, 10000);
   std::unique_ptr<grpc::Server> grpc_server = builder.BuildAndStart();
   if (!grpc_server || port == 0) return Log("error: cannot listen on " + config.listen), 1;
   grpc::HealthCheckServiceInterface* health = grpc_server->GetHealthCheckService();
@@ -141,8 +204,10 @@ int Run(const server::ServerConfig& config) {
     return 1;
   }
   const v1::ModelInfo info = MakeInfo(**eng, config);
-  server::SchedulerOptions sched_options{config.batching, config.max_active, config.max_queue, config.max_tokens,
-                                         config.max_queue_delay_s};
+  server::SchedulerOptions sched_options{config.batching,         config.max_active,
+                                         config.max_queue,        config.max_tokens,
+                                         config.max_queue_delay_s, config.max_queue_per_caller,
+                                         config.max_memory_bytes};
   auto sched = server::Scheduler::Create(*std::move(eng), sched_options, metrics->get());
   if (!sched.ok()) {
     Log("error: " + std::string(sched.status().message()));
@@ -159,35 +224,39 @@ int Run(const server::ServerConfig& config) {
     health->SetServingStatus(healthy);
     health->SetServingStatus(kService, healthy);
   });
+  signals->Serving();  // before the first edit can arrive: a signal now drains
   service.SetScheduler(sched->get(), info);
   health->SetServingStatus(true);
   health->SetServingStatus(kService, true);
   Log(absl::StrFormat("ready: model %s (%s) from %s in %.1f s", info.name(), info.architecture(), config.model,
                       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()));
 
-  // SIGTERM/SIGINT (blocked in every thread since main began): drain.
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGTERM);
-  sigaddset(&set, SIGINT);
-  int sig = 0;
-  sigwait(&set, &sig);
+  const int sig = signals->Wait();
   Log(absl::StrFormat("%s: draining (up to %.0f s for %d active and %d queued edits)", sig == SIGTERM ? "SIGTERM" : "SIGINT",
                       config.drain_timeout_s, (*sched)->active(), (*sched)->queued()));
   draining->store(true);
   (*sched)->StartDrain();  // first: once health says NOT_SERVING, no new edit is admitted
   health->SetServingStatus(false);
   health->SetServingStatus(kService, false);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(config.drain_timeout_s);
-  while (!(*sched)->Idle() && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  if (!(*sched)->Idle()) {
+  // GOAWAY at once: clients open no new call on this replica's connections
+  // and reconnect elsewhere, while the calls in flight go on. gRPC cancels
+  // what is still open at the drain deadline plus a grace for the final
+  // statuses (a health Watch, say).
+  const auto deadline = server::Clock::now() + std::chrono::duration_cast<server::Clock::duration>(
+                                                   std::chrono::duration<double>(config.drain_timeout_s));
+  const auto grace = std::chrono::seconds(5);
+  std::thread goaway([&grpc_server, &config, grace] {
+    grpc_server->Shutdown(std::chrono::system_clock::now() +
+                          std::chrono::duration_cast<std::chrono::system_clock::duration>(
+                              std::chrono::duration<double>(config.drain_timeout_s)) +
+                          grace);
+  });
+  if (!(*sched)->WaitIdle(deadline)) {
     Log(absl::StrFormat("drain deadline passed: cancelling %d active and %d queued edits", (*sched)->active(),
                         (*sched)->queued()));
   }
   (*sched)->Stop(absl::UnavailableError("the server is shutting down (drain deadline passed); retry on another replica"));
-  // Let the handlers write their final statuses, then stop gRPC.
-  grpc_server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  goaway.join();  // the handlers have written their final statuses
   service.SetScheduler(nullptr, info);
   sched->reset();
   Log("stopped");
@@ -215,6 +284,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "motionedit-server: error: %s\n", std::string(config.status().message()).c_str());
     return 2;
   }
+  server::SetLogLevel(*server::ParseLogLevel(config->log_level));  // checked by LoadServerConfig
   Log("starting: " + server::DescribeConfig(*config));
   return Run(*config);
 }

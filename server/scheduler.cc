@@ -3,6 +3,9 @@
 #include <algorithm>
 
 #include "absl/strings/str_format.h"
+#include "model/engine/errors.h"
+#include "model/motion/features.h"
+#include "model/motion/skeleton.h"
 #include "server/log.h"
 
 namespace motionedit::server {
@@ -40,12 +43,28 @@ int64_t Scheduler::Tokens(const engine::EditRequest& r) {
   return r.source.num_frames + (r.target_frames > 0 ? r.target_frames : r.source.num_frames);
 }
 
-absl::StatusOr<std::shared_ptr<Job>> Scheduler::Enqueue(engine::EditRequest request) {
+int64_t Scheduler::EstimateBytes(const engine::EditRequest& r, int64_t wire_bytes) {
+  const int64_t source = r.source.num_frames, target = r.target_frames > 0 ? r.target_frames : source;
+  const int64_t frame = motion::kFeatureDims * int64_t{sizeof(float)};
+  const int64_t joints = motion::kNumJoints * 3 * int64_t{sizeof(float)};
+  const int64_t slot = 4 * target * frame;  // x, the anchor, the lock mask, the guided output
+  const int64_t previews = Job::kMaxPendingPreviews * target * frame;
+  const int64_t result = 2 * target * (frame + joints);  // native and its wire message
+  return wire_bytes + source * frame + slot + previews + result;
+}
+
+absl::StatusOr<std::shared_ptr<Job>> Scheduler::Enqueue(engine::EditRequest request, std::string caller,
+                                                        int64_t wire_bytes) {
   if (options_.max_tokens > 0 && Tokens(request) > options_.max_tokens)
     return absl::InvalidArgumentError(absl::StrFormat(
         "the edit needs %d frames (source + target), more than the server's token budget %d", Tokens(request),
         options_.max_tokens));
-  auto job = std::make_shared<Job>(std::move(request));
+  const int64_t bytes = EstimateBytes(request, wire_bytes);
+  if (options_.max_memory_bytes > 0 && bytes > options_.max_memory_bytes)
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "the edit needs about %d MiB while it runs, more than the server's memory bound (--max_memory, %d MiB)",
+        bytes >> 20, options_.max_memory_bytes >> 20));
+  auto job = std::make_shared<Job>(std::move(request), std::move(caller), bytes);
   int position = 0;
   absl::Status refused;
   std::vector<std::shared_ptr<Job>> gave_up;
@@ -53,23 +72,25 @@ absl::StatusOr<std::shared_ptr<Job>> Scheduler::Enqueue(engine::EditRequest requ
     std::lock_guard<std::mutex> l(mu_);
     if (draining_ || stopping_) return absl::UnavailableError("the server is draining; retry on another replica");
     // Requests that gave up while queued (cancel, deadline) hold no place.
-    for (auto it = queue_.begin(); it != queue_.end();) {
-      if ((*it)->cancelled()) {
-        gave_up.push_back(*it);
-        it = queue_.erase(it);
-      } else {
-        ++it;
-      }
-    }
-    if (static_cast<int>(queue_.size()) >= options_.max_queue &&
-        !(queue_.empty() && static_cast<int>(active_.size()) < options_.max_active)) {
+    gave_up = queue_.RemoveIf([](const Job& j) { return j.cancelled(); });
+    if (queue_.size() >= options_.max_queue &&
+        !(queue_.empty() && static_cast<int>(active_.size()) < LimitLocked())) {
       refused = absl::ResourceExhaustedError(absl::StrFormat(
           "the queue is full (%d waiting, %d active); retry later", queue_.size(), active_.size()));
+    } else if (options_.max_memory_bytes > 0 && HeldBytesLocked() + bytes > options_.max_memory_bytes) {
+      refused = absl::ResourceExhaustedError(absl::StrFormat(
+          "the server's memory bound is taken (%d of %d MiB by %d waiting and %d active edits, --max_memory); "
+          "retry later",
+          HeldBytesLocked() >> 20, options_.max_memory_bytes >> 20, queue_.size(), active_.size()));
+    } else if (options_.max_queue_per_caller > 0 && queue_.waiting(job->caller()) >= options_.max_queue_per_caller) {
+      refused = absl::ResourceExhaustedError(absl::StrFormat(
+          "this client already has %d edits waiting, its share of the queue (--max_queue_per_caller); retry "
+          "when one has started",
+          queue_.waiting(job->caller())));
     } else {
-      position = static_cast<int>(queue_.size());
-      queue_.push_back(job);
+      position = queue_.Push(job);
     }
-    if (metrics_) metrics_->SetQueued(static_cast<int>(queue_.size()));
+    if (metrics_) metrics_->SetQueued(queue_.size());
   }
   for (auto& j : gave_up) j->Fail(absl::CancelledError("cancelled by the client (or its deadline) while queued"));
   if (!refused.ok()) return refused;
@@ -88,9 +109,36 @@ bool Scheduler::Idle() const {
   return queue_.empty() && active_.empty();
 }
 
+bool Scheduler::WaitIdle(Clock::time_point deadline) const {
+  std::unique_lock<std::mutex> l(mu_);
+  return idle_cv_.wait_until(l, deadline, [&] { return queue_.empty() && active_.empty(); });
+}
+
+void Scheduler::NotifyIfIdleLocked() {
+  if (!queue_.empty() || !active_.empty()) return;
+  oom_cap_ = 0;  // an idle engine has its memory back
+  idle_cv_.notify_all();
+}
+
+int64_t Scheduler::HeldBytesLocked() const {
+  int64_t sum = queue_.memory_bytes();
+  for (const auto& [slot, job] : active_) sum += job->memory_bytes();
+  return sum;
+}
+
+int Scheduler::LimitLocked() const {
+  const int limit = options_.batching == "none" ? 1 : options_.max_active;
+  return oom_cap_ > 0 ? std::min(limit, oom_cap_) : limit;
+}
+
+int Scheduler::batch_cap() const {
+  std::lock_guard<std::mutex> l(mu_);
+  return LimitLocked();
+}
+
 int Scheduler::queued() const {
   std::lock_guard<std::mutex> l(mu_);
-  return static_cast<int>(queue_.size());
+  return queue_.size();
 }
 
 int Scheduler::active() const {
@@ -109,19 +157,18 @@ void Scheduler::Stop(const absl::Status& status) {
   std::vector<std::shared_ptr<Job>> failed;
   {
     std::lock_guard<std::mutex> l(mu_);
-    failed.assign(queue_.begin(), queue_.end());
+    failed = queue_.Clear();
     for (auto& [slot, job] : active_) failed.push_back(job);
-    queue_.clear();
     active_.clear();
     active_tokens_ = 0;
+    idle_cv_.notify_all();
   }
   for (auto& job : failed) job->Fail(status);
   if (metrics_) metrics_->SetQueued(0), metrics_->SetActive(0);
 }
 
 bool Scheduler::CanAdmit(const Job& job) const {
-  const int limit = options_.batching == "none" ? 1 : options_.max_active;
-  if (static_cast<int>(active_.size()) >= limit) return false;
+  if (static_cast<int>(active_.size()) >= LimitLocked()) return false;
   if (options_.max_tokens > 0 && !active_.empty() && active_tokens_ + Tokens(job.request()) > options_.max_tokens)
     return false;
   return true;
@@ -133,17 +180,16 @@ void Scheduler::Admit(std::unique_lock<std::mutex>& lock, Posts& posts) {
     if (active_.empty()) {
       // Form a batch when it is full or the oldest request has waited long enough.
       if (queue_.empty()) return;
-      const bool full = static_cast<int>(queue_.size()) >= options_.max_active;
-      if (!full && Since(queue_.front()->created()) < options_.max_queue_delay_s) return;
+      const bool full = queue_.size() >= LimitLocked();
+      if (!full && Since(queue_.oldest()) < options_.max_queue_delay_s) return;
       batch_open_ = true;
     }
   } else if (options_.batching == "none" && !active_.empty()) {
     return;
   }
-  while (!queue_.empty() && CanAdmit(*queue_.front())) {
-    std::shared_ptr<Job> job = queue_.front();
-    queue_.pop_front();
-    if (metrics_) metrics_->SetQueued(static_cast<int>(queue_.size()));
+  while (!queue_.empty() && CanAdmit(*queue_.Front())) {
+    std::shared_ptr<Job> job = queue_.Pop();
+    if (metrics_) metrics_->SetQueued(queue_.size());
     if (job->cancelled()) {
       posts.push_back([job] { job->Fail(absl::CancelledError("cancelled by the client (or its deadline) while queued")); });
       continue;
@@ -154,6 +200,10 @@ void Scheduler::Admit(std::unique_lock<std::mutex>& lock, Posts& posts) {
     lock.lock();
     if (!slot.ok()) {
       active_tokens_ -= Tokens(job->request());
+      if (engine::IsOutOfMemory(slot.status())) {
+        BackOffAfterOutOfMemory({job}, slot.status(), /*in_step=*/false, posts);
+        break;
+      }
       posts.push_back([job, status = slot.status()] { job->Fail(status); });
       continue;
     }
@@ -199,10 +249,12 @@ void Scheduler::StepOnce(Posts& posts) {
         }
         posts.push_back([job = job, failed] { job->Fail(failed); });
       }
-      LogJson({{"event", "engine_error"}, {"message", std::string(failed.message())}, {"slots", active_.size()}});
+      LogJson({{"event", "engine_error"}, {"message", std::string(failed.message())}, {"slots", active_.size()}},
+              LogLevel::kError);
       active_.clear();
       active_tokens_ = 0;
       if (metrics_) metrics_->SetActive(0);
+      NotifyIfIdleLocked();
     }
     NoteStep(true, posts);
     return;
@@ -210,19 +262,25 @@ void Scheduler::StepOnce(Posts& posts) {
   if (metrics_) metrics_->Step(slots, Since(start));
   int errors = 0;
   for (const engine::SlotEvent& ev : events)
-    if (!ev.error.ok()) {
+    if (!ev.error.ok() && !engine::IsOutOfMemory(ev.error)) {
       ++errors;
-      LogJson({{"event", "engine_error"}, {"request_id", ev.id}, {"message", std::string(ev.error.message())}});
+      LogJson({{"event", "engine_error"}, {"request_id", ev.id}, {"message", std::string(ev.error.message())}},
+              LogLevel::kError);
     }
   NoteStep(!events.empty() && errors == static_cast<int>(events.size()), posts);
   std::lock_guard<std::mutex> l(mu_);
+  std::vector<std::shared_ptr<Job>> out_of_memory;
+  absl::Status oom;
   for (engine::SlotEvent& ev : events) {
     auto it = active_.find(ev.slot);
     if (it == active_.end()) continue;
     std::shared_ptr<Job> job = it->second;
     if (ev.step == 1 && metrics_) metrics_->FirstProgress(Since(job->created()));  // its first step done
     const bool leaves = !ev.error.ok() || ev.result;
-    if (!ev.error.ok()) {
+    if (engine::IsOutOfMemory(ev.error)) {
+      out_of_memory.push_back(job);  // back to the queue below, or failed if it was alone
+      oom = ev.error;
+    } else if (!ev.error.ok()) {
       posts.push_back([job, status = ev.error] { job->Fail(status); });
     } else {
       if (ev.step > 0) posts.push_back([job, step = ev.step, total = ev.total_steps] { job->PostProgress(step, total); });
@@ -242,7 +300,36 @@ void Scheduler::StepOnce(Posts& posts) {
       active_.erase(it);
     }
   }
+  if (!out_of_memory.empty()) BackOffAfterOutOfMemory(std::move(out_of_memory), oom, /*in_step=*/true, posts);
   if (metrics_) metrics_->SetActive(static_cast<int>(active_.size()));
+  NotifyIfIdleLocked();
+}
+
+void Scheduler::BackOffAfterOutOfMemory(std::vector<std::shared_ptr<Job>> jobs, const absl::Status& oom,
+                                        bool in_step, Posts& posts) {
+  // The batch that ran out: the jobs given back plus those still running.
+  const int batch = static_cast<int>(jobs.size() + active_.size());
+  if (batch <= 1) {
+    for (auto& job : jobs) {
+      const absl::Status failed = absl::ResourceExhaustedError(absl::StrFormat(
+          "the device ran out of memory for this edit alone (%d source frames); retry with fewer frames or on a "
+          "larger device (%s)",
+          job->request().source.num_frames, oom.message()));
+      posts.push_back([job, failed] { job->Fail(failed); });
+    }
+    LogJson({{"event", "engine_oom"}, {"message", std::string(oom.message())}, {"batch", batch}, {"failed", jobs.size()}},
+            LogLevel::kError);
+    return;
+  }
+  // A step that ran out halves the batch; an admission that ran out adds
+  // nothing to the slots already running.
+  oom_cap_ = std::max(1, in_step ? batch / 2 : static_cast<int>(active_.size()));
+  // Given back in reverse, so that they leave the queue in the order they ran.
+  for (auto it = jobs.rbegin(); it != jobs.rend(); ++it) queue_.PushFront(*it);
+  if (metrics_) metrics_->SetQueued(queue_.size());
+  LogJson({{"event", "engine_oom"}, {"message", std::string(oom.message())}, {"batch", batch},
+           {"requeued", jobs.size()}, {"batch_cap", oom_cap_}},
+          LogLevel::kWarning);
 }
 
 absl::StatusOr<int64_t> Scheduler::AddToEngine(const engine::EditRequest& request) {
@@ -263,7 +350,8 @@ void Scheduler::NoteStep(bool failed, Posts& posts) {
   const bool healthy = failed_steps_ < kUnhealthyAfterFailedSteps;
   if (healthy == healthy_) return;
   healthy_ = healthy;
-  LogJson({{"event", healthy ? "engine_healthy" : "engine_unhealthy"}, {"failed_steps_in_a_row", failed_steps_}});
+  LogJson({{"event", healthy ? "engine_healthy" : "engine_unhealthy"}, {"failed_steps_in_a_row", failed_steps_}},
+          healthy ? LogLevel::kInfo : LogLevel::kError);
   std::function<void(bool)> callback;
   {
     std::lock_guard<std::mutex> l(mu_);
@@ -288,10 +376,11 @@ void Scheduler::Run() {
     }
     if (stopping_) break;
     if (active_.empty()) {
+      NotifyIfIdleLocked();
       // Nothing to run: sleep until work arrives (the request policy also
       // wakes up when its queue delay runs out).
       if (options_.batching == "request") {
-        const double left = queue_.empty() ? 1.0 : options_.max_queue_delay_s - Since(queue_.front()->created());
+        const double left = queue_.empty() ? 1.0 : options_.max_queue_delay_s - Since(queue_.oldest());
         cv_.wait_for(lock, std::chrono::duration<double>(std::max(left, 1e-4)));
       } else {
         cv_.wait_for(lock, std::chrono::seconds(1), [&] { return stopping_ || !queue_.empty(); });
@@ -303,6 +392,7 @@ void Scheduler::Run() {
     if (engine_->active() > 0) StepOnce(posts);  // not when every slot was just cancelled
     deliver();
     lock.lock();
+    NotifyIfIdleLocked();
   }
 }
 

@@ -8,7 +8,11 @@
 //               dynamic batching);
 //   none        one request at a time.
 // Admission is bounded by max_active slots and a token budget (source +
-// target frames of the active slots); behind it a bounded queue.
+// target frames of the active slots); behind it a bounded queue, fair across
+// callers (server/fair_queue.h), with an optional cap per caller. An engine
+// that runs out of memory gives its batch back: the jobs wait first in line
+// and the batch is re-formed at half the size (one edit alone that does not
+// fit fails with its own message); the cap lifts once the engine is idle.
 //
 // The engine is reached through its torch-free interface
 // (model/engine/edit_engine.h), so tests drive the scheduler with a fake.
@@ -34,6 +38,7 @@
 
 #include "absl/status/statusor.h"
 #include "model/engine/edit_engine.h"
+#include "server/fair_queue.h"
 #include "server/job.h"
 #include "server/metrics.h"
 
@@ -45,6 +50,8 @@ struct SchedulerOptions {
   int max_queue = 64;
   int64_t max_tokens = 0;               // 0 = no token budget
   double max_queue_delay_s = 0.01;      // request policy only
+  int max_queue_per_caller = 0;         // 0 = a caller may take every queue place
+  int64_t max_memory_bytes = 0;         // estimated bytes of the queued and active edits (0 = no bound)
 };
 
 class Scheduler {
@@ -53,13 +60,26 @@ class Scheduler {
                                                            const SchedulerOptions& options, Metrics* metrics);
   ~Scheduler();
 
-  // Accepts a validated request: RESOURCE_EXHAUSTED when the queue is full,
-  // UNAVAILABLE while draining. The job then receives its events.
-  absl::StatusOr<std::shared_ptr<Job>> Enqueue(engine::EditRequest request);
+  // Accepts a validated request from `caller` (fair admission) that came in
+  // a wire message of `wire_bytes`: RESOURCE_EXHAUSTED when the queue, the
+  // caller's share of it or the memory bound is full, UNAVAILABLE while
+  // draining. The job then receives its events.
+  absl::StatusOr<std::shared_ptr<Job>> Enqueue(engine::EditRequest request, std::string caller = "",
+                                               int64_t wire_bytes = 0);
+  // What an accepted edit holds until it ends, estimated: its wire message
+  // (pinned by gRPC until the stream ends), its source and target features,
+  // the engine's per-slot tensors (on the CPU device), the previews a slow
+  // reader may leave pending and its result, native and on the wire.
+  static int64_t EstimateBytes(const engine::EditRequest& request, int64_t wire_bytes);
   // Stops admitting; queued and active jobs go on.
   void StartDrain();
   // True when nothing is queued or active.
   bool Idle() const;
+  // Waits until Idle() or `deadline`; returns Idle().
+  bool WaitIdle(Clock::time_point deadline) const;
+  // The most slots the scheduler fills now: max_active (1 for the none
+  // policy), lower after an out-of-memory until the engine is idle again.
+  int batch_cap() const;
   // Fails every queued and active job with `status`, then stops the thread.
   void Stop(const absl::Status& status);
 
@@ -84,6 +104,13 @@ class Scheduler {
   void Admit(std::unique_lock<std::mutex>& lock, Posts& posts);
   void StepOnce(Posts& posts);
   void DropCancelled(Posts& posts);
+  // Gives an out-of-memory batch (or admission) back to the queue at half
+  // the size, or fails a job that does not fit alone (engine thread, mu_ held).
+  void BackOffAfterOutOfMemory(std::vector<std::shared_ptr<Job>> jobs, const absl::Status& oom, bool in_step,
+                               Posts& posts);
+  int LimitLocked() const;
+  int64_t HeldBytesLocked() const;
+  void NotifyIfIdleLocked();
   // The engine's Add and Step, with any exception turned into an error.
   absl::StatusOr<int64_t> AddToEngine(const engine::EditRequest& request);
   // Counts a step that failed every slot (or a good one) toward health.
@@ -98,11 +125,13 @@ class Scheduler {
   Metrics* metrics_;
   mutable std::mutex mu_;
   std::condition_variable cv_;
-  std::deque<std::shared_ptr<Job>> queue_;
+  mutable std::condition_variable idle_cv_;
+  FairQueue queue_;
   bool draining_ = false, stopping_ = false;
   std::map<int64_t, std::shared_ptr<Job>> active_;  // engine slot -> job (engine thread; size under mu_)
   int64_t active_tokens_ = 0;
   bool batch_open_ = true;  // request policy: may the current batch still take jobs?
+  int oom_cap_ = 0;         // > 0: the batch size an out-of-memory left (engine thread; under mu_)
   std::function<void(bool)> health_callback_;
   int failed_steps_ = 0;  // in a row (engine thread)
   bool healthy_ = true;   // engine thread

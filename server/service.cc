@@ -8,6 +8,7 @@
 #include <grpcpp/alarm.h>
 
 #include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "server/log.h"
 
@@ -183,10 +184,28 @@ bool ConstantTimeEqual(absl::string_view a, absl::string_view b) {
   return diff == 0;
 }
 
+int MatchToken(const std::set<std::string>& tokens, absl::string_view token) {
+  int match = -1, i = 0;
+  for (const std::string& t : tokens) {  // every token, no early exit
+    const bool equal = ConstantTimeEqual(t, token);
+    match = equal ? i : match;
+    ++i;
+  }
+  return match;
+}
+
 bool TokenAccepted(const std::set<std::string>& tokens, absl::string_view token) {
-  bool accepted = false;
-  for (const std::string& t : tokens) accepted |= ConstantTimeEqual(t, token);  // no early exit
-  return accepted;
+  return MatchToken(tokens, token) >= 0;
+}
+
+std::string PeerHost(absl::string_view peer) {
+  // "ipv4:127.0.0.1:5000", "ipv6:[::1]:5000", "unix:/path": drop the port.
+  const size_t colon = peer.rfind(':');
+  if (colon == absl::string_view::npos || colon == peer.find(':') || absl::StartsWith(peer, "unix:"))
+    return std::string(peer);
+  const absl::string_view port = peer.substr(colon + 1);
+  const bool digits = !port.empty() && std::all_of(port.begin(), port.end(), [](char c) { return c >= '0' && c <= '9'; });
+  return std::string(digits ? peer.substr(0, colon) : peer);
 }
 
 grpc::Status ToGrpc(const absl::Status& status) {
@@ -204,7 +223,9 @@ void MotionEditorService::SetScheduler(Scheduler* scheduler, const v1::ModelInfo
   scheduler_.store(scheduler);
 }
 
-grpc::Status MotionEditorService::Authenticate(const grpc::CallbackServerContext& context) const {
+grpc::Status MotionEditorService::Authenticate(const grpc::CallbackServerContext& context,
+                                               std::string* caller) const {
+  if (caller) *caller = PeerHost(context.peer());
   if (options_.tokens.empty()) return grpc::Status::OK;
   const auto& md = context.client_metadata();
   auto it = md.find("authorization");
@@ -214,8 +235,9 @@ grpc::Status MotionEditorService::Authenticate(const grpc::CallbackServerContext
   constexpr absl::string_view kBearer = "Bearer ";
   if (!absl::StartsWithIgnoreCase(value, kBearer))
     return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "the authorization metadata is not 'Bearer <token>'");
-  if (!TokenAccepted(options_.tokens, value.substr(kBearer.size())))
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "the bearer token is not valid");
+  const int token = MatchToken(options_.tokens, value.substr(kBearer.size()));
+  if (token < 0) return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "the bearer token is not valid");
+  if (caller) *caller = absl::StrCat("token-", token);  // its place in the token file, never the token
   return grpc::Status::OK;
 }
 
@@ -228,7 +250,8 @@ grpc::ServerWriteReactor<v1::EditEvent>* MotionEditorService::Edit(grpc::Callbac
     LogRequest(request->request_id(), peer, status, Since(start));
     return new RejectReactor(status);
   };
-  if (grpc::Status auth = Authenticate(*context); !auth.ok()) return reject(auth);
+  std::string caller;
+  if (grpc::Status auth = Authenticate(*context, &caller); !auth.ok()) return reject(auth);
   Scheduler* scheduler = scheduler_.load();
   if (!scheduler) return reject(grpc::Status(grpc::StatusCode::UNAVAILABLE, "the model is not loaded yet"));
   absl::StatusOr<engine::EditRequest> native = FromProto(*request, scheduler->limits(), options_.default_sampler);
@@ -237,7 +260,8 @@ grpc::ServerWriteReactor<v1::EditEvent>* MotionEditorService::Edit(grpc::Callbac
     if (!valid.ok()) native = valid;
   }
   if (!native.ok()) return reject(ToGrpc(native.status()));
-  absl::StatusOr<std::shared_ptr<Job>> job = scheduler->Enqueue(*std::move(native));
+  absl::StatusOr<std::shared_ptr<Job>> job =
+      scheduler->Enqueue(*std::move(native), std::move(caller), static_cast<int64_t>(request->ByteSizeLong()));
   if (!job.ok()) return reject(ToGrpc(job.status()));
   auto* reactor = new EditReactor(*job, metrics_, peer);
   reactor->Start();
@@ -248,7 +272,7 @@ grpc::ServerUnaryReactor* MotionEditorService::GetModelInfo(grpc::CallbackServer
                                                             const v1::GetModelInfoRequest* request,
                                                             v1::ModelInfo* response) {
   grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
-  if (grpc::Status auth = Authenticate(*context); !auth.ok()) {
+  if (grpc::Status auth = Authenticate(*context, nullptr); !auth.ok()) {
     reactor->Finish(auth);
     return reactor;
   }

@@ -46,8 +46,10 @@ class MotionEditorService final : public v1::MotionEditor::CallbackService {
                                          v1::ModelInfo* response) override;
 
  private:
-  // OK, or UNAUTHENTICATED naming what is missing.
-  grpc::Status Authenticate(const grpc::CallbackServerContext& context) const;
+  // OK, or UNAUTHENTICATED naming what is missing. `caller` (if given) is
+  // set to who sent it, for fair admission: "token-<i>" (the token's place
+  // in the token file, never the token) or, without tokens, the peer's host.
+  grpc::Status Authenticate(const grpc::CallbackServerContext& context, std::string* caller) const;
 
   ServiceOptions options_;
   Metrics* metrics_;
@@ -59,6 +61,11 @@ class MotionEditorService final : public v1::MotionEditor::CallbackService {
 // Whether `token` is one of `tokens`, compared in constant time (every
 // token, every byte; no early exit on the first difference).
 bool TokenAccepted(const std::set<std::string>& tokens, absl::string_view token);
+// The index of `token` in `tokens` (in their order), or -1; constant time as above.
+int MatchToken(const std::set<std::string>& tokens, absl::string_view token);
+// A gRPC peer without its port ("ipv4:10.0.0.7:5000" -> "ipv4:10.0.0.7"):
+// connections from one host are one caller.
+std::string PeerHost(absl::string_view peer);
 bool ConstantTimeEqual(absl::string_view a, absl::string_view b);
 
 // absl::Status -> grpc::Status (same code and message).

@@ -3,7 +3,10 @@
 // every preview_every steps, and finishes with a result whose features are
 // its source's. Requests whose instruction is "fail to add" are refused;
 // "throw in add" / "throw in step" make Add / every Step with that slot throw
-// (a LibTorch-like fault). Step() blocks until the test allows it, and reports to the
+// (a LibTorch-like fault); "oom when batched" makes a step that runs it with
+// any other slot, and "oom alone" every step that runs it, fail all its
+// slots out of memory (engine::OutOfMemoryError, the slots leave), as the
+// real engine reports a device out of memory. Step() blocks until the test allows it, and reports to the
 // test which requests it runs, so a test drives the engine thread one step
 // at a time and waits on events, never on time.
 //
@@ -25,6 +28,7 @@
 #include <vector>
 
 #include "model/engine/edit_engine.h"
+#include "model/engine/errors.h"
 
 namespace motionedit::testing {
 
@@ -54,9 +58,23 @@ class FakeEngine final : public engine::EditEngine {
     cv_.notify_all();
     cv_.wait(l, [&] { return free_run_ || allowed_ > 0; });
     if (!free_run_) --allowed_;
-    for (const auto& [id, s] : slots_)
+    bool oom = false;
+    for (const auto& [id, s] : slots_) {
       if (s.request.instruction == "throw in step") throw std::runtime_error("the fake's device is lost in Step");
+      oom |= s.request.instruction == "oom alone" || (s.request.instruction == "oom when batched" && slots_.size() > 1);
+    }
     std::vector<engine::SlotEvent> events;
+    if (oom) {
+      for (const auto& [id, s] : slots_) {
+        engine::SlotEvent ev;
+        ev.slot = id;
+        ev.id = s.request.id;
+        ev.error = engine::OutOfMemoryError("the fake's device is out of memory");
+        events.push_back(std::move(ev));
+      }
+      slots_.clear();
+      return events;
+    }
     for (auto it = slots_.begin(); it != slots_.end();) {
       Slot& s = it->second;
       const int total = s.request.steps > 0 ? s.request.steps : 3;

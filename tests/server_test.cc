@@ -5,6 +5,7 @@
 // deadlines, the three batching policies, bearer tokens over TLS, environment
 // configuration and the SIGTERM drain.
 #include <signal.h>
+#include <sys/stat.h>
 
 #include <atomic>
 #include <fstream>
@@ -140,21 +141,6 @@ class InFlightEdit {
   std::atomic<bool> done_{false};
   std::thread thread_;
 };
-
-// Waits until the health service reports NOT_SERVING (false after 20 s).
-bool WaitForNotServing(const testing::ServerProcess& s) {
-  auto health = grpc::health::v1::Health::NewStub(grpc::CreateChannel(s.address(), grpc::InsecureChannelCredentials()));
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (std::chrono::steady_clock::now() < deadline) {
-    grpc::ClientContext ctx;
-    grpc::health::v1::HealthCheckRequest req;
-    grpc::health::v1::HealthCheckResponse resp;
-    if (health->Check(&ctx, req, &resp).ok() && resp.status() == grpc::health::v1::HealthCheckResponse::NOT_SERVING)
-      return true;
-    std::this_thread::yield();
-  }
-  return false;
-}
 
 // Scrapes the metrics until `name` reads `value` (the server records a
 // request's end just before or after the client sees it); false after 20 s.
@@ -530,8 +516,12 @@ TEST_F(ServerTest, RequestAndNoneBatchingPolicies) {
     EXPECT_EQ(ok.load(), 4) << policy;
     const std::string m = testing::ScrapeMetrics(s.metrics_port());
     const double steps = testing::MetricValue(m, "motionedit_denoising_steps_total");
-    if (policy == "none") EXPECT_EQ(steps, 40) << "one edit at a time";
-    if (policy == "request") EXPECT_LT(steps, 40) << "whole requests batched";
+    if (policy == "none") {
+      EXPECT_EQ(steps, 40) << "one edit at a time";
+    }
+    if (policy == "request") {
+      EXPECT_LT(steps, 40) << "whole requests batched";
+    }
     EXPECT_EQ(s.Signal(SIGTERM), 0) << policy;
   }
 }
@@ -596,15 +586,32 @@ TEST_F(ServerTest, EnvironmentConfiguresFlagsButTheCommandLineWins) {
 
 TEST_F(ServerTest, SigtermDrainsInFlightEditsAndRefusesNewOnes) {
   StartServer({"--drain_timeout=60s"});
+  // A client connection that is up before the drain (as a load balancer's is).
+  auto channel = grpc::CreateChannel(server_.address(), grpc::InsecureChannelCredentials());
+  ASSERT_TRUE(channel->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(20)));
   InFlightEdit edit(server_, 40);
   kill(server_.pid(), SIGTERM);
-  ASSERT_TRUE(WaitForNotServing(server_));  // the server stops admitting before it says so
-  EditOutcome refused = RunEdit(*stub_, Request("refused"));
+  // GOAWAY comes at the drain's start, not its end: the connection leaves
+  // READY while the edit in flight still runs, so clients go elsewhere.
+  ASSERT_TRUE(channel->WaitForStateChange(GRPC_CHANNEL_READY, std::chrono::system_clock::now() + std::chrono::seconds(20)));
+  EXPECT_FALSE(edit.done()) << "GOAWAY only after the drain";
+  auto stub = v1::MotionEditor::NewStub(channel);
+  EditOutcome refused = RunEdit(*stub, Request("refused"));
   EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::UNAVAILABLE) << refused.status.error_message();
   EditOutcome inflight = edit.Finish();
   EXPECT_TRUE(inflight.status.ok()) << inflight.status.error_message() << "\n" << server_.log();
   EXPECT_TRUE(!inflight.events.empty() && inflight.events.back().has_result());
   EXPECT_EQ(server_.Signal(0), 0) << server_.log();  // it exits on its own, status 0
+}
+
+TEST_F(ServerTest, SigtermWhileTheModelLoadsStopsAtOnce) {
+  // A model whose config.json is a FIFO nobody writes: the load blocks.
+  const std::string dir = testing::MakeTempDir("server_fifo_model");
+  ASSERT_EQ(mkfifo((dir + "/config.json").c_str(), 0600), 0);
+  testing::ServerProcess loading;
+  ASSERT_TRUE(loading.Start({"--model=" + dir}, {}, "loading the model")) << loading.log();
+  EXPECT_EQ(loading.Signal(SIGTERM), 0) << loading.log();
+  EXPECT_THAT(loading.log(), HasSubstr("SIGTERM while loading the model"));
 }
 
 TEST_F(ServerTest, DrainDeadlineCancelsWithAClearStatus) {

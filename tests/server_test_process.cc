@@ -30,7 +30,8 @@ int FreeTcpPort() {
   return ntohs(a.sin_port);
 }
 
-bool ServerProcess::Start(const std::vector<std::string>& args, const std::vector<std::string>& env) {
+bool ServerProcess::Start(const std::vector<std::string>& args, const std::vector<std::string>& env,
+                          const std::string& until) {
   int pipefd[2];
   if (pipe(pipefd) != 0) return false;
   std::vector<std::string> argv_s = {BinaryPath("motionedit-server"), "--listen=127.0.0.1:0",
@@ -56,23 +57,28 @@ bool ServerProcess::Start(const std::vector<std::string>& args, const std::vecto
     while ((n = read(fd_, buf, sizeof buf)) > 0) {
       std::lock_guard<std::mutex> l(mu_);
       log_.append(buf, n);
+      cv_.notify_all();
     }
+    std::lock_guard<std::mutex> l(mu_);
+    eof_ = true;  // the server closed its output: it has exited
+    cv_.notify_all();
   });
+  // Waits on the log (each line wakes it), not on time; 30 s against a hang.
   const std::regex listening(R"(listening on [0-9.]+:([0-9]+) \(metrics on (?:[0-9.]+:([0-9]+)|\(off\))\))");
-  for (int i = 0; i < 600; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    const std::string l = log();
+  std::unique_lock<std::mutex> l(mu_);
+  const bool seen = cv_.wait_for(l, std::chrono::seconds(30), [&] {
     std::smatch m;
-    if (port_ == 0 && std::regex_search(l, m, listening)) {
+    if (port_ == 0 && std::regex_search(log_, m, listening)) {
       port_ = std::stoi(m[1]);
       metrics_port_ = m[2].matched ? std::stoi(m[2]) : 0;
     }
-    if (l.find("motionedit-server: ready") != std::string::npos && port_ > 0) return true;
-    int status;
-    if (waitpid(pid_, &status, WNOHANG) == pid_) {
-      pid_ = -1;
-      return false;
-    }
+    return eof_ || (port_ > 0 && log_.find(until) != std::string::npos);
+  });
+  if (seen && !eof_) return true;
+  l.unlock();
+  if (eof_) {
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
   }
   return false;
 }

@@ -6,6 +6,7 @@
 
 #include <sys/types.h>
 
+#include <condition_variable>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -16,8 +17,10 @@ namespace motionedit::testing {
 class ServerProcess {
  public:
   // Starts the server with `args` (plus --listen/--metrics_listen on port 0)
-  // and `env` ("NAME=value"); waits until it logs "ready" (or fails).
-  bool Start(const std::vector<std::string>& args, const std::vector<std::string>& env = {});
+  // and `env` ("NAME=value"); waits until it has logged its port and
+  // `until` (false if it exits first, or after 30 s).
+  bool Start(const std::vector<std::string>& args, const std::vector<std::string>& env = {},
+             const std::string& until = "motionedit-server: ready");
   ~ServerProcess();
 
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
@@ -33,7 +36,9 @@ class ServerProcess {
   int fd_ = -1;
   std::thread reader_;
   mutable std::mutex mu_;
+  std::condition_variable cv_;  // each chunk of log, and its end
   std::string log_;
+  bool eof_ = false;
 };
 
 // A loopback TCP port that was free a moment ago.

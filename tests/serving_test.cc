@@ -11,9 +11,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "server/scheduler.h"
-#include "tests/fake_engine.h"
-#include "tests/serving_test_util.h"
+#include "tests/serving_test_harness.h"
 
 namespace motionedit::testing {
 namespace {
@@ -21,28 +19,6 @@ namespace {
 using server::JobEvent;
 using server::Scheduler;
 using server::SchedulerOptions;
-using Batch = std::set<std::string>;
-
-struct Harness {
-  FakeEngine* fake = nullptr;
-  std::unique_ptr<Scheduler> scheduler;
-};
-
-Harness Start(SchedulerOptions options, engine::Limits limits = {}) {
-  auto engine = std::make_unique<FakeEngine>(limits);
-  Harness h;
-  h.fake = engine.get();
-  auto s = Scheduler::Create(std::move(engine), options, nullptr);
-  EXPECT_TRUE(s.ok()) << s.status();
-  if (s.ok()) h.scheduler = *std::move(s);
-  return h;
-}
-
-std::shared_ptr<server::Job> Enqueue(Scheduler& s, engine::EditRequest r) {
-  auto job = s.Enqueue(std::move(r));
-  EXPECT_TRUE(job.ok()) << job.status();
-  return job.ok() ? *job : nullptr;
-}
 
 TEST(SchedulerTest, ContinuousBatchingJoinsAndLeavesBetweenSteps) {
   Harness h = Start({.batching = "continuous", .max_active = 4});

@@ -130,6 +130,19 @@ TEST(EdgeTest, TokensCompareInConstantTime) {
   EXPECT_TRUE(server::TokenAccepted(tokens, "beta"));
   EXPECT_FALSE(server::TokenAccepted(tokens, "gamma"));
   EXPECT_FALSE(server::TokenAccepted({}, "alpha"));
+  // Which token matched names the caller (fair admission), by its place.
+  EXPECT_EQ(server::MatchToken(tokens, "alpha"), 0);
+  EXPECT_EQ(server::MatchToken(tokens, "beta"), 1);
+  EXPECT_EQ(server::MatchToken(tokens, "gamma"), -1);
+}
+
+TEST(EdgeTest, CallersAreHostsWithoutTheirPorts) {
+  EXPECT_EQ(server::PeerHost("ipv4:10.0.0.7:5000"), "ipv4:10.0.0.7");
+  EXPECT_EQ(server::PeerHost("ipv4:10.0.0.7:6000"), "ipv4:10.0.0.7");  // another connection, the same caller
+  EXPECT_EQ(server::PeerHost("ipv6:[::1]:5000"), "ipv6:[::1]");
+  EXPECT_EQ(server::PeerHost("unix:/run/motionedit.sock"), "unix:/run/motionedit.sock");
+  EXPECT_EQ(server::PeerHost("ipv4:10.0.0.7"), "ipv4:10.0.0.7");  // no port: as given
+  EXPECT_EQ(server::PeerHost("ipv6:[::1]"), "ipv6:[::1]");
 }
 
 TEST(EdgeTest, EventsConvertToTheWire) {

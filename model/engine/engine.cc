@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "model/data/retime_source.h"
 #include "model/diffusion/guidance.h"
+#include "model/engine/errors.h"
 #include "model/motion/floor_contact.h"
 #include "model/motion/kinematics.h"
 #include "model/motion/resample.h"
@@ -252,12 +253,13 @@ std::vector<SlotEvent> Engine::StepSlots() {
   } catch (const std::exception& e) {
     // Out of memory or a kernel failure fails this batch's requests, not the process.
     const std::string what = e.what();
-    const bool oom = what.find("out of memory") != std::string::npos || dynamic_cast<const std::bad_alloc*>(&e);
+    const bool oom = IsOutOfMemoryException(e);
     for (Slot* s : active) {
       SlotEvent ev;
       ev.slot = s->id;
       ev.id = s->request.id;
-      ev.error = oom ? absl::ResourceExhaustedError("out of memory in the denoiser batch")
+      ev.error = oom ? OutOfMemoryError(absl::StrFormat("out of memory in a denoiser batch of %d slots (%d rows): %s",
+                                                        n, rows, FirstLine(what.c_str())))
                      : absl::InternalError(absl::StrFormat("denoiser failed: %s", what.substr(0, 300)));
       events.push_back(std::move(ev));
       slots_.erase(s->id);
@@ -364,6 +366,8 @@ absl::StatusOr<int64_t> Engine::Add(const EditRequest& r) {
   try {
     return AddSlot(r);
   } catch (const std::exception& e) {
+    if (IsOutOfMemoryException(e))
+      return OutOfMemoryError(absl::StrFormat("out of memory admitting the edit: %s", FirstLine(e.what())));
     return absl::InternalError(absl::StrFormat("the engine could not admit the edit: %s", FirstLine(e.what())));
   }
 }
@@ -373,7 +377,10 @@ std::vector<SlotEvent> Engine::Step() {
     return StepSlots();
   } catch (const std::exception& e) {
     const absl::Status failed =
-        absl::InternalError(absl::StrFormat("the engine failed a denoising step: %s", FirstLine(e.what())));
+        IsOutOfMemoryException(e)
+            ? OutOfMemoryError(absl::StrFormat("out of memory in a denoising step of %d slots: %s", slots_.size(),
+                                               FirstLine(e.what())))
+            : absl::InternalError(absl::StrFormat("the engine failed a denoising step: %s", FirstLine(e.what())));
     std::vector<SlotEvent> events;
     for (auto& [id, slot] : slots_) {
       SlotEvent ev;
