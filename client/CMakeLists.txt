@@ -4,6 +4,7 @@
 # The client library: motion files in and out (through the wire codec,
 # proto/codec) and a gRPC client of the motionedit API.
 add_library(motionedit_client
+  backoff.cc
   client.cc
   motion_proto.cc
 )

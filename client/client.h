@@ -6,8 +6,11 @@
 //   v1::EditRequest r;  // see motion_proto.h to fill r.source from a file
 //   auto result = (*client)->Edit(r, {.on_progress = [](const v1::Progress& p) { ... }});
 //
-// Retries with exponential backoff on UNAVAILABLE only (a server that is
-// loading, draining or unreachable), never after a result or another error.
+// Every call retries with jittered exponential backoff (client/backoff.h) on
+// UNAVAILABLE only (a server that is loading, draining or unreachable), never
+// after an edit was accepted or on another error; Cancel ends a backoff wait
+// at once. Calls without a deadline get the client's default ones, and
+// keepalive pings close a half-open connection instead of hanging on it.
 //
 // Ownership: the caller owns the Client; PendingEdit handles own their call and
 // must not outlive the Client. Thread-safety: a Client may be used from many
@@ -17,6 +20,8 @@
 #define MOTIONEDIT_CLIENT_CLIENT_H_
 
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <functional>
 #include <future>
 #include <memory>
@@ -41,10 +46,23 @@ struct ClientOptions {
   // or "round_robin" (with a target such as dns:///motionedit-headless:50051,
   // calls spread over every resolved replica; docs/deploy.md).
   std::string load_balancing;
-  int max_attempts = 4;         // total tries on UNAVAILABLE
+  int max_attempts = 4;         // total tries on UNAVAILABLE (every call)
   double initial_backoff_s = 0.2;
   double max_backoff_s = 5.0;
+  double backoff_jitter = 0.2;  // each wait × a random factor in [1 - jitter, 1 + jitter]
   int max_message_bytes = 64 << 20;
+  // Deadlines of calls that give none (CallOptions::timeout_s == 0): a whole
+  // edit, all its attempts; GetModelInfo and Health.
+  double edit_timeout_s = 600;
+  double unary_timeout_s = 10;
+  // Keepalive pings while calls are open: a connection whose ping goes
+  // unanswered for keepalive_timeout_s is closed, and its calls fail
+  // UNAVAILABLE instead of waiting forever (keepalive_time_s 0 = off).
+  double keepalive_time_s = 30;
+  double keepalive_timeout_s = 10;
+  // Told before each wait between attempts, on the calling thread: the
+  // attempt's status, its number (1-based) and the wait, seconds.
+  std::function<void(const absl::Status& status, int attempt, double wait_s)> on_retry;
 };
 
 struct EditCallbacks {
@@ -54,7 +72,9 @@ struct EditCallbacks {
 };
 
 struct CallOptions {
-  double timeout_s = 0;  // > 0: a deadline for the whole call (all attempts)
+  // > 0: a deadline for the whole call (all attempts); 0: the client's
+  // default (edit_timeout_s, unary_timeout_s); < 0: none.
+  double timeout_s = 0;
 };
 
 class Client {
@@ -74,6 +94,7 @@ class Client {
     friend class Client;
     PendingEdit() = default;
     std::mutex mu_;
+    std::condition_variable cv_;              // Cancel wakes a backoff wait
     grpc::ClientContext* context_ = nullptr;  // the attempt in flight
     std::atomic<bool> cancelled_{false};
     std::future<absl::StatusOr<v1::EditResult>> result_;
@@ -98,6 +119,12 @@ class Client {
   absl::StatusOr<v1::EditResult> EditImpl(const v1::EditRequest& request, const EditCallbacks& callbacks,
                                           const CallOptions& call, PendingEdit* pending);
   void Prepare(grpc::ClientContext* context, std::chrono::system_clock::time_point deadline) const;
+  // Runs `attempt` on a fresh context until it succeeds or fails for good:
+  // a status other than UNAVAILABLE, *may_retry set false, the attempts
+  // spent, the next wait past `deadline`, or `pending` cancelled (which also
+  // ends a wait at once). Returns the last attempt's status.
+  grpc::Status Retrying(std::chrono::system_clock::time_point deadline, PendingEdit* pending,
+                        const std::function<grpc::Status(grpc::ClientContext* context, bool* may_retry)>& attempt);
 
   ClientOptions options_;
   std::shared_ptr<grpc::Channel> channel_;

@@ -1,7 +1,10 @@
 // The client library and the remote CLI subcommands (edit, info, health)
 // against the real server on loopback: every output format, exit codes,
 // one-line errors, cancellation and retry on UNAVAILABLE.
+#include <sys/stat.h>
+
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <future>
 #include <mutex>
@@ -10,6 +13,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "client/backoff.h"
 #include "client/client.h"
 #include "nlohmann/json.hpp"
 #include "client/motion_proto.h"
@@ -270,6 +274,95 @@ TEST_F(ClientTest, LibraryCallbacksAsyncCancelAndRetry) {
   v1::EditRequest bad = WalkRequest(walk_, "ddim", 2);
   bad.set_instruction("");
   EXPECT_EQ((*lc)->Edit(bad).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(BackoffTest, GrowsToItsCapWithBoundedJitter) {
+  client::Backoff b(0.2, 1.0, 0.2, /*seed=*/7);
+  const double expected[] = {0.2, 0.4, 0.8, 1.0, 1.0, 1.0};
+  std::vector<double> waits;
+  for (double e : expected) {
+    const double w = b.Next();
+    EXPECT_GE(w, e * 0.8);
+    EXPECT_LE(w, e * 1.2);
+    waits.push_back(w);
+  }
+  // Jittered: two clients that failed together wait differently.
+  client::Backoff other(0.2, 1.0, 0.2, /*seed=*/8);
+  EXPECT_NE(other.Next(), waits[0]);
+  client::Backoff none(0.2, 1.0, 0.0, 9);
+  EXPECT_DOUBLE_EQ(none.Next(), 0.2);
+}
+
+// A copy of the tiny model whose config.json is a FIFO: the server listens,
+// and its load waits until the test writes the config in.
+struct LoadingModel {
+  std::string dir, config;
+  LoadingModel() {
+    dir = testing::MakeTempDir("client_loading_model");
+    for (const auto& e : std::filesystem::directory_iterator(ClientModel()))
+      std::filesystem::copy(e.path(), dir + "/" + e.path().filename().string());
+    std::ifstream in(dir + "/config.json");
+    config.assign(std::istreambuf_iterator<char>(in), {});
+    std::filesystem::remove(dir + "/config.json");
+    EXPECT_EQ(mkfifo((dir + "/config.json").c_str(), 0600), 0);
+  }
+  void FinishLoading() const {
+    std::ofstream f(dir + "/config.json");  // opens once the server reads
+    f << config;
+  }
+};
+
+TEST(ClientRetryTest, ModelInfoRetriesWhileTheModelLoads) {
+  LoadingModel model;
+  testing::ServerProcess s;
+  ASSERT_TRUE(s.Start({"--model=" + model.dir, "--max_frames=128"}, {}, "loading the model")) << s.log();
+  client::ClientOptions o;
+  o.target = s.address();
+  o.max_attempts = 1000;
+  o.initial_backoff_s = 0.05;
+  o.max_backoff_s = 0.2;
+  std::promise<void> retried;
+  std::once_flag once;
+  o.on_retry = [&](const absl::Status& status, int attempt, double wait_s) {
+    EXPECT_EQ(status.code(), absl::StatusCode::kUnavailable) << status;
+    EXPECT_GT(wait_s, 0);
+    std::call_once(once, [&] { retried.set_value(); });
+  };
+  auto c = client::Client::Create(o);
+  ASSERT_TRUE(c.ok()) << c.status();
+  client::CallOptions call;
+  call.timeout_s = 120;
+  auto info = std::async(std::launch::async, [&] { return (*c)->GetModelInfo(call); });
+  // It was told "not loaded yet" and backs off; then the load finishes.
+  ASSERT_EQ(retried.get_future().wait_for(std::chrono::seconds(60)), std::future_status::ready);
+  model.FinishLoading();
+  auto got = info.get();
+  ASSERT_TRUE(got.ok()) << got.status() << "\n" << s.log();
+  EXPECT_EQ(got->name(), "tiny");
+  EXPECT_TRUE((*c)->Health().ok());
+}
+
+TEST(ClientRetryTest, CancelEndsABackoffWaitAtOnce) {
+  client::ClientOptions o;
+  o.target = "127.0.0.1:" + std::to_string(testing::FreeTcpPort());  // nothing listens
+  o.max_attempts = 10;
+  o.initial_backoff_s = 3600;  // an hour: only Cancel can end the wait
+  o.max_backoff_s = 3600;
+  std::promise<void> waiting;
+  std::once_flag once;
+  o.on_retry = [&](const absl::Status&, int, double) { std::call_once(once, [&] { waiting.set_value(); }); };
+  auto c = client::Client::Create(o);
+  ASSERT_TRUE(c.ok()) << c.status();
+  client::CallOptions no_deadline;
+  no_deadline.timeout_s = -1;
+  v1::EditRequest r;
+  r.set_instruction("raise your left arm higher");
+  auto pending = (*c)->EditAsync(r, {}, no_deadline);
+  ASSERT_EQ(waiting.get_future().wait_for(std::chrono::seconds(60)), std::future_status::ready);
+  pending->Cancel();
+  auto done = std::async(std::launch::async, [&] { return pending->Wait(); });
+  ASSERT_EQ(done.wait_for(std::chrono::seconds(60)), std::future_status::ready) << "Cancel did not end the wait";
+  EXPECT_EQ(done.get().status().code(), absl::StatusCode::kCancelled);
 }
 
 }  // namespace
