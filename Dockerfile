@@ -89,6 +89,9 @@ ENV PATH=/opt/motionedit/bin:$PATH \
     NVIDIA_DRIVER_CAPABILITIES=compute,utility
 # A model of your own: mount its checkpoint folder at /models (read-only is
 # enough) and set MOTIONEDIT_MODEL=/models.
+# Safe by default: gRPC on every interface needs TLS (MOTIONEDIT_TLS_CERT and
+# MOTIONEDIT_TLS_KEY, e.g. from a mounted Secret) or an explicit
+# MOTIONEDIT_ALLOW_INSECURE=true where the network is trusted (docs/deploy.md).
 USER 10001:10001
 WORKDIR /tmp
 EXPOSE 50051 9464

@@ -44,6 +44,10 @@ ABSL_FLAG(int, max_streams, 100, "concurrent calls per client connection at most
 ABSL_FLAG(absl::Duration, keepalive_time, absl::Seconds(60),
           "ping an idle connection this often; one that does not answer within --keepalive_timeout is closed");
 ABSL_FLAG(absl::Duration, keepalive_timeout, absl::Seconds(20), "how long a keepalive ping may go unanswered");
+ABSL_FLAG(bool, allow_insecure, false,
+          "serve plaintext gRPC on a --listen address beyond loopback (without it, such an address needs TLS)");
+ABSL_FLAG(std::string, reflection, "auto",
+          "gRPC server reflection: on, off, or auto (on without --token_file; reflection is not authenticated)");
 ABSL_FLAG(std::string, log_level, "info", "least severe log line written: info, warning or error");
 ABSL_FLAG(std::string, token_file, "", "file of accepted bearer tokens, one per line (UNAUTHENTICATED without one)");
 
@@ -55,7 +59,8 @@ constexpr const char* kFlags[] = {"listen", "metrics_listen", "model", "device",
                                   "max_steps", "max_instruction_bytes", "max_message_bytes", "anchor_to_floor", "default_sampler",
                                   "drain_timeout", "tls_cert", "tls_key", "tls_client_ca", "token_file",
                                   "max_queue_per_caller", "max_memory", "grpc_memory", "max_streams",
-                                  "keepalive_time", "keepalive_timeout", "log_level"};
+                                  "keepalive_time", "keepalive_timeout", "log_level", "allow_insecure",
+                                  "reflection"};
 
 bool OnCommandLine(int argc, char** argv, const std::string& name) {
   for (int i = 1; i < argc; ++i) {
@@ -67,6 +72,15 @@ bool OnCommandLine(int argc, char** argv, const std::string& name) {
 }
 
 }  // namespace
+
+bool IsLoopback(const std::string& listen) {
+  if (absl::StartsWith(listen, "unix:")) return true;
+  const size_t colon = listen.rfind(':');
+  std::string host = colon == std::string::npos ? listen : listen.substr(0, colon);
+  if (absl::StartsWith(host, "[") && absl::EndsWith(host, "]")) host = host.substr(1, host.size() - 2);
+  host = absl::AsciiStrToLower(host);
+  return host == "localhost" || host == "::1" || absl::StartsWith(host, "127.");
+}
 
 std::string DefaultModelDir() {
   if (const char* env = std::getenv("MOTIONEDIT_DEFAULT_MODEL"); env && *env) return env;
@@ -112,6 +126,8 @@ absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv) {
   c.keepalive_time_s = absl::ToDoubleSeconds(absl::GetFlag(FLAGS_keepalive_time));
   c.keepalive_timeout_s = absl::ToDoubleSeconds(absl::GetFlag(FLAGS_keepalive_timeout));
   c.log_level = absl::AsciiStrToLower(absl::GetFlag(FLAGS_log_level));
+  c.allow_insecure = absl::GetFlag(FLAGS_allow_insecure);
+  const std::string reflection = absl::AsciiStrToLower(absl::GetFlag(FLAGS_reflection));
   auto bad = [](const std::string& m) { return absl::InvalidArgumentError(m); };
   if (c.listen.empty()) return bad("--listen must be host:port");
   if (c.device != "cpu" && c.device != "cuda") return bad("--device must be cpu or cuda");
@@ -132,6 +148,14 @@ absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv) {
   if (c.keepalive_time_s < 1) return bad("--keepalive_time must be >= 1s");
   if (c.keepalive_timeout_s <= 0) return bad("--keepalive_timeout must be > 0");
   if (!ParseLogLevel(c.log_level).ok()) return bad("--log_level must be info, warning or error");
+  if (reflection != "auto" && reflection != "on" && reflection != "off")
+    return bad("--reflection must be on, off or auto");
+  c.reflection = reflection == "on" || (reflection == "auto" && c.token_file.empty());
+  if (c.tls_cert.empty() && !c.allow_insecure && !IsLoopback(c.listen))
+    return bad(absl::StrFormat(
+        "--listen %s reaches beyond this machine without TLS: serve with --tls_cert/--tls_key, or pass "
+        "--allow_insecure where the network is trusted or encrypted elsewhere (a service mesh; docs/deploy.md)",
+        c.listen));
   if (c.tls_cert.empty() != c.tls_key.empty()) return bad("--tls_cert and --tls_key go together");
   if (!c.tls_client_ca.empty() && c.tls_cert.empty()) return bad("--tls_client_ca needs --tls_cert and --tls_key");
   return c;
@@ -143,13 +167,14 @@ std::string DescribeConfig(const ServerConfig& c) {
       "max_tokens=%d max_queue_delay=%gs max_frames=%d max_steps=%d max_instruction_bytes=%d max_message_bytes=%d "
       "anchor_to_floor=%s default_sampler=%s drain_timeout=%gs tls=%s client_ca=%s token_file=%s "
       "max_queue_per_caller=%d max_memory=%d grpc_memory=%d max_streams=%d keepalive_time=%gs "
-      "keepalive_timeout=%gs log_level=%s",
+      "keepalive_timeout=%gs log_level=%s allow_insecure=%s reflection=%s",
       c.listen, c.metrics_listen.empty() ? "(off)" : c.metrics_listen, c.model, c.device, c.threads, c.batching,
       c.max_active, c.max_queue, c.max_tokens, c.max_queue_delay_s, c.max_frames, c.max_steps,
       c.max_instruction_bytes, c.max_message_bytes, c.anchor_to_floor ? "true" : "false", c.default_sampler, c.drain_timeout_s,
       c.tls_cert.empty() ? "off" : "on", c.tls_client_ca.empty() ? "(none)" : c.tls_client_ca,
       c.token_file.empty() ? "(none)" : c.token_file, c.max_queue_per_caller, c.max_memory_bytes,
-      c.grpc_memory_bytes, c.max_streams, c.keepalive_time_s, c.keepalive_timeout_s, c.log_level);
+      c.grpc_memory_bytes, c.max_streams, c.keepalive_time_s, c.keepalive_timeout_s, c.log_level,
+      c.allow_insecure ? "true" : "false", c.reflection ? "on" : "off");
 }
 
 absl::StatusOr<std::set<std::string>> ReadTokens(const std::string& path) {

@@ -26,6 +26,8 @@ struct ServerConfig {
   int64_t max_memory_bytes = 0, grpc_memory_bytes = 0;
   double keepalive_time_s = 60, keepalive_timeout_s = 20;
   std::string log_level = "info";
+  bool allow_insecure = false;  // plaintext beyond loopback
+  bool reflection = true;
 };
 
 // Applies MOTIONEDIT_* variables to flags not on `argv`, then reads every flag.
@@ -33,6 +35,9 @@ absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv);
 std::string DescribeConfig(const ServerConfig& config);
 // Non-empty lines of the token file (one token per line; '#' comments).
 absl::StatusOr<std::set<std::string>> ReadTokens(const std::string& path);
+// Whether a --listen address ("host:port", "[v6]:port", "unix:path") only
+// reaches this machine: localhost, 127.0.0.0/8, ::1 or a Unix socket.
+bool IsLoopback(const std::string& listen);
 // The bundled default model folder.
 std::string DefaultModelDir();
 

@@ -582,6 +582,12 @@ TEST_F(ServerTest, EnvironmentConfiguresFlagsButTheCommandLineWins) {
   testing::ServerProcess bad;
   EXPECT_FALSE(bad.Start({"--model=" + Model()}, {"MOTIONEDIT_MAX_QUEUE=lots"}));
   EXPECT_THAT(bad.log(), HasSubstr("MOTIONEDIT_MAX_QUEUE"));
+  // Plaintext on every interface needs TLS or an explicit --allow_insecure.
+  testing::ServerProcess open;
+  EXPECT_FALSE(open.Start({"--model=" + Model(), "--listen=0.0.0.0:0"}));
+  EXPECT_THAT(open.log(), HasSubstr("--allow_insecure"));
+  testing::ServerProcess allowed;
+  EXPECT_TRUE(allowed.Start({"--model=" + Model(), "--listen=0.0.0.0:0", "--allow_insecure"})) << allowed.log();
 }
 
 TEST_F(ServerTest, SigtermDrainsInFlightEditsAndRefusesNewOnes) {

@@ -10,6 +10,7 @@
 
 #include "model/engine/limits.h"
 #include "proto/codec/motion_codec.h"
+#include "server/config.h"
 #include "server/convert.h"
 #include "server/service.h"
 #include "tests/serving_test_util.h"
@@ -134,6 +135,15 @@ TEST(EdgeTest, TokensCompareInConstantTime) {
   EXPECT_EQ(server::MatchToken(tokens, "alpha"), 0);
   EXPECT_EQ(server::MatchToken(tokens, "beta"), 1);
   EXPECT_EQ(server::MatchToken(tokens, "gamma"), -1);
+}
+
+TEST(EdgeTest, OnlyLoopbackAddressesAreLocal) {
+  for (const char* local : {"127.0.0.1:50051", "127.1.2.3:0", "localhost:50051", "LOCALHOST:1", "[::1]:50051",
+                            "unix:/run/motionedit.sock"})
+    EXPECT_TRUE(server::IsLoopback(local)) << local;
+  for (const char* remote : {"0.0.0.0:50051", "[::]:50051", ":50051", "10.0.0.7:50051", "motionedit:50051",
+                             "[2001:db8::1]:50051"})
+    EXPECT_FALSE(server::IsLoopback(remote)) << remote;
 }
 
 TEST(EdgeTest, CallersAreHostsWithoutTheirPorts) {

@@ -14,6 +14,11 @@ services:
     # Flags as MOTIONEDIT_<FLAG> (docs/api.md); the image sets LISTEN,
     # METRICS_LISTEN and MODEL.
     environment:
+      # Plaintext inside compose's network, published on this machine's
+      # loopback only (ports below). For other machines serve TLS with tokens:
+      # mount certs and set MOTIONEDIT_TLS_CERT, MOTIONEDIT_TLS_KEY and
+      # MOTIONEDIT_TOKEN_FILE instead, and drop this line (docs/deploy.md).
+      MOTIONEDIT_ALLOW_INSECURE: "true"
       MOTIONEDIT_BATCHING: continuous
       MOTIONEDIT_MAX_ACTIVE: "16"
       MOTIONEDIT_MAX_QUEUE: "64"
@@ -23,8 +28,8 @@ services:
     # volumes:
     #   - ../../runs/small/checkpoint:/models:ro
     ports:
-      - "50051:50051"
-      - "9464:9464"
+      - "127.0.0.1:50051:50051"
+      - "127.0.0.1:9464:9464"
     # SIGTERM drains for up to MOTIONEDIT_DRAIN_TIMEOUT (30 s) before exiting.
     stop_grace_period: 45s
     read_only: true

@@ -16,6 +16,10 @@ configMapGenerator:
   - name: motionedit-config
     literals:
       - MOTIONEDIT_LISTEN=0.0.0.0:50051
+      # Plaintext inside the cluster network (a mesh's mTLS, or none): an
+      # explicit choice. For TLS mount a Secret and set MOTIONEDIT_TLS_CERT /
+      # MOTIONEDIT_TLS_KEY instead (docs/deploy.md, "TLS and tokens").
+      - MOTIONEDIT_ALLOW_INSECURE=true
       - MOTIONEDIT_METRICS_LISTEN=0.0.0.0:9464
       - MOTIONEDIT_MODEL=/opt/motionedit/share/motionedit/models/default
       - MOTIONEDIT_DEVICE=cpu
