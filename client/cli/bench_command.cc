@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <condition_variable>
 #include <cstdio>
 #include <map>
 #include <numeric>
@@ -37,12 +38,50 @@ constexpr char kUsage[] =
     "  --in SRC          the source motion (default: a 4 s standing pose, 120 frames)\n"
     "  --instruction T   (default \"raise your left arm higher\")\n"
     "  --sampler S --steps N --seed S   sampling (default: the server's)\n"
+    "  --soak            a soak mix instead of valid edits only: of every 20\n"
+    "                    edits 12 valid, 2 invalid (empty instruction, unknown\n"
+    "                    sampler, too many steps), 3 cancelled at their first\n"
+    "                    progress, 3 with a deadline of 0.05-0.5 s; any status\n"
+    "                    other than the one each kind should end with (or OK\n"
+    "                    for a cancel or deadline that lost the race) fails\n"
     "  --json            print the report as JSON\n";
+
+// What a soak edit is (--soak), and the status it must end with.
+enum class Kind { kValid, kInvalid, kCancel, kDeadline };
+
+Kind SoakKind(int index) {
+  const int k = index % 20;
+  if (k < 12) return Kind::kValid;
+  if (k < 14) return Kind::kInvalid;
+  if (k < 17) return Kind::kCancel;
+  return Kind::kDeadline;
+}
+
+const char* KindName(Kind k) {
+  switch (k) {
+    case Kind::kValid: return "valid";
+    case Kind::kInvalid: return "invalid";
+    case Kind::kCancel: return "cancel";
+    case Kind::kDeadline: return "deadline";
+  }
+  return "?";
+}
+
+bool Expected(Kind k, absl::StatusCode code) {
+  switch (k) {
+    case Kind::kValid: return code == absl::StatusCode::kOk;
+    case Kind::kInvalid: return code == absl::StatusCode::kInvalidArgument;
+    case Kind::kCancel: return code == absl::StatusCode::kCancelled || code == absl::StatusCode::kOk;
+    case Kind::kDeadline: return code == absl::StatusCode::kDeadlineExceeded || code == absl::StatusCode::kOk;
+  }
+  return false;
+}
 
 struct Sample {
   double latency_s = 0;
   std::optional<double> first_progress_s;
   absl::StatusCode code = absl::StatusCode::kOk;
+  Kind kind = Kind::kValid;
 };
 
 double Percentile(std::vector<double> v, double p) {
@@ -70,7 +109,7 @@ int Run(const std::vector<std::string>& args) {
   ConnectionFlags conn;
   double concurrency = 0, rate = 0, requests = 20, duration = 0, steps = 0, seed = 0;
   std::string in, instruction = "raise your left arm higher", sampler;
-  bool json = false;
+  bool json = false, soak = false;
   FlagParser p("bench");
   AddConnectionFlags(&p, &conn);
   p.AddDouble("concurrency", &concurrency);
@@ -83,6 +122,7 @@ int Run(const std::vector<std::string>& args) {
   p.AddDouble("steps", &steps);
   p.AddDouble("seed", &seed);
   p.AddBool("json", &json);
+  p.AddBool("soak", &soak);
   std::vector<std::string> positional;
   bool help = false;
   if (absl::Status s = p.Parse(args, &positional, &help); !s.ok()) return UsageError(std::string(s.message()));
@@ -123,17 +163,42 @@ int Run(const std::vector<std::string>& args) {
     v1::EditRequest r = base;
     r.set_request_id(absl::StrFormat("bench-%d", index));
     r.mutable_sampling()->set_seed(seed > 0 ? static_cast<uint64_t>(seed) + index : 0);
-    const auto t0 = Clock::now();
     Sample s;
-    client::EditCallbacks cb;
-    cb.on_progress = [&](const v1::Progress&) {
-      if (!s.first_progress_s) s.first_progress_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    };
+    s.kind = soak ? SoakKind(index) : Kind::kValid;
     client::CallOptions call;
     call.timeout_s = conn.timeout_s;
-    auto res = (*client)->Edit(r, cb, call);
+    if (s.kind == Kind::kInvalid) {
+      if (index % 3 == 0) r.set_instruction("");
+      if (index % 3 == 1) r.mutable_sampling()->set_sampler("no-such-sampler");
+      if (index % 3 == 2) r.mutable_sampling()->set_steps(1 << 30);
+    } else if (s.kind == Kind::kDeadline) {
+      call.timeout_s = 0.05 + 0.45 * ((index * 7919) % 100) / 100.0;
+    }
+    const auto t0 = Clock::now();
+    std::mutex first_mu;
+    std::condition_variable first_cv;
+    client::EditCallbacks cb;
+    cb.on_progress = [&](const v1::Progress&) {
+      std::lock_guard<std::mutex> l(first_mu);
+      if (!s.first_progress_s) s.first_progress_s = std::chrono::duration<double>(Clock::now() - t0).count();
+      first_cv.notify_all();
+    };
+    absl::StatusCode code;
+    if (s.kind == Kind::kCancel) {
+      auto pending = (*client)->EditAsync(r, cb, call);
+      {
+        std::unique_lock<std::mutex> l(first_mu);  // cancelled at its first progress (or after 10 s)
+        first_cv.wait_for(l, std::chrono::seconds(10), [&] { return s.first_progress_s.has_value(); });
+      }
+      pending->Cancel();
+      auto res = pending->Wait();
+      code = res.ok() ? absl::StatusCode::kOk : res.status().code();
+    } else {
+      auto res = (*client)->Edit(r, cb, call);
+      code = res.ok() ? absl::StatusCode::kOk : res.status().code();
+    }
     s.latency_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    s.code = res.ok() ? absl::StatusCode::kOk : res.status().code();
+    s.code = code;
     std::lock_guard<std::mutex> l(mu);
     samples.push_back(s);
   };
@@ -155,26 +220,33 @@ int Run(const std::vector<std::string>& args) {
 
   std::vector<double> lat, ttfp;
   std::map<std::string, int> by_status;
-  int ok = 0;
+  std::map<std::string, std::map<std::string, int>> by_kind;  // --soak: kind -> status -> count
+  int ok = 0, valid_ok = 0, unexpected = 0;
   for (const Sample& s : samples) {
     by_status[absl::StatusCodeToString(s.code)]++;
+    by_kind[KindName(s.kind)][absl::StatusCodeToString(s.code)]++;
+    if (!Expected(s.kind, s.code)) ++unexpected;
     if (s.code != absl::StatusCode::kOk) continue;
     ++ok;
+    if (s.kind != Kind::kValid) continue;
+    ++valid_ok;
     lat.push_back(s.latency_s);
     if (s.first_progress_s) ttfp.push_back(*s.first_progress_s);
   }
-  const std::string mode = concurrency > 0 ? absl::StrFormat("concurrency %d", static_cast<int>(concurrency))
-                                           : absl::StrFormat("rate %g/s", rate);
+  const std::string mode = (concurrency > 0 ? absl::StrFormat("concurrency %d", static_cast<int>(concurrency))
+                                            : absl::StrFormat("rate %g/s", rate)) +
+                           (soak ? ", soak mix" : "");
   if (json) {
     nlohmann::json j = {{"server", conn.server}, {"mode", mode}, {"requests", samples.size()}, {"ok", ok},
-                        {"seconds", wall}, {"requests_per_s", ok / wall}, {"status", by_status}};
+                        {"seconds", wall}, {"requests_per_s", valid_ok / wall}, {"status", by_status}};
+    if (soak) j["soak"] = {{"by_kind", by_kind}, {"unexpected", unexpected}};
     for (auto [name, v] : {std::pair<const char*, std::vector<double>*>{"latency_s", &lat}, {"first_progress_s", &ttfp}})
       j[name] = {{"p50", Percentile(*v, 50)}, {"p90", Percentile(*v, 90)}, {"p99", Percentile(*v, 99)},
                  {"mean", v->empty() ? NAN : std::accumulate(v->begin(), v->end(), 0.0) / v->size()}};
     std::printf("%s\n", j.dump(2).c_str());
   } else {
     std::printf("server %s, %s: %zu edits in %.2f s, %d OK\n", conn.server.c_str(), mode.c_str(), samples.size(), wall, ok);
-    std::printf("throughput        %.3f edits/s\n", ok / wall);
+    std::printf("throughput        %.3f edits/s\n", valid_ok / wall);
     std::printf("latency           p50 %.3f s  p90 %.3f s  p99 %.3f s\n", Percentile(lat, 50), Percentile(lat, 90),
                 Percentile(lat, 99));
     std::printf("first progress    p50 %.3f s  p90 %.3f s  p99 %.3f s\n", Percentile(ttfp, 50), Percentile(ttfp, 90),
@@ -182,7 +254,16 @@ int Run(const std::vector<std::string>& args) {
     std::printf("status           ");
     for (const auto& [name, n] : by_status) std::printf(" %s %d", name.c_str(), n);
     std::printf("\n");
+    if (soak) {
+      for (const auto& [kind, statuses] : by_kind) {
+        std::printf("  %-9s", kind.c_str());
+        for (const auto& [name, n] : statuses) std::printf(" %s %d", name.c_str(), n);
+        std::printf("\n");
+      }
+      std::printf("unexpected        %d\n", unexpected);
+    }
   }
+  if (soak) return unexpected == 0 ? kExitOk : kExitFailure;
   return ok == static_cast<int>(samples.size()) ? kExitOk : kExitFailure;
 }
 
