@@ -88,37 +88,22 @@ double MaxOver(const Joints& j, const char* joint, int axis) {
 
 // Content words of a phrasing: lower-case words split at spaces and commas,
 // less the fillers that say nothing about the edit.
-std::set<std::string> ContentWords(const std::string& phrasing) {
-  static const std::set<std::string> kFillers = {"it", "the", "your", "a", "please", "to", "of",
-                                                 "with", "on", "each", "you", "do"};
-  std::set<std::string> words;
-  for (absl::string_view w : absl::StrSplit(absl::AsciiStrToLower(phrasing), absl::ByAnyChar(" ,"),
-                                            absl::SkipEmpty()))
-    if (!kFillers.count(std::string(w))) words.insert(std::string(w));
-  return words;
-}
-
 TEST(SynthTest, NoTrainingPhrasingNearlyMatchesAHeldOutOneOfAnyFamily) {
   // Held-out wording must stay unseen across families too: no training
   // phrasing contains a held-out one, and none of three or more content
   // words shares 60 % or more of them with one (the rule the session-8
   // phrasings were filtered by; two-word basics such as "lean forward" are
   // the families' own words, not near-copies).
-  for (const auto& held_family : AllEditFamilies())
-    for (const std::string& h : held_family.held_out_phrasings) {
-      const std::set<std::string> hw = ContentWords(h);
-      for (const auto& f : AllEditFamilies())
-        for (const std::string& p : f.phrasings) {
-          EXPECT_EQ(p.find(h), std::string::npos) << f.name << ": '" << p << "' contains held-out '" << h << "'";
-          const std::set<std::string> pw = ContentWords(p);
-          if (pw.size() < 3) continue;
-          std::set<std::string> all = pw;
-          all.insert(hw.begin(), hw.end());
-          const size_t shared = pw.size() + hw.size() - all.size();
-          EXPECT_LT(10 * shared, 6 * all.size())
-              << f.name << ": '" << p << "' nearly matches held-out '" << h << "' of " << held_family.name;
-        }
+  for (const auto& f : AllEditFamilies())
+    for (const std::string& p : f.phrasings) {
+      std::string held;
+      EXPECT_FALSE(NearlyMatchesHeldOut(p, &held)) << f.name << ": '" << p << "' nearly matches held-out '" << held << "'";
     }
+  // The rule itself, on made-up wordings against the table's held-out ones.
+  const std::string h = AllEditFamilies()[0].held_out_phrasings[0];
+  EXPECT_TRUE(NearlyMatchesHeldOut("now " + h + " please"));        // contains it
+  EXPECT_TRUE(NearlyMatchesHeldOut("please " + h));                  // the same content words
+  EXPECT_FALSE(NearlyMatchesHeldOut("wiggle the toes of both feet"));  // nothing shared
 }
 
 TEST(SynthTest, CoversTheRequiredActionsAndFamilies) {

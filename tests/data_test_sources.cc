@@ -113,7 +113,9 @@ TEST(SourcesTest, TripletsCoverTheFamiliesWithSplitsPerClip) {
     const auto& list = t.info.held_out_phrasing ? AllEditFamilies()[*family].held_out_phrasings
                                                 : AllEditFamilies()[*family].phrasings;
     EXPECT_LT(t.info.phrasing, static_cast<int>(list.size()));
-    if (t.info.held_out_phrasing) EXPECT_EQ(t.info.split, "test");
+    if (t.info.held_out_phrasing) {
+      EXPECT_EQ(t.info.split, "test");
+    }
   }
   // These five clips hold no kick: every other family is made from them.
   EXPECT_GE(families.size(), 15u);

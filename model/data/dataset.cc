@@ -119,6 +119,7 @@ absl::Status WriteDataset(const std::string& dir, const std::vector<Triplet>& tr
       {"pose_variety", meta.pose_variety}, {"gait_variety", meta.gait_variety},
       {"variety_share", meta.variety_share}, {"generator_share", meta.generator_share},
       {"same_length_tempo", meta.same_length_tempo}, {"sources", meta.sources},
+      {"extra_phrasings", meta.extra_phrasings},
       {"labels", labels ? json(meta.labels) : json(nullptr)},
       {"similarity_classes", {"kept", "partial", "changed"}},
       {"softdtw", sdtw ? json{{"gamma", meta.softdtw_gamma},
@@ -162,6 +163,7 @@ absl::StatusOr<Dataset> Dataset::Load(const std::string& dir) {
     d.meta_.generator_share = m.value("generator_share", 0.0);
     d.meta_.same_length_tempo = m.value("same_length_tempo", false);
     d.meta_.sources = m.value("sources", std::string());
+    d.meta_.extra_phrasings = m.value("extra_phrasings", std::string());
     if (m.contains("labels") && m["labels"].is_string()) d.meta_.labels = m["labels"].get<std::string>();
     if (m.contains("softdtw") && m["softdtw"].is_object()) d.meta_.softdtw_gamma = m["softdtw"].value("gamma", 10.0);
     for (const auto& s : m.at("samples")) {

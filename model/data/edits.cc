@@ -2,10 +2,15 @@
 
 #include <algorithm>
 #include <cctype>
+#include <fstream>
+#include <set>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_replace.h"
+#include "absl/strings/str_split.h"
+#include "absl/strings/ascii.h"
+#include "nlohmann/json.hpp"
 
 namespace motionedit::data {
 namespace {
@@ -303,14 +308,89 @@ absl::StatusOr<int> EditFamilyIndex(const std::string& name) {
   return absl::NotFoundError(absl::StrFormat("unknown edit family '%s'", name));
 }
 
+namespace {
+
+// The k-th of the family's training phrasings followed by its extras (one
+// draw either way, so that without extras nothing changes).
+const std::string& DrawTemplate(const EditFamily& fam, bool use_held_out, const ExtraPhrasings* extra, Rng& rng,
+                                int* index) {
+  if (use_held_out) {
+    *index = rng.Int(static_cast<int>(fam.held_out_phrasings.size()));
+    return fam.held_out_phrasings[*index];
+  }
+  const std::vector<std::string>* more = nullptr;
+  if (extra)
+    if (auto it = extra->find(fam.name); it != extra->end()) more = &it->second;
+  const int base = static_cast<int>(fam.phrasings.size());
+  *index = rng.Int(base + (more ? static_cast<int>(more->size()) : 0));
+  return *index < base ? fam.phrasings[*index] : (*more)[*index - base];
+}
+
+std::set<std::string> ContentWords(const std::string& phrasing) {
+  static const std::set<std::string> kFillers = {"it", "the", "your", "a", "please", "to", "of",
+                                                 "with", "on", "each", "you", "do"};
+  std::set<std::string> words;
+  for (absl::string_view w :
+       absl::StrSplit(absl::AsciiStrToLower(phrasing), absl::ByAnyChar(" ,"), absl::SkipEmpty()))
+    if (!kFillers.count(std::string(w))) words.insert(std::string(w));
+  return words;
+}
+
+}  // namespace
+
+bool NearlyMatchesHeldOut(const std::string& phrasing, std::string* which) {
+  const std::set<std::string> pw = ContentWords(phrasing);
+  for (const EditFamily& fam : Table())
+    for (const std::string& h : fam.held_out_phrasings) {
+      bool near = phrasing.find(h) != std::string::npos;
+      if (!near && pw.size() >= 3) {
+        const std::set<std::string> hw = ContentWords(h);
+        std::set<std::string> all = pw;
+        all.insert(hw.begin(), hw.end());
+        const size_t shared = pw.size() + hw.size() - all.size();
+        near = 10 * shared >= 6 * all.size();
+      }
+      if (near) {
+        if (which) *which = h;
+        return true;
+      }
+    }
+  return false;
+}
+
+absl::StatusOr<ExtraPhrasings> ReadExtraPhrasings(const std::string& path, std::vector<std::string>* dropped) {
+  std::ifstream f(path);
+  if (!f) return absl::NotFoundError(absl::StrFormat("cannot read the phrasings file %s", path));
+  nlohmann::json j = nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return absl::InvalidArgumentError(absl::StrFormat("%s: not a JSON object of family -> [phrasing]", path));
+  ExtraPhrasings out;
+  for (const auto& [name, list] : j.items()) {
+    if (!EditFamilyIndex(name).ok())
+      return absl::InvalidArgumentError(absl::StrFormat("%s: unknown edit family '%s'", path, name));
+    if (!list.is_array()) return absl::InvalidArgumentError(absl::StrFormat("%s: '%s' is not a list", path, name));
+    for (const auto& t : list) {
+      if (!t.is_string() || t.get<std::string>().empty())
+        return absl::InvalidArgumentError(absl::StrFormat("%s: '%s' holds an empty or non-string phrasing", path, name));
+      const std::string tmpl = t.get<std::string>();
+      std::string held;
+      if (NearlyMatchesHeldOut(tmpl, &held)) {
+        if (dropped) dropped->push_back(absl::StrFormat("%s: '%s' (held out: '%s')", name, tmpl, held));
+        continue;
+      }
+      out[name].push_back(tmpl);
+    }
+  }
+  return out;
+}
+
 std::string PhraseEdit(int family, bool use_held_out, Side side, const std::string& limb, Rng& rng,
-                       int* phrasing) {
+                       const ExtraPhrasings* extra, int* phrasing) {
   const EditFamily& fam = Table()[family];
   const char* word = limb == "leg" ? (rng.Chance(0.5) ? "leg" : "foot") : (rng.Chance(0.5) ? "arm" : "hand");
-  const auto& list = use_held_out ? fam.held_out_phrasings : fam.phrasings;
-  const int k = rng.Int(static_cast<int>(list.size()));
+  int k = 0;
+  const std::string& tmpl = DrawTemplate(fam, use_held_out, extra, rng, &k);
   if (phrasing) *phrasing = k;
-  return Decorate(Fill(list[k], side, word), rng);
+  return Decorate(Fill(tmpl, side, word), rng);
 }
 
 std::vector<std::string> TrainingWordings(int family) {
@@ -321,7 +401,7 @@ std::vector<std::string> TrainingWordings(int family) {
   return out;
 }
 
-EditInstance MakeEdit(int family, bool use_held_out, Rng& rng) {
+EditInstance MakeEdit(int family, bool use_held_out, Rng& rng, const ExtraPhrasings* extra) {
   const EditFamily& fam = Table()[family];
   EditInstance e;
   e.family = family;
@@ -421,10 +501,9 @@ EditInstance MakeEdit(int family, bool use_held_out, Rng& rng) {
   }
   e.source = s;
   e.target = t;
-  const auto& list = use_held_out ? fam.held_out_phrasings : fam.phrasings;
   e.held_out_phrasing = use_held_out;
-  e.phrasing = rng.Int(static_cast<int>(list.size()));
-  e.instruction = Decorate(Fill(list[e.phrasing], phrase_side, limb), rng);
+  const std::string& tmpl = DrawTemplate(fam, use_held_out, extra, rng, &e.phrasing);
+  e.instruction = Decorate(Fill(tmpl, phrase_side, limb), rng);
   return e;
 }
 

@@ -5,6 +5,7 @@
 #ifndef MOTIONEDIT_MODEL_DATA_EDITS_H_
 #define MOTIONEDIT_MODEL_DATA_EDITS_H_
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,25 @@ struct EditFamily {
 };
 
 const std::vector<EditFamily>& AllEditFamilies();
+
+// Training phrasings added to the table's: family name -> templates (with
+// "{side}" and "{limb}" as in the table), e.g. a file written blind to the
+// table and the probes (assets/data/phrasings_blind_s19.json). A training
+// instruction is drawn from the family's phrasings and these together;
+// held-out phrasings are unchanged. Without extras every draw is as before.
+using ExtraPhrasings = std::map<std::string, std::vector<std::string>>;
+// Reads {"family": ["template", ...], ...}: an unknown family, a non-string
+// or empty template, or an unreadable file is an error naming it. Templates
+// that NearlyMatchHeldOut are dropped (held-out wording stays unseen), each
+// noted in *dropped when given.
+absl::StatusOr<ExtraPhrasings> ReadExtraPhrasings(const std::string& path,
+                                                  std::vector<std::string>* dropped = nullptr);
+
+// Whether a training template would leak a held-out phrasing of any family:
+// it contains one, or it has three or more content words (fillers such as
+// "the", "your", "please" aside) and shares 60 % or more of the union of
+// content words with one. *which names that held-out phrasing.
+bool NearlyMatchesHeldOut(const std::string& phrasing, std::string* which = nullptr);
 absl::StatusOr<int> EditFamilyIndex(const std::string& name);
 
 // A concrete edit: source and target parameters and the instruction.
@@ -40,10 +60,10 @@ struct EditInstance {
 
 // An instruction for `family` naming `side` and `limb` ("arm" or "leg"; drawn
 // as arm/hand or leg/foot), from the held-out phrasings with `use_held_out`;
-// sets *phrasing to the template's index. For edits made by the operators
-// (ops/edit_operator.h) on any source.
+// sets *phrasing to the template's index (extras count on after the table's).
+// For edits made by the operators (ops/edit_operator.h) on any source.
 std::string PhraseEdit(int family, bool use_held_out, Side side, const std::string& limb, Rng& rng,
-                       int* phrasing);
+                       const ExtraPhrasings* extra, int* phrasing);
 
 // Every instruction the training phrasings of `family` can give (each
 // template filled with both sides and every limb word), undecorated.
@@ -51,7 +71,7 @@ std::vector<std::string> TrainingWordings(int family);
 
 // Draws an edit of `family` on a random action it applies to. With
 // `use_held_out`, the instruction comes from the held-out phrasings.
-EditInstance MakeEdit(int family, bool use_held_out, Rng& rng);
+EditInstance MakeEdit(int family, bool use_held_out, Rng& rng, const ExtraPhrasings* extra = nullptr);
 
 }  // namespace motionedit::data
 

@@ -149,7 +149,8 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
         info.action = clips[c].name;
         info.held_out_phrasing = info.split == "test" && rng.Chance(kHeldOutShareOfTest);
         const Side side = r->side == 0 ? Side::kLeft : Side::kRight;
-        info.instruction = PhraseEdit(family, info.held_out_phrasing, side, r->limb, rng, &info.phrasing);
+        info.instruction =
+            PhraseEdit(family, info.held_out_phrasing, side, r->limb, rng, options.extra_phrasings, &info.phrasing);
         out[i] = *std::move(t);
         made = true;
       }

@@ -40,7 +40,7 @@ absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) 
       Rng::For(options.seed, /*stream=*/2, static_cast<uint64_t>(index)).Chance(options.variety_share);
   Rng variety_rng = Rng::For(options.seed, /*stream=*/3, static_cast<uint64_t>(index));
   for (int attempt = 0;; ++attempt) {
-    edit = MakeEdit(family, held_out, rng);
+    edit = MakeEdit(family, held_out, rng, options.extra_phrasings);
     Style style = Style::Random(rng);
     if (varied) {
       style.AddPoseVariety(options.pose_variety, variety_rng);

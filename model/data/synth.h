@@ -11,6 +11,7 @@
 
 #include "absl/status/statusor.h"
 #include "model/data/dataset.h"
+#include "model/data/edits.h"
 #include "model/motion/motion.h"
 #include "model/motion/skeleton.h"
 
@@ -44,6 +45,9 @@ struct SynthOptions {
   // same_length_tempo), and a generator sample of a tempo family (whose
   // target has another length) is replaced by an operator's edit.
   bool same_length_tempo = false;
+  // Training phrasings added to the table's (edits.h ReadExtraPhrasings);
+  // null: the table's alone, every instruction as before. Not owned.
+  const ExtraPhrasings* extra_phrasings = nullptr;
   int num_threads = 0;          // 0 = hardware concurrency
   const motion::Skeleton* skeleton = nullptr;  // default skeleton when null
   // Called as work completes (from worker threads, serialised by the generator).

@@ -38,6 +38,9 @@ ABSL_FLAG(double, generator_share, 0.0,
 ABSL_FLAG(bool, same_length_tempo, false,
           "data synth --sources: faster/slower edits keep the source's length (more or less of the clip in the same "
           "frames), and the generator's tempo samples are replaced by operator edits");
+ABSL_FLAG(std::string, phrasings, "",
+          "data synth: a JSON file of training phrasings to add to the table's, family -> [template] "
+          "(e.g. assets/data/phrasings_blind_s19.json; docs/dataset.md)");
 ABSL_FLAG(int, clips, 1000, "data sources: number of source clips to write");
 ABSL_FLAG(double, gamma, 10.0, "Soft-DTW temperature for the targets");
 ABSL_FLAG(int, threads, 0, "worker threads (0 = all cores)");
@@ -50,7 +53,7 @@ ABSL_FLAG(bool, progress, true, "show a progress bar on long work");
 namespace motionedit::tools {
 
 const char kDataUsage[] =
-    "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--gamma G] [--threads T]\n"
+    "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--phrasings FILE] [--gamma G] [--threads T]\n"
     "      generate the synthetic edit dataset\n"
     "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]] [--same_length_tempo]\n"
     "      make edit triplets from any folder of motions with the edit operators\n"
@@ -87,6 +90,16 @@ int Synth() {
   opt.gait_variety = absl::GetFlag(FLAGS_gait_variety);
   opt.variety_share = absl::GetFlag(FLAGS_variety_share);
   opt.num_threads = absl::GetFlag(FLAGS_threads);
+  data::ExtraPhrasings extra;
+  const std::string phrasings = absl::GetFlag(FLAGS_phrasings);
+  if (!phrasings.empty()) {
+    std::vector<std::string> dropped;
+    auto read = data::ReadExtraPhrasings(phrasings, &dropped);
+    if (!read.ok()) return Fail(read.status());
+    for (const std::string& d : dropped) std::fprintf(stderr, "dropped (too near a held-out phrasing) %s\n", d.c_str());
+    extra = *std::move(read);
+    opt.extra_phrasings = &extra;
+  }
   std::map<std::string, std::unique_ptr<ProgressBar>> bars;
   const bool show = absl::GetFlag(FLAGS_progress);
   opt.progress = [&](const char* stage, int64_t done, int64_t total) {
@@ -128,6 +141,7 @@ int Synth() {
   meta.gait_variety = opt.gait_variety;
   meta.variety_share = opt.variety_share;
   meta.softdtw_gamma = opt.softdtw_gamma;
+  meta.extra_phrasings = phrasings;
   if (absl::Status s = data::WriteDataset(out, *triplets, meta); !s.ok()) return Fail(s);
   std::printf("wrote %zu triplets to %s\n", triplets->size(), out.c_str());
   return 0;
