@@ -44,6 +44,8 @@ ABSL_FLAG(int, max_streams, 100, "concurrent calls per client connection at most
 ABSL_FLAG(absl::Duration, keepalive_time, absl::Seconds(60),
           "ping an idle connection this often; one that does not answer within --keepalive_timeout is closed");
 ABSL_FLAG(absl::Duration, keepalive_timeout, absl::Seconds(20), "how long a keepalive ping may go unanswered");
+ABSL_FLAG(absl::Duration, step_timeout, absl::Minutes(5),
+          "a denoising step running longer turns health NOT_SERVING until it returns (0 = no watchdog)");
 ABSL_FLAG(bool, allow_insecure, false,
           "serve plaintext gRPC on a --listen address beyond loopback (without it, such an address needs TLS)");
 ABSL_FLAG(std::string, reflection, "auto",
@@ -60,7 +62,7 @@ constexpr const char* kFlags[] = {"listen", "metrics_listen", "model", "device",
                                   "drain_timeout", "tls_cert", "tls_key", "tls_client_ca", "token_file",
                                   "max_queue_per_caller", "max_memory", "grpc_memory", "max_streams",
                                   "keepalive_time", "keepalive_timeout", "log_level", "allow_insecure",
-                                  "reflection"};
+                                  "reflection", "step_timeout"};
 
 bool OnCommandLine(int argc, char** argv, const std::string& name) {
   for (int i = 1; i < argc; ++i) {
@@ -127,6 +129,7 @@ absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv) {
   c.keepalive_timeout_s = absl::ToDoubleSeconds(absl::GetFlag(FLAGS_keepalive_timeout));
   c.log_level = absl::AsciiStrToLower(absl::GetFlag(FLAGS_log_level));
   c.allow_insecure = absl::GetFlag(FLAGS_allow_insecure);
+  c.step_timeout_s = absl::ToDoubleSeconds(absl::GetFlag(FLAGS_step_timeout));
   const std::string reflection = absl::AsciiStrToLower(absl::GetFlag(FLAGS_reflection));
   auto bad = [](const std::string& m) { return absl::InvalidArgumentError(m); };
   if (c.listen.empty()) return bad("--listen must be host:port");
@@ -145,6 +148,7 @@ absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv) {
   if (c.max_memory_bytes < 0) return bad("--max_memory must be >= 0 bytes");
   if (c.grpc_memory_bytes < 0) return bad("--grpc_memory must be >= 0 bytes");
   if (c.max_streams < 1) return bad("--max_streams must be >= 1");
+  if (c.step_timeout_s < 0) return bad("--step_timeout must be >= 0");
   if (c.keepalive_time_s < 1) return bad("--keepalive_time must be >= 1s");
   if (c.keepalive_timeout_s <= 0) return bad("--keepalive_timeout must be > 0");
   if (!ParseLogLevel(c.log_level).ok()) return bad("--log_level must be info, warning or error");
@@ -167,14 +171,14 @@ std::string DescribeConfig(const ServerConfig& c) {
       "max_tokens=%d max_queue_delay=%gs max_frames=%d max_steps=%d max_instruction_bytes=%d max_message_bytes=%d "
       "anchor_to_floor=%s default_sampler=%s drain_timeout=%gs tls=%s client_ca=%s token_file=%s "
       "max_queue_per_caller=%d max_memory=%d grpc_memory=%d max_streams=%d keepalive_time=%gs "
-      "keepalive_timeout=%gs log_level=%s allow_insecure=%s reflection=%s",
+      "keepalive_timeout=%gs log_level=%s allow_insecure=%s reflection=%s step_timeout=%gs",
       c.listen, c.metrics_listen.empty() ? "(off)" : c.metrics_listen, c.model, c.device, c.threads, c.batching,
       c.max_active, c.max_queue, c.max_tokens, c.max_queue_delay_s, c.max_frames, c.max_steps,
       c.max_instruction_bytes, c.max_message_bytes, c.anchor_to_floor ? "true" : "false", c.default_sampler, c.drain_timeout_s,
       c.tls_cert.empty() ? "off" : "on", c.tls_client_ca.empty() ? "(none)" : c.tls_client_ca,
       c.token_file.empty() ? "(none)" : c.token_file, c.max_queue_per_caller, c.max_memory_bytes,
       c.grpc_memory_bytes, c.max_streams, c.keepalive_time_s, c.keepalive_timeout_s, c.log_level,
-      c.allow_insecure ? "true" : "false", c.reflection ? "on" : "off");
+      c.allow_insecure ? "true" : "false", c.reflection ? "on" : "off", c.step_timeout_s);
 }
 
 absl::StatusOr<std::set<std::string>> ReadTokens(const std::string& path) {

@@ -24,7 +24,7 @@ struct ServerConfig {
   std::string tls_cert, tls_key, tls_client_ca, token_file;
   int max_queue_per_caller = 0, max_streams = 100;
   int64_t max_memory_bytes = 0, grpc_memory_bytes = 0;
-  double keepalive_time_s = 60, keepalive_timeout_s = 20;
+  double keepalive_time_s = 60, keepalive_timeout_s = 20, step_timeout_s = 300;
   std::string log_level = "info";
   bool allow_insecure = false;  // plaintext beyond loopback
   bool reflection = true;

@@ -207,7 +207,7 @@ int Run(const server::ServerConfig& config) {
   server::SchedulerOptions sched_options{config.batching,         config.max_active,
                                          config.max_queue,        config.max_tokens,
                                          config.max_queue_delay_s, config.max_queue_per_caller,
-                                         config.max_memory_bytes};
+                                         config.max_memory_bytes, config.step_timeout_s};
   auto sched = server::Scheduler::Create(*std::move(eng), sched_options, metrics->get());
   if (!sched.ok()) {
     Log("error: " + std::string(sched.status().message()));

@@ -35,6 +35,7 @@ Scheduler::Scheduler(std::unique_ptr<engine::EditEngine> engine, const Scheduler
       options_(options),
       metrics_(metrics) {
   thread_ = std::thread([this] { Run(); });
+  if (options_.step_timeout_s > 0) watchdog_ = std::thread([this] { Watch(); });
 }
 
 Scheduler::~Scheduler() { Stop(absl::UnavailableError("the server is shutting down")); }
@@ -153,7 +154,9 @@ void Scheduler::Stop(const absl::Status& status) {
     stopping_ = true;
   }
   cv_.notify_all();
+  watch_cv_.notify_all();
   if (thread_.joinable()) thread_.join();
+  if (watchdog_.joinable()) watchdog_.join();
   std::vector<std::shared_ptr<Job>> failed;
   {
     std::lock_guard<std::mutex> l(mu_);
@@ -234,9 +237,32 @@ void Scheduler::StepOnce(Posts& posts) {
   const auto start = Clock::now();
   const int slots = engine_->active();
   std::vector<engine::SlotEvent> events;
+  {
+    std::lock_guard<std::mutex> l(mu_);
+    step_started_ = start;
+  }
+  watch_cv_.notify_all();
+  // The step's end, however it ends: the watchdog stands down, and a step
+  // that had hung gives health back.
+  auto step_ended = [&] {
+    std::function<void()> change;
+    {
+      std::lock_guard<std::mutex> l(mu_);
+      step_started_.reset();
+      if (hung_) {
+        hung_ = false;
+        LogJson({{"event", "engine_step_done"}, {"seconds", Since(start)}}, LogLevel::kWarning);
+        change = HealthChangeLocked();
+      }
+    }
+    watch_cv_.notify_all();
+    if (change) posts.push_back(change);
+  };
   try {
     events = engine_->Step();  // the engine thread alone touches the engine
+    step_ended();
   } catch (const std::exception& e) {
+    step_ended();
     // An engine that throws: fail the batch it was running, free its slots.
     const absl::Status failed =
         absl::InternalError(absl::StrFormat("the engine failed a denoising step: %s", e.what()));
@@ -346,18 +372,47 @@ void Scheduler::SetHealthCallback(std::function<void(bool healthy)> callback) {
 }
 
 void Scheduler::NoteStep(bool failed, Posts& posts) {
-  failed_steps_ = failed ? failed_steps_ + 1 : 0;
-  const bool healthy = failed_steps_ < kUnhealthyAfterFailedSteps;
-  if (healthy == healthy_) return;
-  healthy_ = healthy;
-  LogJson({{"event", healthy ? "engine_healthy" : "engine_unhealthy"}, {"failed_steps_in_a_row", failed_steps_}},
-          healthy ? LogLevel::kInfo : LogLevel::kError);
-  std::function<void(bool)> callback;
+  std::function<void()> change;
   {
     std::lock_guard<std::mutex> l(mu_);
-    callback = health_callback_;
+    failed_steps_ = failed ? failed_steps_ + 1 : 0;
+    change = HealthChangeLocked();
   }
-  if (callback) posts.push_back([callback, healthy] { callback(healthy); });
+  if (change) posts.push_back(change);
+}
+
+std::function<void()> Scheduler::HealthChangeLocked() {
+  const bool healthy = failed_steps_ < kUnhealthyAfterFailedSteps && !hung_;
+  if (healthy == healthy_) return {};
+  healthy_ = healthy;
+  LogJson({{"event", healthy ? "engine_healthy" : "engine_unhealthy"},
+           {"failed_steps_in_a_row", failed_steps_},
+           {"step_running_past_timeout", hung_}},
+          healthy ? LogLevel::kInfo : LogLevel::kError);
+  std::function<void(bool)> callback = health_callback_;
+  if (!callback) return {};
+  return [callback, healthy] { callback(healthy); };
+}
+
+void Scheduler::Watch() {
+  const auto timeout = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.step_timeout_s));
+  std::unique_lock<std::mutex> l(mu_);
+  while (!stopping_) {
+    if (!step_started_ || hung_) {
+      watch_cv_.wait(l);  // until a step begins or ends, or Stop
+      continue;
+    }
+    const Clock::time_point started = *step_started_;
+    if (watch_cv_.wait_until(l, started + timeout, [&] { return stopping_ || step_started_ != started; })) continue;
+    hung_ = true;
+    LogJson({{"event", "engine_hung"}, {"step_seconds", Since(started)}, {"step_timeout_s", options_.step_timeout_s},
+             {"slots", active_.size()}},
+            LogLevel::kError);
+    std::function<void()> change = HealthChangeLocked();
+    l.unlock();
+    if (change) change();
+    l.lock();
+  }
 }
 
 void Scheduler::Run() {

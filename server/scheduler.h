@@ -32,6 +32,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -52,6 +53,9 @@ struct SchedulerOptions {
   double max_queue_delay_s = 0.01;      // request policy only
   int max_queue_per_caller = 0;         // 0 = a caller may take every queue place
   int64_t max_memory_bytes = 0;         // estimated bytes of the queued and active edits (0 = no bound)
+  // A denoising step that runs longer than this turns health NOT_SERVING
+  // (engine_hung) until it returns; 0 = no watchdog.
+  double step_timeout_s = 0;
 };
 
 class Scheduler {
@@ -85,9 +89,10 @@ class Scheduler {
 
   int queued() const;
   int active() const;
-  // Told (on the engine thread) when the engine turns unhealthy — this many
-  // denoising steps in a row failed every slot they ran — and when a step
-  // succeeds again. Set before the first Enqueue.
+  // Told when the engine turns unhealthy — this many denoising steps in a
+  // row failed every slot they ran, or one step has run past step_timeout_s
+  // (told on the watchdog's thread) — and when that is over (a step that
+  // succeeds, the long step's end). Set before the first Enqueue.
   static constexpr int kUnhealthyAfterFailedSteps = 3;
   void SetHealthCallback(std::function<void(bool healthy)> callback);
   // The engine's, copied at creation.
@@ -115,6 +120,11 @@ class Scheduler {
   absl::StatusOr<int64_t> AddToEngine(const engine::EditRequest& request);
   // Counts a step that failed every slot (or a good one) toward health.
   void NoteStep(bool failed, Posts& posts);
+  // Recomputes health (mu_ held): the callback to run outside the lock when
+  // it changed, else an empty function.
+  std::function<void()> HealthChangeLocked();
+  // The watchdog thread: flags a step that runs past step_timeout_s.
+  void Watch();
   bool CanAdmit(const Job& job) const;
   static int64_t Tokens(const engine::EditRequest& r);
 
@@ -133,8 +143,12 @@ class Scheduler {
   bool batch_open_ = true;  // request policy: may the current batch still take jobs?
   int oom_cap_ = 0;         // > 0: the batch size an out-of-memory left (engine thread; under mu_)
   std::function<void(bool)> health_callback_;
-  int failed_steps_ = 0;  // in a row (engine thread)
-  bool healthy_ = true;   // engine thread
+  int failed_steps_ = 0;  // in a row (under mu_)
+  bool healthy_ = true;   // under mu_
+  std::condition_variable watch_cv_;               // a step began or ended, or Stop
+  std::optional<Clock::time_point> step_started_;  // the running step's start (under mu_)
+  bool hung_ = false;                              // it ran past step_timeout_s (under mu_)
+  std::thread watchdog_;
   std::thread thread_;
 };
 

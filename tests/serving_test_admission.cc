@@ -2,6 +2,8 @@
 // memory bound, the engine's out-of-memory back-off and the drain's idle wait — on the FakeEngine,
 // each step released by the test.
 #include <algorithm>
+#include <condition_variable>
+#include <mutex>
 #include <memory>
 #include <string>
 #include <vector>
@@ -183,6 +185,38 @@ TEST(SchedulerFairnessTest, AnEditThatDoesNotFitAloneFailsWithItsOwnMessage) {
   EXPECT_THAT(std::string(w.end()->message()), ::testing::Not(HasSubstr("queue")));
   // The replica goes on: the next edit finishes.
   JobWatcher next(Enqueue(*h.scheduler, FakeRequest("next", 2)));
+  ASSERT_TRUE(next.WaitForEnd());
+  EXPECT_TRUE(next.end()->ok());
+}
+
+TEST(SchedulerFaultTest, AStepThatHangsTurnsHealthOffUntilItReturns) {
+  Harness h = Start({.batching = "continuous", .max_active = 2, .step_timeout_s = 0.05});
+  std::mutex mu;
+  std::condition_variable cv;
+  std::vector<bool> changes;
+  h.scheduler->SetHealthCallback([&](bool healthy) {
+    std::lock_guard<std::mutex> l(mu);
+    changes.push_back(healthy);
+    cv.notify_all();
+  });
+  auto wait_for = [&](size_t n) {
+    std::unique_lock<std::mutex> l(mu);
+    return cv.wait_for(l, std::chrono::seconds(20), [&] { return changes.size() >= n; });
+  };
+  auto a = Enqueue(*h.scheduler, FakeRequest("a", 2));
+  EXPECT_EQ(h.fake->WaitForStep(1), Batch({"a"}));  // the step now hangs: the test does not release it
+  ASSERT_TRUE(wait_for(1)) << "the watchdog never fired";
+  EXPECT_EQ(changes, std::vector<bool>({false}));
+  a->Cancel();  // its client gives up meanwhile
+  h.fake->Release();  // the step returns: healthy again, and the cancelled edit leaves
+  ASSERT_TRUE(wait_for(2));
+  EXPECT_EQ(changes, std::vector<bool>({false, true}));
+  JobWatcher w(a);
+  ASSERT_TRUE(w.WaitForEnd());
+  EXPECT_EQ(w.end()->code(), absl::StatusCode::kCancelled);
+  // The next edit runs normally (the watchdog stays quiet while steps are quick).
+  h.fake->FreeRun();
+  JobWatcher next(Enqueue(*h.scheduler, FakeRequest("b", 2)));
   ASSERT_TRUE(next.WaitForEnd());
   EXPECT_TRUE(next.end()->ok());
 }
