@@ -32,6 +32,7 @@
 #include "server/metrics.h"
 #include "server/scheduler.h"
 #include "server/service.h"
+#include "server/token_auth.h"
 
 namespace {
 
@@ -50,7 +51,8 @@ absl::StatusOr<std::string> ReadFile(const std::string& path, const char* what) 
   return data;
 }
 
-absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> Credentials(const server::ServerConfig& c) {
+absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> Credentials(const server::ServerConfig& c,
+                                                                      const std::set<std::string>& tokens) {
   if (c.tls_cert.empty()) return grpc::InsecureServerCredentials();
   auto cert = ReadFile(c.tls_cert, "the TLS certificate");
   auto key = ReadFile(c.tls_key, "the TLS key");
@@ -64,7 +66,10 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> Credentials(const serve
     o.pem_root_certs = *ca;
     o.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
-  return grpc::SslServerCredentials(o);
+  std::shared_ptr<grpc::ServerCredentials> creds = grpc::SslServerCredentials(o);
+  // Tokens are checked in the transport, before any handler or message.
+  if (!tokens.empty()) creds->SetAuthMetadataProcessor(std::make_shared<server::TokenAuthProcessor>(tokens));
+  return creds;
 }
 
 v1::ModelInfo MakeInfo(const engine::EditEngine& e, const server::ServerConfig& c) {
@@ -151,7 +156,7 @@ int Run(const server::ServerConfig& config) {
   }
   auto metrics = server::Metrics::Create(config.metrics_listen);
   if (!metrics.ok()) return Log("error: " + std::string(metrics.status().message())), 1;
-  auto creds = Credentials(config);
+  auto creds = Credentials(config, so.tokens);
   if (!creds.ok()) return Log("error: " + std::string(creds.status().message())), 1;
 
   server::MotionEditorService service(so, metrics->get());

@@ -223,20 +223,27 @@ void MotionEditorService::SetScheduler(Scheduler* scheduler, const v1::ModelInfo
   scheduler_.store(scheduler);
 }
 
+grpc::Status CheckBearer(const std::set<std::string>& tokens, const absl::string_view* value, int* index) {
+  if (!value)
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "missing 'authorization: Bearer <token>' metadata");
+  constexpr absl::string_view kBearer = "Bearer ";
+  if (!absl::StartsWithIgnoreCase(*value, kBearer))
+    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "the authorization metadata is not 'Bearer <token>'");
+  const int token = MatchToken(tokens, value->substr(kBearer.size()));
+  if (token < 0) return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "the bearer token is not valid");
+  if (index) *index = token;
+  return grpc::Status::OK;
+}
+
 grpc::Status MotionEditorService::Authenticate(const grpc::CallbackServerContext& context,
                                                std::string* caller) const {
   if (caller) *caller = PeerHost(context.peer());
   if (options_.tokens.empty()) return grpc::Status::OK;
   const auto& md = context.client_metadata();
   auto it = md.find("authorization");
-  if (it == md.end())
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "missing 'authorization: Bearer <token>' metadata");
-  const std::string value(it->second.data(), it->second.size());
-  constexpr absl::string_view kBearer = "Bearer ";
-  if (!absl::StartsWithIgnoreCase(value, kBearer))
-    return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "the authorization metadata is not 'Bearer <token>'");
-  const int token = MatchToken(options_.tokens, value.substr(kBearer.size()));
-  if (token < 0) return grpc::Status(grpc::StatusCode::UNAUTHENTICATED, "the bearer token is not valid");
+  const absl::string_view value = it == md.end() ? absl::string_view() : absl::string_view(it->second.data(), it->second.size());
+  int token = -1;
+  if (grpc::Status s = CheckBearer(options_.tokens, it == md.end() ? nullptr : &value, &token); !s.ok()) return s;
   if (caller) *caller = absl::StrCat("token-", token);  // its place in the token file, never the token
   return grpc::Status::OK;
 }

@@ -63,6 +63,10 @@ class MotionEditorService final : public v1::MotionEditor::CallbackService {
 bool TokenAccepted(const std::set<std::string>& tokens, absl::string_view token);
 // The index of `token` in `tokens` (in their order), or -1; constant time as above.
 int MatchToken(const std::set<std::string>& tokens, absl::string_view token);
+// Checks an "authorization" metadata value (nullptr: none sent) against
+// `tokens`: OK with *index (if given) set to the token's place, or
+// UNAUTHENTICATED naming what is missing or wrong.
+grpc::Status CheckBearer(const std::set<std::string>& tokens, const absl::string_view* value, int* index);
 // A gRPC peer without its port ("ipv4:10.0.0.7:5000" -> "ipv4:10.0.0.7"):
 // connections from one host are one caller.
 std::string PeerHost(absl::string_view peer);

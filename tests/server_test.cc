@@ -557,6 +557,32 @@ TEST_F(ServerTest, TokensOverTlsAndOpenHealth) {
   grpc::ClientContext ctx;
   grpc::health::v1::HealthCheckResponse resp;
   EXPECT_TRUE(health->Check(&ctx, {}, &resp).ok());
+  // Reflection does, checked in the transport before any handler runs (with
+  // --reflection=on; auto turns it off with tokens).
+  testing::ServerProcess reflecting;
+  ASSERT_TRUE(reflecting.Start({"--model=" + Model(), "--max_frames=128", "--tls_cert=" + dir + "/cert.pem",
+                                "--tls_key=" + dir + "/key.pem", "--token_file=" + dir + "/tokens", "--reflection=on"}))
+      << reflecting.log();
+  auto rchannel = grpc::CreateChannel(reflecting.address(), grpc::SslCredentials(o));
+  auto reflection = grpc::reflection::v1alpha::ServerReflection::NewStub(rchannel);
+  auto list_services = [&](const std::string& token) {
+    grpc::ClientContext rctx;
+    if (!token.empty()) rctx.AddMetadata("authorization", "Bearer " + token);
+    auto stream = reflection->ServerReflectionInfo(&rctx);
+    grpc::reflection::v1alpha::ServerReflectionRequest req;
+    req.set_list_services("");
+    stream->Write(req);
+    stream->WritesDone();
+    grpc::reflection::v1alpha::ServerReflectionResponse reply;
+    const bool got = stream->Read(&reply);
+    const grpc::Status status = stream->Finish();
+    return std::make_pair(got && reply.has_list_services_response(), status);
+  };
+  auto [listed_without, status_without] = list_services("");
+  EXPECT_FALSE(listed_without);
+  EXPECT_EQ(status_without.error_code(), grpc::StatusCode::UNAUTHENTICATED) << status_without.error_message();
+  auto [listed_with, status_with] = list_services("secret-one");
+  EXPECT_TRUE(listed_with) << status_with.error_message();
   // Plain text to a TLS port fails.
   EXPECT_FALSE(RunEdit(*Stub(server_), Request("plain"), 5, "secret-one").status.ok());
   EXPECT_THAT(server_.log(), Not(HasSubstr("clear text")));  // with TLS: no warning
