@@ -2,12 +2,15 @@
 // defaults, the one validator (engine::ValidateRequest) and the events'
 // conversion to the wire. Torch-free.
 #include <cmath>
+#include <new>
+#include <stdexcept>
 #include <set>
 #include <string>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "model/engine/errors.h"
 #include "model/engine/limits.h"
 #include "proto/codec/motion_codec.h"
 #include "server/config.h"
@@ -135,6 +138,19 @@ TEST(EdgeTest, TokensCompareInConstantTime) {
   EXPECT_EQ(server::MatchToken(tokens, "alpha"), 0);
   EXPECT_EQ(server::MatchToken(tokens, "beta"), 1);
   EXPECT_EQ(server::MatchToken(tokens, "gamma"), -1);
+}
+
+TEST(EdgeTest, OutOfMemoryIsMarkedAndRecognised) {
+  const absl::Status oom = engine::OutOfMemoryError("out of memory in a batch of 4");
+  EXPECT_EQ(oom.code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_TRUE(engine::IsOutOfMemory(oom));
+  EXPECT_FALSE(engine::IsOutOfMemory(absl::ResourceExhaustedError("the queue is full")));  // same code, not OOM
+  EXPECT_FALSE(engine::IsOutOfMemory(absl::OkStatus()));
+  EXPECT_TRUE(engine::IsOutOfMemoryException(std::bad_alloc()));
+  EXPECT_TRUE(engine::IsOutOfMemoryException(std::runtime_error("CUDA out of memory. Tried to allocate 2.00 GiB")));
+  EXPECT_TRUE(engine::IsOutOfMemoryException(
+      std::runtime_error("[enforce fail at alloc_cpu.cpp:83] DefaultCPUAllocator: can't allocate memory")));
+  EXPECT_FALSE(engine::IsOutOfMemoryException(std::runtime_error("shape mismatch")));
 }
 
 TEST(EdgeTest, OnlyLoopbackAddressesAreLocal) {
