@@ -2,6 +2,7 @@
 // Most useful under MOTIONEDIT_SANITIZE=ON.
 #include <random>
 #include <string>
+#include <vector>
 
 #include "gtest/gtest.h"
 #include "model/motion/amass_npz.h"
@@ -69,6 +70,74 @@ TEST(RobustnessTest, Npz) {
       return MotionFromAmassNpz(*npz).ok();
     }, 200);
   }
+}
+
+// Regressions found while fuzzing the readers (fuzz/, scripts/fuzz).
+
+// fuzz_npz: member "a.npy.npy" was listed as key "a.npy", but Contains, Read
+// and ReadBytes stripped ".npy" from the key asked for and found nothing.
+TEST(RobustnessTest, NpzKeyEndingInNpyIsReadable) {
+  using namespace std::string_literals;
+  // A stored zip whose one member "a.npy.npy" holds the .npy of [2.5].
+  const std::string zip =
+      "PK\x03\x04\x14\x00\x00\x00\x00\x00\x00\x00!\x00\xd8\xd4~<E\x00\x00\x00" "E\x00\x00\x00\x09\x00\x00\x00"
+      "a.npy.npy\x93NUMPY\x01\x00" "3\x00{'descr':'<f8','fortran_order':False,'shape':(1,)}\x0a"
+      "\x00\x00\x00\x00\x00\x00\x04@"
+      "PK\x01\x02\x14\x03\x14\x00\x00\x00\x00\x00\x00\x00!\x00\xd8\xd4~<E\x00\x00\x00" "E\x00\x00\x00\x09\x00\x00"
+      "\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x01\x00\x00\x00\x00" "a.npy.npy"
+      "PK\x05\x06\x00\x00\x00\x00\x01\x00\x01\x00" "7\x00\x00\x00l\x00\x00\x00\x00\x00"s;
+  ASSERT_EQ(zip.size(), 185u);
+  auto npz = NpzReader::FromBuffer(zip, "a.npz");
+  ASSERT_TRUE(npz.ok()) << npz.status();
+  ASSERT_EQ(npz->keys(), std::vector<std::string>{"a.npy"});
+  for (const std::string& key : npz->keys()) {
+    EXPECT_TRUE(npz->Contains(key));
+    auto a = npz->Read(key);
+    ASSERT_TRUE(a.ok()) << a.status();
+    EXPECT_EQ(a->data, std::vector<double>{2.5});
+  }
+  EXPECT_TRUE(npz->Read("a.npy.npy").ok());  // the member's own name, suffix dropped
+  EXPECT_FALSE(npz->Contains("a"));
+}
+
+// The SMPL hierarchy below the root, no channels: each BVH below adds the root.
+constexpr char kBvhBelowRoot[] =
+    "JOINT left_hip { OFFSET 0 0 0 JOINT left_knee { OFFSET 0 0 0 JOINT left_ankle { OFFSET 0 0 0 "
+    "JOINT left_foot { OFFSET 0 0 0 } } } } JOINT right_hip { OFFSET 0 0 0 JOINT right_knee { OFFSET 0 0 0 "
+    "JOINT right_ankle { OFFSET 0 0 0 JOINT right_foot { OFFSET 0 0 0 } } } } JOINT spine1 { OFFSET 0 0 0 "
+    "JOINT spine2 { OFFSET 0 0 0 JOINT spine3 { OFFSET 0 0 0 JOINT neck { OFFSET 0 0 0 JOINT head { OFFSET 0 0 0 } } "
+    "JOINT left_collar { OFFSET 0 0 0 JOINT left_shoulder { OFFSET 0 0 0 JOINT left_elbow { OFFSET 0 0 0 "
+    "JOINT left_wrist { OFFSET 0 0 0 } } } } JOINT right_collar { OFFSET 0 0 0 JOINT right_shoulder { OFFSET 0 0 0 "
+    "JOINT right_elbow { OFFSET 0 0 0 JOINT right_wrist { OFFSET 0 0 0 } } } } } } } ";
+
+// fuzz_bvh: with no CHANNELS anywhere no value bounds "Frames:", and 780 bytes
+// asked for a 1 TB motion (ASan: out of memory; a plain build: bad_alloc).
+TEST(RobustnessTest, BvhWithoutChannelsIsAnError) {
+  const std::string bvh = std::string("HIERARCHY ROOT pelvis { OFFSET 0 0 0 ") + kBvhBelowRoot +
+                          "} MOTION Frames: 2000000000 Frame Time: 0.04\n";
+  auto b = ParseBvh(bvh, "bare.bvh");
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.status().message().find("no CHANNELS"), std::string::npos) << b.status();
+}
+
+// fuzz_bvh: finite values that overflow (position 1e308 minus offset -1e308)
+// or a denormal Frame Time gave a motion with non-finite trans or frame rate.
+TEST(RobustnessTest, BvhMotionIsValidated) {
+  const std::string overflow = std::string("HIERARCHY ROOT pelvis { OFFSET -1e308 0 0 CHANNELS 1 Xposition ") +
+                               kBvhBelowRoot + "} MOTION Frames: 1 Frame Time: 0.04 1e308\n";
+  auto a = ParseBvh(overflow, "overflow.bvh");
+  ASSERT_FALSE(a.ok());
+  EXPECT_NE(a.status().message().find("trans has a non-finite value"), std::string::npos) << a.status();
+  const std::string fast = std::string("HIERARCHY ROOT pelvis { OFFSET 0 0 0 CHANNELS 1 Xposition ") +
+                           kBvhBelowRoot + "} MOTION Frames: 1 Frame Time: 1e-320 0\n";
+  auto b = ParseBvh(fast, "fast.bvh");
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.status().message().find("frame rate"), std::string::npos) << b.status();
+  const std::string fine = std::string("HIERARCHY ROOT pelvis { OFFSET 0 0 0 CHANNELS 1 Xposition ") +
+                           kBvhBelowRoot + "} MOTION Frames: 2 Frame Time: 0.04 1 2\n";
+  auto c = ParseBvh(fine, "fine.bvh");
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->motion.num_frames, 2);
 }
 
 }  // namespace

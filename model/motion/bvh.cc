@@ -302,6 +302,9 @@ class BvhParser {
   absl::StatusOr<BvhMotion> ReadFrames(int frames, double frame_time) {
     size_t per_frame = 0;
     for (const JointDef& d : joints_) per_frame += d.channels.size();
+    // Without channels no value bounds `frames`: "Frames: 2000000000" would
+    // allocate the whole motion up front.
+    if (per_frame == 0) return Error("the hierarchy has no CHANNELS (no motion data)");
     const size_t want = static_cast<size_t>(frames) * per_frame;
     const size_t have = tokens_.size() - pos_;
     if (have != want)
@@ -338,6 +341,9 @@ class BvhParser {
         m.SetRotation(f, d.smpl, MatrixToAxisAngle(r));
       }
     }
+    // Finite values can still overflow (position minus offset) or give an
+    // infinite frame rate (a denormal Frame Time).
+    if (absl::Status s = ValidateMotion(m); !s.ok()) return Error(std::string(s.message()));
     absl::StatusOr<Skeleton> skeleton =
         Skeleton::FromOffsets(offsets, "bvh:" + std::string(source_));
     if (!skeleton.ok()) return skeleton.status();

@@ -61,8 +61,13 @@ struct NpzReader::Impl {
     return absl::OkStatus();
   }
 
+  // A listed key as it is first (member "a.npy.npy" is key "a.npy"), then
+  // without a ".npy" suffix.
   int Find(std::string_view key) const {
-    if (HasNpySuffix(key)) key.remove_suffix(kNpySuffix.size());
+    for (size_t i = 0; i < keys.size(); ++i)
+      if (keys[i] == key) return static_cast<int>(i);
+    if (!HasNpySuffix(key)) return -1;
+    key.remove_suffix(kNpySuffix.size());
     for (size_t i = 0; i < keys.size(); ++i)
       if (keys[i] == key) return static_cast<int>(i);
     return -1;
