@@ -10,12 +10,26 @@ project(motionedit VERSION 0.1.0 LANGUAGES CXX)
 #   motionedit_proto    generated messages and stubs of proto/ (server and client)
 #   motionedit-server   the gRPC server;  motionedit-train  model-side tool;
 #   motionedit          user-facing CLI
+# MOTIONEDIT_FUZZ=ON (clang only) is a separate configuration that builds just
+# the libFuzzer targets of fuzz/ and the torch-free libraries they need
+# (scripts/fuzz drives it).
 option(MOTIONEDIT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(MOTIONEDIT_BUILD_BENCHES "Build benchmarks" ON)
 option(MOTIONEDIT_WITH_TORCH "Build the LibTorch model library and tools" ON)
 option(MOTIONEDIT_CUDA "Build the model against a CUDA LibTorch" OFF)
 option(MOTIONEDIT_WITH_SERVER "Build the gRPC server (needs LibTorch, gRPC, prometheus-cpp)" ON)
 option(MOTIONEDIT_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(MOTIONEDIT_FUZZ "Build only the libFuzzer targets of fuzz/ (needs clang; see scripts/fuzz)" OFF)
+if(MOTIONEDIT_FUZZ)
+  # No LibTorch, server, client, tests or benchmarks in this configuration.
+  set(MOTIONEDIT_WITH_TORCH OFF)
+  set(MOTIONEDIT_WITH_SERVER OFF)
+  set(MOTIONEDIT_BUILD_TESTS OFF)
+  set(MOTIONEDIT_BUILD_BENCHES OFF)
+  if(NOT CMAKE_BUILD_TYPE)
+    set(CMAKE_BUILD_TYPE Debug CACHE STRING "Build type" FORCE)  # asserts on; fuzz/ adds -O1
+  endif()
+endif()
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -61,6 +75,11 @@ endif()
 include_directories(${PROJECT_SOURCE_DIR})
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+if(MOTIONEDIT_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 add_subdirectory(proto)
 add_subdirectory(model)
 if(MOTIONEDIT_WITH_SERVER AND MOTIONEDIT_WITH_TORCH)
@@ -72,4 +91,5 @@ include(cmake/install.cmake)
 if(MOTIONEDIT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(fuzz)  # FuzzShort: scripts/fuzz in its own build folder
 endif()
