@@ -72,7 +72,9 @@ TEST(RobustnessTest, Npz) {
   }
 }
 
-// Regressions found while fuzzing the readers (fuzz/, scripts/fuzz).
+// Regressions from the fuzz targets' work (fuzz/, scripts/fuzz): the npz case
+// was found by fuzz_npz; the BVH cases by reading the parser while writing
+// fuzz_bvh, and confirmed with it.
 
 // fuzz_npz: member "a.npy.npy" was listed as key "a.npy", but Contains, Read
 // and ReadBytes stripped ".npy" from the key asked for and found nothing.
@@ -110,7 +112,7 @@ constexpr char kBvhBelowRoot[] =
     "JOINT left_wrist { OFFSET 0 0 0 } } } } JOINT right_collar { OFFSET 0 0 0 JOINT right_shoulder { OFFSET 0 0 0 "
     "JOINT right_elbow { OFFSET 0 0 0 JOINT right_wrist { OFFSET 0 0 0 } } } } } } } ";
 
-// fuzz_bvh: with no CHANNELS anywhere no value bounds "Frames:", and 780 bytes
+// With no CHANNELS anywhere no value bounds "Frames:", and 780 bytes
 // asked for a 1 TB motion (ASan: out of memory; a plain build: bad_alloc).
 TEST(RobustnessTest, BvhWithoutChannelsIsAnError) {
   const std::string bvh = std::string("HIERARCHY ROOT pelvis { OFFSET 0 0 0 ") + kBvhBelowRoot +
@@ -120,7 +122,7 @@ TEST(RobustnessTest, BvhWithoutChannelsIsAnError) {
   EXPECT_NE(b.status().message().find("no CHANNELS"), std::string::npos) << b.status();
 }
 
-// fuzz_bvh: finite values that overflow (position 1e308 minus offset -1e308)
+// Finite values that overflow (position 1e308 minus offset -1e308)
 // or a denormal Frame Time gave a motion with non-finite trans or frame rate.
 TEST(RobustnessTest, BvhMotionIsValidated) {
   const std::string overflow = std::string("HIERARCHY ROOT pelvis { OFFSET -1e308 0 0 CHANNELS 1 Xposition ") +
