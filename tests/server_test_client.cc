@@ -48,6 +48,24 @@ class ClientTest : public ::testing::Test {
   const std::string walk_ = std::string(MOTIONEDIT_SOURCE_DIR) + "/assets/samples/walk.npz";
 };
 
+TEST_F(ClientTest, SeedsKeepEveryDigit) {
+  // 2^53 + 1 and 2^53 + 2 are one double: parsed as numbers they would be the
+  // same seed and give the same edit.
+  std::string out;
+  for (const char* seed : {"9007199254740993", "9007199254740994", "18446744073709551615"})
+    ASSERT_EQ(Cli("edit" + Server() + " --in " + walk_ + " --instruction 'raise your left arm' --out " + dir_ + "/s" +
+                      seed + ".npz --sampler ddpm --steps 3 --seed " + seed,
+                  &out),
+              0)
+        << out;
+  auto a = motion::ReadMotionFile(dir_ + "/s9007199254740993.npz");
+  auto b = motion::ReadMotionFile(dir_ + "/s9007199254740994.npz");
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_NE(a->poses, b->poses) << "two seeds gave one edit";
+  EXPECT_EQ(Cli("edit" + Server() + " --in " + walk_ + " --instruction x --out " + dir_ + "/x.npz --seed 1.5", &out), 2);
+  EXPECT_THAT(out, HasSubstr("--seed' expects a whole number"));
+}
+
 TEST_F(ClientTest, EditWritesEveryFormat) {
   std::string out;
   // .npz in -> .npz out with joints; the edit comes back at the sample's own

@@ -107,7 +107,9 @@ v1::Motion StandingPose() {
 
 int Run(const std::vector<std::string>& args) {
   ConnectionFlags conn;
-  double concurrency = 0, rate = 0, requests = 20, duration = 0, steps = 0, seed = 0;
+  double concurrency = 0, rate = 0, requests = 20, duration = 0;
+  int64_t steps = 0;
+  uint64_t seed = 0;
   std::string in, instruction = "raise your left arm higher", sampler;
   bool json = false, soak = false;
   FlagParser p("bench");
@@ -119,8 +121,8 @@ int Run(const std::vector<std::string>& args) {
   p.AddString("in", &in);
   p.AddString("instruction", &instruction);
   p.AddString("sampler", &sampler);
-  p.AddDouble("steps", &steps);
-  p.AddDouble("seed", &seed);
+  p.AddInt("steps", &steps);
+  p.AddUint("seed", &seed);
   p.AddBool("json", &json);
   p.AddBool("soak", &soak);
   std::vector<std::string> positional;
@@ -135,7 +137,7 @@ int Run(const std::vector<std::string>& args) {
   if (rate < 0 || !std::isfinite(rate)) return UsageError("bench: --rate must be > 0");
   if (requests < 1 || requests != std::floor(requests)) return UsageError("bench: --requests must be a whole number >= 1");
   if (duration < 0) return UsageError("bench: --duration must be >= 0");
-  if (steps < 0 || steps != std::floor(steps)) return UsageError("bench: --steps must be a whole number >= 0");
+  if (steps < 0 || steps > (1 << 30)) return UsageError("bench: --steps must be a whole number >= 0");
 
   v1::EditRequest base;
   if (in.empty()) {
@@ -162,7 +164,7 @@ int Run(const std::vector<std::string>& args) {
   auto one = [&](int index) {
     v1::EditRequest r = base;
     r.set_request_id(absl::StrFormat("bench-%d", index));
-    r.mutable_sampling()->set_seed(seed > 0 ? static_cast<uint64_t>(seed) + index : 0);
+    r.mutable_sampling()->set_seed(seed > 0 ? seed + static_cast<uint64_t>(index) : 0);
     Sample s;
     s.kind = soak ? SoakKind(index) : Kind::kValid;
     client::CallOptions call;

@@ -32,6 +32,12 @@ int Failure(const absl::Status& status) { return Failure(std::string(status.mess
 void FlagParser::AddDouble(const std::string& name, double* value, bool* set) {
   flags_.push_back({name, Kind::kDouble, value, set});
 }
+void FlagParser::AddInt(const std::string& name, int64_t* value, bool* set) {
+  flags_.push_back({name, Kind::kInt, value, set});
+}
+void FlagParser::AddUint(const std::string& name, uint64_t* value, bool* set) {
+  flags_.push_back({name, Kind::kUint, value, set});
+}
 void FlagParser::AddString(const std::string& name, std::string* value, bool* set) {
   flags_.push_back({name, Kind::kString, value, set});
 }
@@ -88,6 +94,14 @@ absl::Status FlagParser::Parse(const std::vector<std::string>& args,
         return absl::InvalidArgumentError(
             absl::StrFormat("flag '--%s' expects a number, got '%s'", name, value));
       *static_cast<double*>(flag->value) = v;
+    } else if (flag->kind == Kind::kInt) {
+      if (!absl::SimpleAtoi(value, static_cast<int64_t*>(flag->value)))
+        return absl::InvalidArgumentError(
+            absl::StrFormat("flag '--%s' expects a whole number, got '%s'", name, value));
+    } else if (flag->kind == Kind::kUint) {
+      if (!absl::SimpleAtoi(value, static_cast<uint64_t*>(flag->value)))
+        return absl::InvalidArgumentError(
+            absl::StrFormat("flag '--%s' expects a whole number >= 0, got '%s'", name, value));
     } else {
       *static_cast<std::string*>(flag->value) = value;
     }

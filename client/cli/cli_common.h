@@ -5,6 +5,7 @@
 #ifndef MOTIONEDIT_CLIENT_CLI_CLI_COMMON_H_
 #define MOTIONEDIT_CLIENT_CLI_CLI_COMMON_H_
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -42,6 +43,9 @@ class FlagParser {
 
   // Registers a flag; `*set` (optional) becomes true when it is given.
   void AddDouble(const std::string& name, double* value, bool* set = nullptr);
+  // Whole numbers, parsed exactly (a seed past 2^53 keeps every digit).
+  void AddInt(const std::string& name, int64_t* value, bool* set = nullptr);
+  void AddUint(const std::string& name, uint64_t* value, bool* set = nullptr);
   void AddString(const std::string& name, std::string* value, bool* set = nullptr);
   void AddBool(const std::string& name, bool* value);
 
@@ -51,7 +55,7 @@ class FlagParser {
                      bool* help_requested) const;
 
  private:
-  enum class Kind { kDouble, kString, kBool };
+  enum class Kind { kDouble, kInt, kUint, kString, kBool };
   struct Flag {
     std::string name;
     Kind kind;

@@ -102,7 +102,9 @@ std::vector<std::pair<std::string, float>> ChangedJoints(const v1::EditResult& r
 int Run(const std::vector<std::string>& args) {
   ConnectionFlags conn;
   std::string in, out, instruction, sampler, lock_joints, lock_frames, id;
-  double steps = 0, seed = 0, g_text = 0, g_motion = 0, strength = 0, target_frames = 0, features_fps = 30;
+  double g_text = 0, g_motion = 0, strength = 0, features_fps = 30;
+  int64_t steps = 0, target_frames = 0;
+  uint64_t seed = 0;
   std::string batch, out_dir;
   double concurrency = 4;
   bool json = false;
@@ -115,14 +117,14 @@ int Run(const std::vector<std::string>& args) {
   p.AddString("out", &out);
   p.AddString("instruction", &instruction);
   p.AddString("sampler", &sampler);
-  p.AddDouble("steps", &steps);
-  p.AddDouble("seed", &seed);
+  p.AddInt("steps", &steps);
+  p.AddUint("seed", &seed);
   p.AddDouble("guidance-text", &g_text);
   p.AddDouble("guidance-motion", &g_motion);
   p.AddDouble("strength", &strength);
   p.AddString("lock-joints", &lock_joints);
   p.AddString("lock-frames", &lock_frames);
-  p.AddDouble("target-frames", &target_frames);
+  p.AddInt("target-frames", &target_frames);
   p.AddDouble("features-fps", &features_fps);
   p.AddString("id", &id);
   p.AddBool("json", &json);
@@ -148,9 +150,8 @@ int Run(const std::vector<std::string>& args) {
   }
   if (in.empty() || out.empty() || instruction.empty())
     return UsageError("edit: --in, --out and --instruction are required (see 'motionedit help edit')");
-  if (!IsInteger(steps) || steps < 0) return UsageError("edit: --steps must be a whole number >= 0");
-  if (!IsInteger(seed) || seed < 0) return UsageError("edit: --seed must be a whole number >= 0");
-  if (!IsInteger(target_frames) || target_frames < 0) return UsageError("edit: --target-frames must be >= 0");
+  if (steps < 0 || steps > (1 << 30)) return UsageError("edit: --steps must be a whole number >= 0");
+  if (target_frames < 0 || target_frames > (1 << 30)) return UsageError("edit: --target-frames must be >= 0");
   if (auto f = motion::MotionFormatFromPath(out); !f.ok()) return UsageError("edit: --out: " + std::string(f.status().message()));
   auto joints = ParseJoints(lock_joints);
   if (!joints.ok()) return UsageError(std::string(joints.status().message()));
@@ -165,7 +166,7 @@ int Run(const std::vector<std::string>& args) {
   r.set_instruction(instruction);
   r.mutable_sampling()->set_sampler(sampler);
   r.mutable_sampling()->set_steps(static_cast<int>(steps));
-  r.mutable_sampling()->set_seed(static_cast<uint64_t>(seed));
+  r.mutable_sampling()->set_seed(seed);
   r.mutable_sampling()->set_guidance_text(static_cast<float>(g_text));
   r.mutable_sampling()->set_guidance_motion(static_cast<float>(g_motion));
   r.mutable_controls()->set_strength(static_cast<float>(strength));
