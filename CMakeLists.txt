@@ -18,7 +18,7 @@ option(MOTIONEDIT_BUILD_BENCHES "Build benchmarks" ON)
 option(MOTIONEDIT_WITH_TORCH "Build the LibTorch model library and tools" ON)
 option(MOTIONEDIT_CUDA "Build the model against a CUDA LibTorch" OFF)
 option(MOTIONEDIT_WITH_SERVER "Build the gRPC server (needs LibTorch, gRPC, prometheus-cpp)" ON)
-option(MOTIONEDIT_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+set(MOTIONEDIT_SANITIZE OFF CACHE STRING "Sanitizers: OFF, ON/address (ASan + UBSan) or thread (TSan)")
 option(MOTIONEDIT_FUZZ "Build only the libFuzzer targets of fuzz/ (needs clang; see scripts/fuzz)" OFF)
 if(MOTIONEDIT_FUZZ)
   # No LibTorch, server, client, tests or benchmarks in this configuration.
@@ -45,7 +45,12 @@ if(CCACHE_PROGRAM)
   message(STATUS "Using ccache: ${CCACHE_PROGRAM}")
 endif()
 
-if(MOTIONEDIT_SANITIZE)
+# MOTIONEDIT_SANITIZE: ON or "address" = ASan + UBSan; "thread" = TSan
+# (scripts/sanitize builds the serving tests both ways).
+if(MOTIONEDIT_SANITIZE STREQUAL "thread")
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+elseif(MOTIONEDIT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -26,7 +26,9 @@ TEST(AtomicDirTest, CreatesThenReplacesWithoutLeftovers) {
     auto staging = CreateStagingDirectory(dir);
     ASSERT_TRUE(staging.ok()) << staging.status();
     std::ofstream(fs::path(*staging) / "file.txt") << text;
-    if (std::string(text) == "second") EXPECT_EQ(Read(fs::path(dir) / "file.txt"), "first") << "old kept until commit";
+    if (std::string(text) == "second") {
+      EXPECT_EQ(Read(fs::path(dir) / "file.txt"), "first") << "old kept until commit";
+    }
     ASSERT_TRUE(CommitStagingDirectory(*staging, dir).ok());
     EXPECT_EQ(Read(fs::path(dir) / "file.txt"), text);
   }
