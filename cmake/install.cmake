@@ -10,18 +10,20 @@ include(CMakePackageConfigHelpers)
 
 set_target_properties(motionedit_client PROPERTIES EXPORT_NAME client)
 set_target_properties(motionedit_motion PROPERTIES EXPORT_NAME motion)
+set_target_properties(motionedit_io PROPERTIES EXPORT_NAME io)
 set_target_properties(motionedit_proto PROPERTIES EXPORT_NAME proto)
 set_target_properties(motionedit_codec PROPERTIES EXPORT_NAME codec)
 set_target_properties(motionedit_std_protos PROPERTIES EXPORT_NAME std_protos)
 target_include_directories(motionedit_client PUBLIC $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-install(TARGETS motionedit_client motionedit_motion motionedit_codec motionedit_proto motionedit_std_protos
+install(TARGETS motionedit_client motionedit_motion motionedit_io motionedit_codec motionedit_proto motionedit_std_protos
   EXPORT motionedit-targets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT sdk
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(FILES client/client.h client/motion_proto.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/client COMPONENT sdk)
 install(FILES proto/codec/motion_codec.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/proto/codec COMPONENT sdk)
 install(DIRECTORY model/motion/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/model/motion COMPONENT sdk FILES_MATCHING PATTERN "*.h")
+install(DIRECTORY model/io/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/model/io COMPONENT sdk FILES_MATCHING PATTERN "*.h")
 install(FILES ${PROJECT_BINARY_DIR}/generated/model/motion/default_skeleton_json.h
   DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/model/motion COMPONENT sdk)
 install(DIRECTORY ${PROJECT_BINARY_DIR}/proto/gen/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT sdk FILES_MATCHING PATTERN "*.h")

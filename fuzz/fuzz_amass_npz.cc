@@ -1,5 +1,5 @@
 // libFuzzer target: AMASS-style motions from .npz archives
-// (model/motion/amass_npz.h, MotionFromAmassNpz on NpzReader::FromBuffer). A
+// (model/motion/amass_npz.h, MotionFromAmassNpz on io::NpzReader::FromBuffer). A
 // motion that is read must be valid (ValidateMotion); it is then encoded as
 // features, as the client does with a source.
 #include "fuzz/fuzz_util.h"
@@ -9,8 +9,8 @@
 using namespace motionedit::motion;  // NOLINT
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  absl::StatusOr<NpzReader> npz =
-      NpzReader::FromBuffer(std::string(motionedit::fuzz::AsText(data, size)), "fuzz.npz");
+  absl::StatusOr<io::NpzReader> npz =
+      io::NpzReader::FromBuffer(std::string(motionedit::fuzz::AsText(data, size)), "fuzz.npz");
   if (!npz.ok()) return 0;
   const absl::StatusOr<Motion> motion = MotionFromAmassNpz(*npz);
   if (!motion.ok()) return 0;

@@ -5,15 +5,15 @@
 #include <cstring>
 
 #include "fuzz/fuzz_util.h"
-#include "model/motion/npy.h"
+#include "model/io/npy.h"
 
 using namespace motionedit::motion;  // NOLINT
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view bytes = motionedit::fuzz::AsText(data, size);
-  (void)ParseNpyStringScalar(bytes, "fuzz.npy");
-  const absl::StatusOr<NpyHeader> header = ParseNpyHeader(bytes, "fuzz.npy");
-  const absl::StatusOr<NpyArray> array = ParseNpy(bytes, "fuzz.npy");
+  (void)io::ParseNpyStringScalar(bytes, "fuzz.npy");
+  const absl::StatusOr<io::NpyHeader> header = io::ParseNpyHeader(bytes, "fuzz.npy");
+  const absl::StatusOr<io::NpyArray> array = io::ParseNpy(bytes, "fuzz.npy");
   if (array.ok()) {
     FUZZ_CHECK(header.ok());
     FUZZ_CHECK(header->data_offset <= size);
@@ -24,9 +24,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     // that the reader's size check accepts at 4 bytes a value but refuses at
     // 8, e.g. (1499999899999999999, 0, 8) of '>i4'.
     if (array->data.empty()) return 0;
-    const absl::StatusOr<std::string> written = SerializeNpy(*array, NpyDtype::kFloat64);
+    const absl::StatusOr<std::string> written = io::SerializeNpy(*array, io::NpyDtype::kFloat64);
     FUZZ_CHECK(written.ok());
-    const absl::StatusOr<NpyArray> again = ParseNpy(*written, "rewritten.npy");
+    const absl::StatusOr<io::NpyArray> again = io::ParseNpy(*written, "rewritten.npy");
     FUZZ_CHECK(again.ok());
     FUZZ_CHECK(again->shape == array->shape);
     FUZZ_CHECK(again->data.size() == array->data.size());

@@ -1,16 +1,16 @@
 // libFuzzer target: safetensors files (model/motion/safetensors.h). The input
-// is parsed from memory (SafeTensorsFile::Parse) and loaded from a scratch file
-// (SafeTensorsFile::Load, which reads tensors straight from the file): both
+// is parsed from memory (io::SafeTensorsFile::Parse) and loaded from a scratch file
+// (io::SafeTensorsFile::Load, which reads tensors straight from the file): both
 // must agree. Every tensor of a parsed file converts (ToDoubles, ToFloats,
 // ToInt64s for integer dtypes) and the file survives a write and re-parse.
 #include "fuzz/fuzz_util.h"
-#include "model/motion/safetensors.h"
+#include "model/io/safetensors.h"
 
 using namespace motionedit::motion;  // NOLINT
 
 namespace {
 
-bool SameTensors(const TensorMap& a, const TensorMap& b) {
+bool SameTensors(const io::TensorMap& a, const io::TensorMap& b) {
   if (a.size() != b.size()) return false;
   for (auto i = a.begin(), j = b.begin(); i != a.end(); ++i, ++j)
     if (i->first != j->first || i->second.dtype != j->second.dtype || i->second.shape != j->second.shape ||
@@ -26,8 +26,8 @@ bool IsFloatDtype(const std::string& d) { return d == "F64" || d == "F32" || d =
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static motionedit::fuzz::ScratchFile scratch("input.safetensors");
   const std::string_view bytes = motionedit::fuzz::AsText(data, size);
-  const absl::StatusOr<SafeTensorsFile> parsed = SafeTensorsFile::Parse(bytes, "fuzz.safetensors");
-  const absl::StatusOr<SafeTensorsFile> loaded = SafeTensorsFile::Load(scratch.Write(bytes));
+  const absl::StatusOr<io::SafeTensorsFile> parsed = io::SafeTensorsFile::Parse(bytes, "fuzz.safetensors");
+  const absl::StatusOr<io::SafeTensorsFile> loaded = io::SafeTensorsFile::Load(scratch.Write(bytes));
   FUZZ_CHECK(parsed.ok() == loaded.ok());
   if (!parsed.ok()) return 0;
   FUZZ_CHECK(SameTensors(parsed->tensors(), loaded->tensors()));
@@ -36,7 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   bool writable = true;
   for (const auto& [name, t] : parsed->tensors()) {
     FUZZ_CHECK(parsed->Contains(name) && parsed->Get(name).ok());
-    const absl::StatusOr<size_t> item = SafeTensorsDtypeSize(t.dtype);
+    const absl::StatusOr<size_t> item = io::SafeTensorsDtypeSize(t.dtype);
     FUZZ_CHECK(item.ok());
     const size_t values = t.bytes.size() / *item;
     const absl::StatusOr<std::vector<double>> d = t.ToDoubles();
@@ -47,12 +47,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     FUZZ_CHECK(i.ok() == !IsFloatDtype(t.dtype));
     if (i.ok()) FUZZ_CHECK(i->size() == values);
     FUZZ_CHECK(t.NumElements() == static_cast<int64_t>(values));
-    if (name.empty()) writable = false;  // SerializeSafeTensors refuses empty names
+    if (name.empty()) writable = false;  // io::SerializeSafeTensors refuses empty names
   }
   if (writable) {
-    const absl::StatusOr<std::string> written = SerializeSafeTensors(parsed->tensors(), parsed->metadata());
+    const absl::StatusOr<std::string> written = io::SerializeSafeTensors(parsed->tensors(), parsed->metadata());
     FUZZ_CHECK(written.ok());
-    const absl::StatusOr<SafeTensorsFile> again = SafeTensorsFile::Parse(*written, "rewritten.safetensors");
+    const absl::StatusOr<io::SafeTensorsFile> again = io::SafeTensorsFile::Parse(*written, "rewritten.safetensors");
     FUZZ_CHECK(again.ok());
     FUZZ_CHECK(SameTensors(again->tensors(), parsed->tensors()));
     FUZZ_CHECK(again->metadata() == parsed->metadata());

@@ -20,9 +20,9 @@
 #include "model/motion/amass_npz.h"
 #include "model/motion/bvh.h"
 #include "model/motion/features.h"
-#include "model/motion/npy.h"
-#include "model/motion/npz.h"
-#include "model/motion/safetensors.h"
+#include "model/io/npy.h"
+#include "model/io/npz.h"
+#include "model/io/safetensors.h"
 #include "motionedit/v1/motionedit.pb.h"
 #include "proto/codec/motion_codec.h"
 
@@ -52,7 +52,7 @@ void OrDie(const absl::Status& s, const char* what) {
 void Seed(const std::string& target, const std::string& name, const std::string& bytes) {
   const fs::path dir = g_out / target;
   fs::create_directories(dir);
-  OrDie(motion::WriteFileBytesAtomic((dir / name).string(), bytes), "write seed");
+  OrDie(io::WriteFileBytesAtomic((dir / name).string(), bytes), "write seed");
 }
 
 // A .npy file from a header dict and raw data bytes (any dtype, any version).
@@ -99,22 +99,22 @@ motion::Motion FirstFrames(const motion::Motion& m, int n) {
   return out;
 }
 
-std::string NpzBytes(const std::vector<motion::NpzMember>& members, bool compressed, const std::string& name) {
+std::string NpzBytes(const std::vector<io::NpzMember>& members, bool compressed, const std::string& name) {
   const std::string path = (g_out / ("tmp-" + name)).string();
-  OrDie(motion::WriteNpz(path, members, compressed), "write npz");
-  std::string bytes = OrDie(motion::ReadFileBytes(path), "read npz");
+  OrDie(io::WriteNpz(path, members, compressed), "write npz");
+  std::string bytes = OrDie(io::ReadFileBytes(path), "read npz");
   fs::remove(path);
   return bytes;
 }
 
-std::string AmassBytes(const motion::Motion& m, bool compressed, const std::vector<motion::NpzMember>& extra,
+std::string AmassBytes(const motion::Motion& m, bool compressed, const std::vector<io::NpzMember>& extra,
                        const std::string& name) {
   const std::string path = (g_out / ("tmp-" + name)).string();
   motion::AmassWriteOptions options;
   options.compressed = compressed;
   options.extra = extra;
   OrDie(motion::WriteAmassNpz(path, m, motion::Skeleton::Default(), options), "write amass npz");
-  std::string bytes = OrDie(motion::ReadFileBytes(path), "read npz");
+  std::string bytes = OrDie(io::ReadFileBytes(path), "read npz");
   fs::remove(path);
   return bytes;
 }
@@ -137,14 +137,14 @@ int main(int argc, char** argv) {
   const motion::Features features = OrDie(motion::EncodeFeatures(small, skeleton), "encode features");
 
   // --- .npy: the writer's own files, then every dtype, order and version by hand. ---
-  motion::NpyArray features_array{{features.num_frames, motion::kFeatureDims}, {}, ""};
+  io::NpyArray features_array{{features.num_frames, motion::kFeatureDims}, {}, ""};
   features_array.data.assign(features.data.begin(), features.data.end());
-  const std::string features_npy = OrDie(motion::SerializeNpy(features_array, motion::NpyDtype::kFloat32), "npy");
+  const std::string features_npy = OrDie(io::SerializeNpy(features_array, io::NpyDtype::kFloat32), "npy");
   std::map<std::string, std::string> npy = {
       {"features_f4.npy", features_npy},
-      {"f8_3x4.npy", OrDie(motion::SerializeNpy({{3, 4}, std::vector<double>(12, 0.25), ""}), "npy")},
-      {"scalar.npy", OrDie(motion::SerializeNpy(motion::NpyArray::Scalar(30.0)), "npy")},
-      {"empty.npy", OrDie(motion::SerializeNpy({{0}, {}, ""}), "npy")},
+      {"f8_3x4.npy", OrDie(io::SerializeNpy({{3, 4}, std::vector<double>(12, 0.25), ""}), "npy")},
+      {"scalar.npy", OrDie(io::SerializeNpy(io::NpyArray::Scalar(30.0)), "npy")},
+      {"empty.npy", OrDie(io::SerializeNpy({{0}, {}, ""}), "npy")},
       {"i2_be.npy", Npy("{'descr': '>i2', 'fortran_order': False, 'shape': (3,), }", Bytes({0, 1, 0xff, 0xfe, 0x7f, 0}))},
       {"u4.npy", Npy("{'descr': '<u4', 'fortran_order': False, 'shape': (2,), }", Bytes({1, 0, 0, 0, 0xff, 0xff, 0xff, 0xff}))},
       {"i8.npy", Npy("{'descr': '<i8', 'fortran_order': False, 'shape': (1,), }", Bytes({0xfe, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff}))},
@@ -161,10 +161,10 @@ int main(int argc, char** argv) {
   for (const auto& [name, bytes] : npy) Seed("npy", name, bytes);
 
   // --- .npz (archive level and AMASS level). ---
-  const std::vector<motion::NpzMember> amass_extra = {
-      motion::NpzMember::Raw("gender", npy["gender_U6.npy"]),
-      motion::NpzMember("betas", motion::NpyArray{{16}, std::vector<double>(16, 0.1), ""}, motion::NpyDtype::kFloat32)};
-  motion::NpyArray smplh{{3, 156}, std::vector<double>(3 * 156, 0.0), ""};
+  const std::vector<io::NpzMember> amass_extra = {
+      io::NpzMember::Raw("gender", npy["gender_U6.npy"]),
+      io::NpzMember("betas", io::NpyArray{{16}, std::vector<double>(16, 0.1), ""}, io::NpyDtype::kFloat32)};
+  io::NpyArray smplh{{3, 156}, std::vector<double>(3 * 156, 0.0), ""};
   for (int f = 0; f < 3; ++f)
     for (int k = 0; k < motion::kPoseDims; ++k) smplh.data[f * 156 + k] = small.poses[f * motion::kPoseDims + k];
   std::map<std::string, std::string> npz = {
@@ -172,13 +172,13 @@ int main(int argc, char** argv) {
       {"amass_deflated_extra.npz", AmassBytes(small, true, amass_extra, "b.npz")},
       {"amass_rest.npz", AmassBytes(rest, false, {}, "c.npz")},
       {"smplh_frame_rate.npz",
-       NpzBytes({motion::NpzMember("poses", smplh, motion::NpyDtype::kFloat32),
-                 motion::NpzMember("trans", motion::NpyArray{{3, 3}, small.trans, ""}),
-                 motion::NpzMember::Raw("mocap_frame_rate", npy["scalar.npy"]),
-                 motion::NpzMember::Raw("gender", npy["gender_S4.npy"])},
+       NpzBytes({io::NpzMember("poses", smplh, io::NpyDtype::kFloat32),
+                 io::NpzMember("trans", io::NpyArray{{3, 3}, small.trans, ""}),
+                 io::NpzMember::Raw("mocap_frame_rate", npy["scalar.npy"]),
+                 io::NpzMember::Raw("gender", npy["gender_S4.npy"])},
                 true, "d.npz")},
-      {"dtypes.npz", NpzBytes({motion::NpzMember::Raw("i2", npy["i2_be.npy"]), motion::NpzMember::Raw("b1", npy["b1.npy"]),
-                               motion::NpzMember::Raw("fortran", npy["f4_fortran.npy"])},
+      {"dtypes.npz", NpzBytes({io::NpzMember::Raw("i2", npy["i2_be.npy"]), io::NpzMember::Raw("b1", npy["b1.npy"]),
+                               io::NpzMember::Raw("fortran", npy["f4_fortran.npy"])},
                               false, "e.npz")},
   };
   for (const auto& [name, bytes] : npz) {
@@ -187,15 +187,15 @@ int main(int argc, char** argv) {
   }
 
   // --- safetensors: every dtype, metadata, empty and 0-d tensors. ---
-  motion::TensorMap tensors;
-  tensors["f32"] = motion::TensorData::FromFloats({2, 3}, {1, 2, 3, 4, 5, 6});
-  tensors["f64"] = motion::TensorData::FromDoubles({2}, {0.5, -1e300});
-  tensors["i64"] = motion::TensorData::FromInt64s({2}, {7, -8});
-  tensors["i32"] = motion::TensorData::FromInt32s({1, 1}, {-3});
-  tensors["u8"] = motion::TensorData::FromUint8s({3}, {0, 128, 255});
-  tensors["empty"] = motion::TensorData::FromFloats({0, 4}, {});
-  tensors["scalar"] = motion::TensorData::FromFloats({}, {42});
-  motion::TensorMap raw;
+  io::TensorMap tensors;
+  tensors["f32"] = io::TensorData::FromFloats({2, 3}, {1, 2, 3, 4, 5, 6});
+  tensors["f64"] = io::TensorData::FromDoubles({2}, {0.5, -1e300});
+  tensors["i64"] = io::TensorData::FromInt64s({2}, {7, -8});
+  tensors["i32"] = io::TensorData::FromInt32s({1, 1}, {-3});
+  tensors["u8"] = io::TensorData::FromUint8s({3}, {0, 128, 255});
+  tensors["empty"] = io::TensorData::FromFloats({0, 4}, {});
+  tensors["scalar"] = io::TensorData::FromFloats({}, {42});
+  io::TensorMap raw;
   raw["f16"] = {"F16", {2}, {0x00, 0x3c, 0x00, 0xfc}};
   raw["bf16"] = {"BF16", {2}, {0x80, 0x3f, 0xc0, 0x7f}};
   raw["i16"] = {"I16", {1}, {0xff, 0xff}};
@@ -205,9 +205,9 @@ int main(int argc, char** argv) {
   raw["u64"] = {"U64", {1}, {1, 2, 3, 4, 5, 6, 7, 0xff}};
   raw["bool"] = {"BOOL", {2}, {0, 1}};
   Seed("safetensors", "typed.safetensors",
-       OrDie(motion::SerializeSafeTensors(tensors, {{"format", "pt"}, {"note", "fuzz seed"}}), "safetensors"));
-  Seed("safetensors", "raw_dtypes.safetensors", OrDie(motion::SerializeSafeTensors(raw), "safetensors"));
-  Seed("safetensors", "none.safetensors", OrDie(motion::SerializeSafeTensors({}), "safetensors"));
+       OrDie(io::SerializeSafeTensors(tensors, {{"format", "pt"}, {"note", "fuzz seed"}}), "safetensors"));
+  Seed("safetensors", "raw_dtypes.safetensors", OrDie(io::SerializeSafeTensors(raw), "safetensors"));
+  Seed("safetensors", "none.safetensors", OrDie(io::SerializeSafeTensors({}), "safetensors"));
 
   // --- BVH: the writer's files, and one with other channel orders. ---
   const std::string bvh_small = OrDie(motion::FormatBvh(small, skeleton), "bvh");

@@ -3,7 +3,20 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 configure_file(motion/default_skeleton_json.h.in
   ${PROJECT_BINARY_DIR}/generated/model/motion/default_skeleton_json.h @ONLY)
 
-# --- Plain C++ motion library (no LibTorch): representation and file formats. ---
+# --- General file formats (no LibTorch, nothing of motions): .npy, .npz,
+# safetensors, atomic files and directories. ---
+add_library(motionedit_io STATIC
+  io/npy.cc
+  io/npz.cc
+  io/safetensors.cc
+  io/atomic_dir.cc
+)
+target_link_libraries(motionedit_io
+  PUBLIC absl::status absl::statusor absl::strings absl::str_format
+  PRIVATE PkgConfig::LIBZIP nlohmann_json::nlohmann_json)
+set_target_properties(motionedit_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# --- Plain C++ motion library (no LibTorch): representation and motion file formats. ---
 add_library(motionedit_motion STATIC
   motion/rotation.cc
   motion/skeleton.cc
@@ -12,16 +25,12 @@ add_library(motionedit_motion STATIC
   motion/features.cc
   motion/floor_contact.cc
   motion/resample.cc
-  motion/npy.cc
-  motion/npz.cc
   motion/amass_npz.cc
-  motion/safetensors.cc
   motion/bvh.cc
   motion/motion_file.cc
-  motion/atomic_dir.cc
 )
 target_link_libraries(motionedit_motion
-  PUBLIC absl::status absl::statusor absl::strings absl::str_format
+  PUBLIC motionedit_io absl::status absl::statusor absl::strings absl::str_format
   PRIVATE PkgConfig::LIBZIP nlohmann_json::nlohmann_json)
 target_include_directories(motionedit_motion PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:include>)

@@ -8,7 +8,7 @@
 #include "gtest/gtest.h"
 #include "model/motion/amass_npz.h"
 #include "model/motion/kinematics.h"
-#include "model/motion/npz.h"
+#include "model/io/npz.h"
 #include "model/motion/skeleton.h"
 #include "tests/formats_test_helpers.h"
 #include "tests/cli_test_fixture.h"
@@ -97,7 +97,7 @@ TEST_F(CliTest, NpzToBvhToNpzRoundTrip) {
   EXPECT_DOUBLE_EQ(back->fps, 30);
   EXPECT_LT(MaxRotationDiff(m, *back), 1e-5);
   EXPECT_LT(MaxTranslationDiff(m, *back), 1e-5);
-  auto npz = motion::NpzReader::Open(Path("out.npz"));
+  auto npz = io::NpzReader::Open(Path("out.npz"));
   ASSERT_TRUE(npz.ok());
   auto joints = npz->Read("joints");
   ASSERT_TRUE(joints.ok()) << joints.status();
@@ -143,7 +143,7 @@ TEST_F(CliTest, SkeletonFlagChangesJoints) {
                 Path("tall.json")),
             0)
       << output_;
-  auto npz = motion::NpzReader::Open(Path("out.npz"));
+  auto npz = io::NpzReader::Open(Path("out.npz"));
   ASSERT_TRUE(npz.ok());
   auto joints = npz->Read("joints");
   ASSERT_TRUE(joints.ok());

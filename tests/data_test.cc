@@ -616,17 +616,17 @@ TEST(StatsTest, ConstantDimensionsPassThroughAndSmallOnesAreFloored) {
   EXPECT_EQ(back->first_mean, st->first_mean);
   EXPECT_EQ(back->first_std, st->first_std);
   // A first-version file (no first-frame tensors) normalises frame 0 like the rest.
-  motion::TensorMap v1 = FeatureStatsTensors(*st);
+  io::TensorMap v1 = FeatureStatsTensors(*st);
   v1.erase("first_mean");
   v1.erase("first_std");
-  ASSERT_TRUE(motion::WriteSafeTensors(dir + "/v1.safetensors", v1, {}).ok());
+  ASSERT_TRUE(io::WriteSafeTensors(dir + "/v1.safetensors", v1, {}).ok());
   auto old = ReadFeatureStats(dir + "/v1.safetensors");
   ASSERT_TRUE(old.ok()) << old.status();
   EXPECT_FALSE(old->first_frame);
   EXPECT_EQ(old->Mean(0, 2), old->mean[2]);
   v1.erase("std");
   v1["first_mean"] = FeatureStatsTensors(*st)["first_mean"];
-  ASSERT_TRUE(motion::WriteSafeTensors(dir + "/bad.safetensors", v1, {}).ok());
+  ASSERT_TRUE(io::WriteSafeTensors(dir + "/bad.safetensors", v1, {}).ok());
   EXPECT_FALSE(ReadFeatureStats(dir + "/bad.safetensors").ok());
 }
 

@@ -14,15 +14,15 @@
 #include "model/data/sources.h"
 #include "model/motion/features.h"
 #include "model/motion/motion_file.h"
-#include "model/motion/npz.h"
+#include "model/io/npz.h"
 #include "test_util.h"
 
 namespace motionedit::data {
 namespace {
 
 using motion::Motion;
-using motion::NpyArray;
-using motion::NpzMember;
+using io::NpyArray;
+using io::NpzMember;
 using motion::Skeleton;
 
 Motion Generate(Action action, uint64_t seed, double fps) {
@@ -43,7 +43,7 @@ void WriteSmplH(const std::string& path, const Motion& m) {
     std::copy_n(&m.poses[static_cast<size_t>(f) * 66], 66, &poses.data[static_cast<size_t>(f) * 156]);
   trans.shape = {m.num_frames, 3};
   trans.data = m.trans;
-  ASSERT_TRUE(motion::WriteNpz(path, {NpzMember("poses", poses), NpzMember("trans", trans),
+  ASSERT_TRUE(io::WriteNpz(path, {NpzMember("poses", poses), NpzMember("trans", trans),
                                       NpzMember("mocap_framerate", NpyArray::Scalar(m.fps))})
                   .ok());
 }
@@ -60,7 +60,7 @@ std::string MakeFolder() {
   NpyArray betas;
   betas.shape = {16};
   betas.data.assign(16, 0.0);
-  EXPECT_TRUE(motion::WriteNpz(dir + "/subject1/shape.npz", {NpzMember("betas", betas)}).ok());
+  EXPECT_TRUE(io::WriteNpz(dir + "/subject1/shape.npz", {NpzMember("betas", betas)}).ok());
   std::ofstream(dir + "/notes.txt") << "not a motion";
   return dir;
 }

@@ -16,7 +16,7 @@
 #include "model/eval/probe.h"
 #include "model/motion/features.h"
 #include "model/motion/motion_file.h"
-#include "model/motion/npz.h"
+#include "model/io/npz.h"
 #include "model/motion/resample.h"
 #include "model/nn/checkpoint.h"
 #include "tests/test_util.h"

@@ -5,8 +5,8 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "model/motion/npy.h"
-#include "model/motion/npz.h"
+#include "model/io/npy.h"
+#include "model/io/npz.h"
 #include "tests/formats_test_helpers.h"
 #include "tests/test_util.h"
 
@@ -41,14 +41,14 @@ std::string RawBytes(const std::vector<T>& v) {
 }
 
 TEST(NpyTest, Float64RoundTripIsExact) {
-  NpyArray a{{2, 3}, {1.0, -2.5, 3.25, 1e-300, 1e300, -0.0}, ""};
-  auto bytes = SerializeNpy(a, NpyDtype::kFloat64);
+  io::NpyArray a{{2, 3}, {1.0, -2.5, 3.25, 1e-300, 1e300, -0.0}, ""};
+  auto bytes = io::SerializeNpy(a, io::NpyDtype::kFloat64);
   ASSERT_TRUE(bytes.ok()) << bytes.status();
   EXPECT_EQ(std::memcmp(bytes->data(), "\x93NUMPY\x01\x00", 8), 0);
-  auto h = ParseNpyHeader(*bytes);
+  auto h = io::ParseNpyHeader(*bytes);
   ASSERT_TRUE(h.ok());
   EXPECT_EQ(h->data_offset % 64, 0u);
-  auto b = ParseNpy(*bytes);
+  auto b = io::ParseNpy(*bytes);
   ASSERT_TRUE(b.ok()) << b.status();
   EXPECT_THAT(b->shape, ElementsAre(2, 3));
   EXPECT_EQ(b->dtype, "<f8");
@@ -56,10 +56,10 @@ TEST(NpyTest, Float64RoundTripIsExact) {
 }
 
 TEST(NpyTest, Float32RoundTripKeepsFloatPrecision) {
-  NpyArray a{{4}, {0.1, 1.0 / 3.0, -7.0, 123456.789}, ""};
-  auto bytes = SerializeNpy(a, NpyDtype::kFloat32);
+  io::NpyArray a{{4}, {0.1, 1.0 / 3.0, -7.0, 123456.789}, ""};
+  auto bytes = io::SerializeNpy(a, io::NpyDtype::kFloat32);
   ASSERT_TRUE(bytes.ok());
-  auto b = ParseNpy(*bytes);
+  auto b = io::ParseNpy(*bytes);
   ASSERT_TRUE(b.ok()) << b.status();
   EXPECT_EQ(b->dtype, "<f4");
   EXPECT_THAT(b->shape, ElementsAre(4));
@@ -68,10 +68,10 @@ TEST(NpyTest, Float32RoundTripKeepsFloatPrecision) {
 }
 
 TEST(NpyTest, ZeroDimensionalArrayHasOneElement) {
-  auto bytes = SerializeNpy(NpyArray::Scalar(59.94));
+  auto bytes = io::SerializeNpy(io::NpyArray::Scalar(59.94));
   ASSERT_TRUE(bytes.ok());
   EXPECT_THAT(*bytes, HasSubstr("'shape': ()"));
-  auto b = ParseNpy(*bytes);
+  auto b = io::ParseNpy(*bytes);
   ASSERT_TRUE(b.ok()) << b.status();
   EXPECT_TRUE(b->shape.empty());
   EXPECT_EQ(b->NumElements(), 1);
@@ -79,42 +79,42 @@ TEST(NpyTest, ZeroDimensionalArrayHasOneElement) {
 }
 
 TEST(NpyTest, EmptyArrayRoundTrips) {
-  auto bytes = SerializeNpy(NpyArray{{0, 5}, {}, ""});
+  auto bytes = io::SerializeNpy(io::NpyArray{{0, 5}, {}, ""});
   ASSERT_TRUE(bytes.ok());
-  auto b = ParseNpy(*bytes);
+  auto b = io::ParseNpy(*bytes);
   ASSERT_TRUE(b.ok()) << b.status();
   EXPECT_THAT(b->shape, ElementsAre(0, 5));
   EXPECT_TRUE(b->data.empty());
 }
 
 TEST(NpyTest, SerializeRejectsWrongDataSize) {
-  auto bytes = SerializeNpy(NpyArray{{2, 2}, {1, 2, 3}, ""});
+  auto bytes = io::SerializeNpy(io::NpyArray{{2, 2}, {1, 2, 3}, ""});
   ASSERT_FALSE(bytes.ok());
   EXPECT_THAT(bytes.status().message(), HasSubstr("(2, 2)"));
 }
 
 TEST(NpyTest, ReadsIntegerBoolAndHalfDtypes) {
-  auto i4 = ParseNpy(HandMadeNpy("{'descr': '<i4', 'fortran_order': False, 'shape': (3,), }",
+  auto i4 = io::ParseNpy(HandMadeNpy("{'descr': '<i4', 'fortran_order': False, 'shape': (3,), }",
                                  RawBytes(std::vector<int32_t>{-1, 0, 70000})));
   ASSERT_TRUE(i4.ok()) << i4.status();
   EXPECT_THAT(i4->data, ElementsAre(-1, 0, 70000));
-  auto i8 = ParseNpy(HandMadeNpy("{'descr': '<i8', 'fortran_order': False, 'shape': (1,), }",
+  auto i8 = io::ParseNpy(HandMadeNpy("{'descr': '<i8', 'fortran_order': False, 'shape': (1,), }",
                                  RawBytes(std::vector<int64_t>{-5000000000LL})));
   ASSERT_TRUE(i8.ok());
   EXPECT_THAT(i8->data, ElementsAre(-5e9));
   for (const char* d : {"<u1", "|u1"}) {
-    auto u1 = ParseNpy(HandMadeNpy(std::string("{'descr': '") + d +
+    auto u1 = io::ParseNpy(HandMadeNpy(std::string("{'descr': '") + d +
                                        "', 'fortran_order': False, 'shape': (2,), }",
                                    std::string("\x00\xff", 2)));
     ASSERT_TRUE(u1.ok()) << d << u1.status();
     EXPECT_THAT(u1->data, ElementsAre(0, 255));
   }
-  auto b1 = ParseNpy(HandMadeNpy("{'descr': '|b1', 'fortran_order': False, 'shape': (3,), }",
+  auto b1 = io::ParseNpy(HandMadeNpy("{'descr': '|b1', 'fortran_order': False, 'shape': (3,), }",
                                  std::string("\x01\x00\x01", 3)));
   ASSERT_TRUE(b1.ok());
   EXPECT_THAT(b1->data, ElementsAre(1, 0, 1));
   // 1.0, -2.0, 65504 (largest half), 2^-24 (smallest subnormal).
-  auto f2 = ParseNpy(HandMadeNpy("{'descr': '<f2', 'fortran_order': False, 'shape': (4,), }",
+  auto f2 = io::ParseNpy(HandMadeNpy("{'descr': '<f2', 'fortran_order': False, 'shape': (4,), }",
                                  RawBytes(std::vector<uint16_t>{0x3C00, 0xC000, 0x7BFF, 0x0001})));
   ASSERT_TRUE(f2.ok());
   EXPECT_THAT(f2->data, ElementsAre(1.0, -2.0, 65504.0, std::ldexp(1.0, -24)));
@@ -123,10 +123,10 @@ TEST(NpyTest, ReadsIntegerBoolAndHalfDtypes) {
 TEST(NpyTest, ReadsBigEndian) {
   // >f8 1.5 and >i4 258.
   const std::string f8("\x3f\xf8\x00\x00\x00\x00\x00\x00", 8);
-  auto a = ParseNpy(HandMadeNpy("{'descr': '>f8', 'fortran_order': False, 'shape': (), }", f8));
+  auto a = io::ParseNpy(HandMadeNpy("{'descr': '>f8', 'fortran_order': False, 'shape': (), }", f8));
   ASSERT_TRUE(a.ok()) << a.status();
   EXPECT_THAT(a->data, ElementsAre(1.5));
-  auto b = ParseNpy(HandMadeNpy("{'descr': '>i4', 'fortran_order': False, 'shape': (1,), }",
+  auto b = io::ParseNpy(HandMadeNpy("{'descr': '>i4', 'fortran_order': False, 'shape': (1,), }",
                                 std::string("\x00\x00\x01\x02", 4)));
   ASSERT_TRUE(b.ok());
   EXPECT_THAT(b->data, ElementsAre(258));
@@ -134,7 +134,7 @@ TEST(NpyTest, ReadsBigEndian) {
 
 TEST(NpyTest, FortranOrderIsTransposedToCOrder) {
   // The 2x3 matrix [[1,2,3],[4,5,6]] in column-major order.
-  auto a = ParseNpy(HandMadeNpy("{'descr': '<f8', 'fortran_order': True, 'shape': (2, 3), }",
+  auto a = io::ParseNpy(HandMadeNpy("{'descr': '<f8', 'fortran_order': True, 'shape': (2, 3), }",
                                 RawBytes(std::vector<double>{1, 4, 2, 5, 3, 6})));
   ASSERT_TRUE(a.ok()) << a.status();
   EXPECT_THAT(a->data, ElementsAre(1, 2, 3, 4, 5, 6));
@@ -148,7 +148,7 @@ TEST(NpyTest, FortranOrderIsTransposedToCOrder) {
   for (int i = 0; i < 2; ++i)
     for (int j = 0; j < 3; ++j)
       for (int k = 0; k < 2; ++k) stored[i + 2 * (j + 3 * k)] = 100 * i + 10 * j + k;
-  auto b = ParseNpy(HandMadeNpy("{'descr': '<f8', 'fortran_order': True, 'shape': (2, 3, 2), }",
+  auto b = io::ParseNpy(HandMadeNpy("{'descr': '<f8', 'fortran_order': True, 'shape': (2, 3, 2), }",
                                 RawBytes(stored)));
   ASSERT_TRUE(b.ok());
   EXPECT_EQ(b->data, want);
@@ -156,7 +156,7 @@ TEST(NpyTest, FortranOrderIsTransposedToCOrder) {
 
 TEST(NpyTest, Version2And3HeadersAreRead) {
   for (int version : {2, 3}) {
-    auto a = ParseNpy(HandMadeNpy("{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }",
+    auto a = io::ParseNpy(HandMadeNpy("{'descr': '<f4', 'fortran_order': False, 'shape': (2,), }",
                                   RawBytes(std::vector<float>{1.5f, -3.0f}), version));
     ASSERT_TRUE(a.ok()) << version << ": " << a.status();
     EXPECT_THAT(a->data, ElementsAre(1.5, -3.0));
@@ -166,47 +166,47 @@ TEST(NpyTest, Version2And3HeadersAreRead) {
 TEST(NpyTest, StringsAndObjectsAreUnsupportedDtypes) {
   const std::string u6 = HandMadeNpy("{'descr': '<U6', 'fortran_order': False, 'shape': (), }",
                                      RawBytes(std::vector<uint32_t>{'f', 'e', 'm', 'a', 'l', 'e'}));
-  auto a = ParseNpy(u6, "gender");
+  auto a = io::ParseNpy(u6, "gender");
   ASSERT_FALSE(a.ok());
   EXPECT_THAT(a.status().message(), HasSubstr("unsupported dtype '<U6'"));
   EXPECT_THAT(a.status().message(), HasSubstr("gender"));
-  auto s = ParseNpyStringScalar(u6);
+  auto s = io::ParseNpyStringScalar(u6);
   ASSERT_TRUE(s.ok()) << s.status();
   EXPECT_EQ(*s, "female");
-  auto o = ParseNpy(HandMadeNpy("{'descr': '|O', 'fortran_order': False, 'shape': (1,), }",
+  auto o = io::ParseNpy(HandMadeNpy("{'descr': '|O', 'fortran_order': False, 'shape': (1,), }",
                                 std::string(8, '\0')));
   ASSERT_FALSE(o.ok());
   EXPECT_THAT(o.status().message(), HasSubstr("unsupported dtype '|O'"));
-  auto structured = ParseNpy(HandMadeNpy(
+  auto structured = io::ParseNpy(HandMadeNpy(
       "{'descr': [('a', '<f4')], 'fortran_order': False, 'shape': (1,), }", std::string(4, '\0')));
   ASSERT_FALSE(structured.ok());
   EXPECT_THAT(structured.status().message(), HasSubstr("unsupported dtype"));
 }
 
 TEST(NpyTest, MalformedBuffersGiveClearErrors) {
-  EXPECT_THAT(ParseNpy("hello world").status().message(), HasSubstr("not a .npy file"));
-  const std::string good = *SerializeNpy(NpyArray{{3}, {1, 2, 3}, ""});
-  auto truncated = ParseNpy(good.substr(0, good.size() - 4), "x.npy");
+  EXPECT_THAT(io::ParseNpy("hello world").status().message(), HasSubstr("not a .npy file"));
+  const std::string good = *io::SerializeNpy(io::NpyArray{{3}, {1, 2, 3}, ""});
+  auto truncated = io::ParseNpy(good.substr(0, good.size() - 4), "x.npy");
   ASSERT_FALSE(truncated.ok());
   EXPECT_THAT(truncated.status().message(), HasSubstr("truncated"));
   EXPECT_THAT(truncated.status().message(), HasSubstr("x.npy"));
-  auto bad_header = ParseNpy(HandMadeNpy("{'descr': '<f8', 'shape': (3,), }", std::string(24, '\0')));
+  auto bad_header = io::ParseNpy(HandMadeNpy("{'descr': '<f8', 'shape': (3,), }", std::string(24, '\0')));
   ASSERT_FALSE(bad_header.ok());
   EXPECT_THAT(bad_header.status().message(), HasSubstr("malformed"));
-  auto bad_shape = ParseNpy(
+  auto bad_shape = io::ParseNpy(
       HandMadeNpy("{'descr': '<f8', 'fortran_order': False, 'shape': (-1,), }", ""));
   EXPECT_FALSE(bad_shape.ok());
-  auto huge = ParseNpy(HandMadeNpy(
+  auto huge = io::ParseNpy(HandMadeNpy(
       "{'descr': '<f8', 'fortran_order': False, 'shape': (4294967296, 4294967296), }", ""));
   EXPECT_FALSE(huge.ok());
-  EXPECT_FALSE(ReadNpyFile("/nonexistent/dir/x.npy").ok());
+  EXPECT_FALSE(io::ReadNpyFile("/nonexistent/dir/x.npy").ok());
 }
 
 TEST(NpyTest, FileRoundTrip) {
   const std::string dir = MakeTempDir("npy_file");
-  NpyArray a{{2, 2}, {1, 2, 3, 4}, ""};
-  ASSERT_TRUE(WriteNpyFile(dir + "/a.npy", a, NpyDtype::kFloat32).ok());
-  auto b = ReadNpyFile(dir + "/a.npy");
+  io::NpyArray a{{2, 2}, {1, 2, 3, 4}, ""};
+  ASSERT_TRUE(io::WriteNpyFile(dir + "/a.npy", a, io::NpyDtype::kFloat32).ok());
+  auto b = io::ReadNpyFile(dir + "/a.npy");
   ASSERT_TRUE(b.ok()) << b.status();
   EXPECT_EQ(b->data, a.data);
   EXPECT_EQ(b->dtype, "<f4");
@@ -216,8 +216,8 @@ TEST(NpyTest, NumpyCrossCheck) {
   if (!HavePythonNumpy()) GTEST_SKIP() << "/usr/bin/python3 with numpy not available";
   const std::string dir = MakeTempDir("npy_numpy");
   // Ours -> NumPy.
-  ASSERT_TRUE(WriteNpyFile(dir + "/ours.npy", NpyArray{{2, 3}, {1, 2, 3, 4, 5, 6.5}, ""}).ok());
-  ASSERT_TRUE(WriteNpyFile(dir + "/scalar.npy", NpyArray::Scalar(30.0), NpyDtype::kFloat32).ok());
+  ASSERT_TRUE(io::WriteNpyFile(dir + "/ours.npy", io::NpyArray{{2, 3}, {1, 2, 3, 4, 5, 6.5}, ""}).ok());
+  ASSERT_TRUE(io::WriteNpyFile(dir + "/scalar.npy", io::NpyArray::Scalar(30.0), io::NpyDtype::kFloat32).ok());
   std::string out;
   const std::string script = R"PY(
 import numpy as np
@@ -241,34 +241,34 @@ np.save(d + '/str.npy', np.array('female'))
 print('ok')
 )PY";
   ASSERT_EQ(RunPython(dir, "npy", script, &out), 0) << out;
-  auto f4 = ReadNpyFile(dir + "/f4.npy");
+  auto f4 = io::ReadNpyFile(dir + "/f4.npy");
   ASSERT_TRUE(f4.ok()) << f4.status();
   EXPECT_THAT(f4->shape, ElementsAre(2, 3));
   EXPECT_THAT(f4->data, ElementsAre(0, 1, 2, 3, 4, 5));
-  auto be = ReadNpyFile(dir + "/be.npy");
+  auto be = io::ReadNpyFile(dir + "/be.npy");
   ASSERT_TRUE(be.ok()) << be.status();
   EXPECT_THAT(be->data, ElementsAre(1.5, -2.0));
-  auto i8 = ReadNpyFile(dir + "/i8.npy");
+  auto i8 = io::ReadNpyFile(dir + "/i8.npy");
   ASSERT_TRUE(i8.ok());
   EXPECT_THAT(i8->data, ElementsAre(-3, 4));
-  auto fortran = ReadNpyFile(dir + "/fortran.npy");
+  auto fortran = io::ReadNpyFile(dir + "/fortran.npy");
   ASSERT_TRUE(fortran.ok()) << fortran.status();
   ASSERT_EQ(fortran->data.size(), 24u);
   for (int i = 0; i < 24; ++i) EXPECT_EQ(fortran->data[i], i);
-  auto zero_d = ReadNpyFile(dir + "/zero_d.npy");
+  auto zero_d = io::ReadNpyFile(dir + "/zero_d.npy");
   ASSERT_TRUE(zero_d.ok());
   EXPECT_TRUE(zero_d->shape.empty());
   EXPECT_THAT(zero_d->data, ElementsAre(2.5));
-  auto b = ReadNpyFile(dir + "/bool.npy");
+  auto b = io::ReadNpyFile(dir + "/bool.npy");
   ASSERT_TRUE(b.ok());
   EXPECT_THAT(b->data, ElementsAre(1, 0));
-  auto u1 = ReadNpyFile(dir + "/u1.npy");
+  auto u1 = io::ReadNpyFile(dir + "/u1.npy");
   ASSERT_TRUE(u1.ok());
   EXPECT_THAT(u1->data, ElementsAre(7, 200));
-  auto v2 = ReadNpyFile(dir + "/v2.npy");
+  auto v2 = io::ReadNpyFile(dir + "/v2.npy");
   ASSERT_TRUE(v2.ok()) << v2.status();
   EXPECT_THAT(v2->data, ElementsAre(1, 2));
-  auto str = ReadNpyFile(dir + "/str.npy");
+  auto str = io::ReadNpyFile(dir + "/str.npy");
   ASSERT_FALSE(str.ok());
   EXPECT_THAT(str.status().message(), HasSubstr("unsupported dtype '<U6'"));
 }
@@ -279,13 +279,13 @@ TEST(NpzTest, WriteThenReadStoredAndCompressed) {
   const std::string dir = MakeTempDir("npz_roundtrip");
   for (bool compressed : {false, true}) {
     const std::string path = dir + (compressed ? "/c.npz" : "/s.npz");
-    std::vector<NpzMember> members = {
-        {"poses", NpyArray{{2, 3}, {1, 2, 3, 4, 5, 6}, ""}, NpyDtype::kFloat64},
-        {"rate", NpyArray::Scalar(120.0), NpyDtype::kFloat32},
-        {"big", NpyArray{{1000}, std::vector<double>(1000, 0.5), ""}, NpyDtype::kFloat32},
+    std::vector<io::NpzMember> members = {
+        {"poses", io::NpyArray{{2, 3}, {1, 2, 3, 4, 5, 6}, ""}, io::NpyDtype::kFloat64},
+        {"rate", io::NpyArray::Scalar(120.0), io::NpyDtype::kFloat32},
+        {"big", io::NpyArray{{1000}, std::vector<double>(1000, 0.5), ""}, io::NpyDtype::kFloat32},
     };
-    ASSERT_TRUE(WriteNpz(path, members, compressed).ok());
-    auto npz = NpzReader::Open(path);
+    ASSERT_TRUE(io::WriteNpz(path, members, compressed).ok());
+    auto npz = io::NpzReader::Open(path);
     ASSERT_TRUE(npz.ok()) << npz.status();
     EXPECT_THAT(npz->keys(), ElementsAre("poses", "rate", "big"));
     EXPECT_TRUE(npz->Contains("rate"));
@@ -305,21 +305,21 @@ TEST(NpzTest, WriteThenReadStoredAndCompressed) {
 
 TEST(NpzTest, FromBufferReadsTheSameArchive) {
   const std::string dir = MakeTempDir("npz_buffer");
-  ASSERT_TRUE(WriteNpz(dir + "/a.npz", {{"x", NpyArray{{2}, {3, 4}, ""}, NpyDtype::kFloat64}}, true).ok());
-  auto bytes = ReadFileBytes(dir + "/a.npz");
+  ASSERT_TRUE(io::WriteNpz(dir + "/a.npz", {{"x", io::NpyArray{{2}, {3, 4}, ""}, io::NpyDtype::kFloat64}}, true).ok());
+  auto bytes = io::ReadFileBytes(dir + "/a.npz");
   ASSERT_TRUE(bytes.ok());
-  auto npz = NpzReader::FromBuffer(*bytes, "upload");
+  auto npz = io::NpzReader::FromBuffer(*bytes, "upload");
   ASSERT_TRUE(npz.ok()) << npz.status();
   EXPECT_THAT(npz->Read("x")->data, ElementsAre(3, 4));
-  auto bad = NpzReader::FromBuffer("not a zip", "upload");
+  auto bad = io::NpzReader::FromBuffer("not a zip", "upload");
   ASSERT_FALSE(bad.ok());
   EXPECT_THAT(bad.status().message(), HasSubstr("upload"));
 }
 
 TEST(NpzTest, ErrorsNameTheArchiveAndKey) {
   const std::string dir = MakeTempDir("npz_errors");
-  ASSERT_TRUE(WriteNpz(dir + "/a.npz", {{"poses", NpyArray{{1}, {0}, ""}, NpyDtype::kFloat64}}).ok());
-  auto npz = NpzReader::Open(dir + "/a.npz");
+  ASSERT_TRUE(io::WriteNpz(dir + "/a.npz", {{"poses", io::NpyArray{{1}, {0}, ""}, io::NpyDtype::kFloat64}}).ok());
+  auto npz = io::NpzReader::Open(dir + "/a.npz");
   ASSERT_TRUE(npz.ok());
   auto missing = npz->Read("trans");
   ASSERT_FALSE(missing.ok());
@@ -327,30 +327,30 @@ TEST(NpzTest, ErrorsNameTheArchiveAndKey) {
   EXPECT_THAT(missing.status().message(), HasSubstr("'trans'"));
   EXPECT_THAT(missing.status().message(), HasSubstr("poses"));  // lists the keys
 
-  auto absent = NpzReader::Open(dir + "/absent.npz");
+  auto absent = io::NpzReader::Open(dir + "/absent.npz");
   ASSERT_FALSE(absent.ok());
   EXPECT_THAT(absent.status().message(), HasSubstr("absent.npz"));
   std::ofstream(dir + "/garbage.npz") << "this is not a zip archive";
-  auto garbage = NpzReader::Open(dir + "/garbage.npz");
+  auto garbage = io::NpzReader::Open(dir + "/garbage.npz");
   ASSERT_FALSE(garbage.ok());
   EXPECT_THAT(garbage.status().message(), HasSubstr("garbage.npz"));
 
-  EXPECT_FALSE(WriteNpz(dir + "/dup.npz", {{"a", NpyArray::Scalar(1), NpyDtype::kFloat64},
-                                           {"a", NpyArray::Scalar(2), NpyDtype::kFloat64}})
+  EXPECT_FALSE(io::WriteNpz(dir + "/dup.npz", {{"a", io::NpyArray::Scalar(1), io::NpyDtype::kFloat64},
+                                           {"a", io::NpyArray::Scalar(2), io::NpyDtype::kFloat64}})
                    .ok());
-  EXPECT_FALSE(WriteNpz(dir + "/none.npz", {}).ok());
-  EXPECT_FALSE(WriteNpz("/nonexistent/dir/x.npz", {{"a", NpyArray::Scalar(1), NpyDtype::kFloat64}}).ok());
+  EXPECT_FALSE(io::WriteNpz(dir + "/none.npz", {}).ok());
+  EXPECT_FALSE(io::WriteNpz("/nonexistent/dir/x.npz", {{"a", io::NpyArray::Scalar(1), io::NpyDtype::kFloat64}}).ok());
 }
 
 TEST(NpzTest, UnsupportedMembersAreHarmlessUntilRead) {
   const std::string dir = MakeTempDir("npz_lazy");
-  const NpzMember gender = NpzMember::Raw(
+  const io::NpzMember gender = io::NpzMember::Raw(
       "gender", HandMadeNpy("{'descr': '<U4', 'fortran_order': False, 'shape': (), }",
                             RawBytes(std::vector<uint32_t>{'m', 'a', 'l', 'e'})));
-  ASSERT_TRUE(WriteNpz(dir + "/a.npz",
-                       {{"trans", NpyArray{{1, 3}, {1, 2, 3}, ""}, NpyDtype::kFloat64}, gender})
+  ASSERT_TRUE(io::WriteNpz(dir + "/a.npz",
+                       {{"trans", io::NpyArray{{1, 3}, {1, 2, 3}, ""}, io::NpyDtype::kFloat64}, gender})
                   .ok());
-  auto npz = NpzReader::Open(dir + "/a.npz");
+  auto npz = io::NpzReader::Open(dir + "/a.npz");
   ASSERT_TRUE(npz.ok()) << npz.status();
   EXPECT_THAT(npz->keys(), ElementsAre("trans", "gender"));
   EXPECT_THAT(npz->Read("trans")->data, ElementsAre(1, 2, 3));
@@ -366,9 +366,9 @@ TEST(NpzTest, UnsupportedMembersAreHarmlessUntilRead) {
 TEST(NpzTest, NumpyCrossCheck) {
   if (!HavePythonNumpy()) GTEST_SKIP() << "/usr/bin/python3 with numpy not available";
   const std::string dir = MakeTempDir("npz_numpy");
-  ASSERT_TRUE(WriteNpz(dir + "/ours.npz",
-                       {{"a", NpyArray{{2, 2}, {1, 2, 3, 4}, ""}, NpyDtype::kFloat32},
-                        {"b", NpyArray::Scalar(7), NpyDtype::kFloat64}},
+  ASSERT_TRUE(io::WriteNpz(dir + "/ours.npz",
+                       {{"a", io::NpyArray{{2, 2}, {1, 2, 3, 4}, ""}, io::NpyDtype::kFloat32},
+                        {"b", io::NpyArray::Scalar(7), io::NpyDtype::kFloat64}},
                        /*compressed=*/true)
                   .ok());
   const std::string script = R"PY(
@@ -384,7 +384,7 @@ np.savez_compressed(d + '/theirs_c.npz', x=np.arange(5.0), y=np.ones((3, 4), dty
 )PY";
   std::string out;
   ASSERT_EQ(RunPython(dir, "npz", script, &out), 0) << out;
-  auto npz = NpzReader::Open(dir + "/theirs.npz");
+  auto npz = io::NpzReader::Open(dir + "/theirs.npz");
   ASSERT_TRUE(npz.ok()) << npz.status();
   EXPECT_THAT(npz->keys(), ::testing::UnorderedElementsAre("x", "gender", "names", "obj"));
   EXPECT_THAT(npz->Read("x")->data, ElementsAre(0, 1, 2, 3, 4));
@@ -394,7 +394,7 @@ np.savez_compressed(d + '/theirs_c.npz', x=np.arange(5.0), y=np.ones((3, 4), dty
   EXPECT_THAT(gender.status().message(), HasSubstr("gender"));
   EXPECT_EQ(*npz->ReadString("gender"), "female");
   EXPECT_FALSE(npz->Read("obj").ok());
-  auto c = NpzReader::Open(dir + "/theirs_c.npz");
+  auto c = io::NpzReader::Open(dir + "/theirs_c.npz");
   ASSERT_TRUE(c.ok()) << c.status();
   auto y = c->Read("y");
   ASSERT_TRUE(y.ok()) << y.status();

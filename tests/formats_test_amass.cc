@@ -8,7 +8,7 @@
 #include "gtest/gtest.h"
 #include "model/motion/amass_npz.h"
 #include "model/motion/kinematics.h"
-#include "model/motion/npz.h"
+#include "model/io/npz.h"
 #include "tests/formats_test_helpers.h"
 #include "tests/test_util.h"
 
@@ -22,30 +22,30 @@ using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
 // poses N x cols where column c of frame f is 0.001 * (f * 1000 + c).
-NpyArray Poses(int64_t n, int64_t cols) {
-  NpyArray a{{n, cols}, {}, ""};
+io::NpyArray Poses(int64_t n, int64_t cols) {
+  io::NpyArray a{{n, cols}, {}, ""};
   for (int64_t f = 0; f < n; ++f)
     for (int64_t c = 0; c < cols; ++c) a.data.push_back(0.001 * (f * 1000 + c) / 100.0);
   return a;
 }
 
-NpyArray Trans(int64_t n) {
-  NpyArray a{{n, 3}, {}, ""};
+io::NpyArray Trans(int64_t n) {
+  io::NpyArray a{{n, 3}, {}, ""};
   for (int64_t i = 0; i < n * 3; ++i) a.data.push_back(0.01 * i);
   return a;
 }
 
-NpzMember Member(const std::string& key, NpyArray a) { return {key, std::move(a)}; }
+io::NpzMember Member(const std::string& key, io::NpyArray a) { return {key, std::move(a)}; }
 
 class AmassTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = MakeTempDir(::testing::UnitTest::GetInstance()->current_test_info()->name());
   }
-  absl::StatusOr<Motion> WriteAndRead(const std::vector<NpzMember>& members,
+  absl::StatusOr<Motion> WriteAndRead(const std::vector<io::NpzMember>& members,
                                       const AmassReadOptions& options = {}) {
     const std::string path = dir_ + "/m.npz";
-    if (absl::Status s = WriteNpz(path, members); !s.ok()) return s;
+    if (absl::Status s = io::WriteNpz(path, members); !s.ok()) return s;
     return ReadAmassNpz(path, options);
   }
   std::string dir_;
@@ -54,12 +54,12 @@ class AmassTest : public ::testing::Test {
 TEST_F(AmassTest, ReadsEveryPoseWidthUsingTheFirst66Columns) {
   for (int cols : {66, 72, 156, 165}) {
     auto m = WriteAndRead({Member("poses", Poses(4, cols)), Member("trans", Trans(4)),
-                           Member("mocap_framerate", NpyArray::Scalar(120))});
+                           Member("mocap_framerate", io::NpyArray::Scalar(120))});
     ASSERT_TRUE(m.ok()) << cols << ": " << m.status();
     EXPECT_EQ(m->num_frames, 4);
     EXPECT_EQ(m->fps, 120);
     ASSERT_EQ(m->poses.size(), 4u * 66);
-    const NpyArray p = Poses(4, cols);
+    const io::NpyArray p = Poses(4, cols);
     for (int f = 0; f < 4; ++f)
       for (int c = 0; c < 66; ++c) EXPECT_EQ(m->poses[f * 66 + c], p.data[f * cols + c]);
     EXPECT_EQ(m->trans, Trans(4).data);
@@ -68,17 +68,17 @@ TEST_F(AmassTest, ReadsEveryPoseWidthUsingTheFirst66Columns) {
 
 TEST_F(AmassTest, BothFrameRateKeysZeroDOrOneElement) {
   auto a = WriteAndRead({Member("poses", Poses(2, 66)), Member("trans", Trans(2)),
-                         Member("mocap_frame_rate", NpyArray{{1}, {59.94}, ""})});
+                         Member("mocap_frame_rate", io::NpyArray{{1}, {59.94}, ""})});
   ASSERT_TRUE(a.ok()) << a.status();
   EXPECT_DOUBLE_EQ(a->fps, 59.94);
   auto b = WriteAndRead({Member("poses", Poses(2, 66)), Member("trans", Trans(2)),
-                         Member("mocap_framerate", NpyArray::Scalar(250))});
+                         Member("mocap_framerate", io::NpyArray::Scalar(250))});
   ASSERT_TRUE(b.ok()) << b.status();
   EXPECT_DOUBLE_EQ(b->fps, 250);
 }
 
 TEST_F(AmassTest, MissingFrameRateIsAnErrorUnlessDefaulted) {
-  const std::vector<NpzMember> members = {Member("poses", Poses(2, 66)), Member("trans", Trans(2))};
+  const std::vector<io::NpzMember> members = {Member("poses", Poses(2, 66)), Member("trans", Trans(2))};
   auto a = WriteAndRead(members);
   ASSERT_FALSE(a.ok());
   EXPECT_THAT(a.status().message(), HasSubstr("mocap_framerate"));
@@ -90,7 +90,7 @@ TEST_F(AmassTest, MissingFrameRateIsAnErrorUnlessDefaulted) {
 }
 
 TEST_F(AmassTest, ErrorsNameTheProblem) {
-  const NpzMember fps = Member("mocap_framerate", NpyArray::Scalar(30));
+  const io::NpzMember fps = Member("mocap_framerate", io::NpyArray::Scalar(30));
   auto no_trans = WriteAndRead({Member("poses", Poses(2, 66)), fps});
   ASSERT_FALSE(no_trans.ok());
   EXPECT_THAT(no_trans.status().message(), HasSubstr("missing key 'trans'"));
@@ -105,12 +105,12 @@ TEST_F(AmassTest, ErrorsNameTheProblem) {
   EXPECT_THAT(seventy.status().message(), HasSubstr("(2, 70)"));
   EXPECT_THAT(seventy.status().message(), HasSubstr("(N, 66)"));
 
-  auto one_d = WriteAndRead({Member("poses", NpyArray{{66}, std::vector<double>(66), ""}),
+  auto one_d = WriteAndRead({Member("poses", io::NpyArray{{66}, std::vector<double>(66), ""}),
                              Member("trans", Trans(1)), fps});
   EXPECT_FALSE(one_d.ok());
 
   auto bad_trans = WriteAndRead({Member("poses", Poses(2, 66)),
-                                 Member("trans", NpyArray{{2, 2}, {0, 0, 0, 0}, ""}), fps});
+                                 Member("trans", io::NpyArray{{2, 2}, {0, 0, 0, 0}, ""}), fps});
   ASSERT_FALSE(bad_trans.ok());
   EXPECT_THAT(bad_trans.status().message(), HasSubstr("'trans' has shape (2, 2)"));
 
@@ -119,36 +119,36 @@ TEST_F(AmassTest, ErrorsNameTheProblem) {
   EXPECT_THAT(mismatch.status().message(), HasSubstr("3 frames"));
   EXPECT_THAT(mismatch.status().message(), HasSubstr("has 2"));
 
-  auto zero = WriteAndRead({Member("poses", NpyArray{{0, 66}, {}, ""}),
-                            Member("trans", NpyArray{{0, 3}, {}, ""}), fps});
+  auto zero = WriteAndRead({Member("poses", io::NpyArray{{0, 66}, {}, ""}),
+                            Member("trans", io::NpyArray{{0, 3}, {}, ""}), fps});
   ASSERT_FALSE(zero.ok());
   EXPECT_THAT(zero.status().message(), HasSubstr("zero frames"));
 
-  NpyArray nan_poses = Poses(3, 66);
+  io::NpyArray nan_poses = Poses(3, 66);
   nan_poses.data[66 + 5] = std::numeric_limits<double>::quiet_NaN();
   auto nan = WriteAndRead({Member("poses", nan_poses), Member("trans", Trans(3)), fps});
   ASSERT_FALSE(nan.ok());
   EXPECT_THAT(nan.status().message(), HasSubstr("non-finite"));
   EXPECT_THAT(nan.status().message(), HasSubstr("frame 1"));
 
-  NpyArray inf_trans = Trans(3);
+  io::NpyArray inf_trans = Trans(3);
   inf_trans.data[4] = INFINITY;
   auto inf = WriteAndRead({Member("poses", Poses(3, 66)), Member("trans", inf_trans), fps});
   ASSERT_FALSE(inf.ok());
   EXPECT_THAT(inf.status().message(), HasSubstr("trans"));
 
   auto bad_fps = WriteAndRead({Member("poses", Poses(2, 66)), Member("trans", Trans(2)),
-                               Member("mocap_framerate", NpyArray::Scalar(-1))});
+                               Member("mocap_framerate", io::NpyArray::Scalar(-1))});
   EXPECT_FALSE(bad_fps.ok());
   auto two_fps = WriteAndRead({Member("poses", Poses(2, 66)), Member("trans", Trans(2)),
-                               Member("mocap_framerate", NpyArray{{2}, {30, 60}, ""})});
+                               Member("mocap_framerate", io::NpyArray{{2}, {30, 60}, ""})});
   EXPECT_FALSE(two_fps.ok());
 }
 
 TEST_F(AmassTest, WriteThenReadCarriesJointsAndExtras) {
   const Motion m = ::motionedit::testing::WavyMotion(12, 60);
   AmassWriteOptions options;
-  options.extra.push_back(Member("betas", NpyArray{{10}, std::vector<double>(10, 0.1), ""}));
+  options.extra.push_back(Member("betas", io::NpyArray{{10}, std::vector<double>(10, 0.1), ""}));
   const std::string path = dir_ + "/out.npz";
   ASSERT_TRUE(WriteAmassNpz(path, m, Skeleton::Default(), options).ok());
   auto back = ReadAmassNpz(path);
@@ -156,7 +156,7 @@ TEST_F(AmassTest, WriteThenReadCarriesJointsAndExtras) {
   EXPECT_EQ(back->poses, m.poses);
   EXPECT_EQ(back->trans, m.trans);
   EXPECT_EQ(back->fps, 60);
-  auto npz = NpzReader::Open(path);
+  auto npz = io::NpzReader::Open(path);
   ASSERT_TRUE(npz.ok());
   EXPECT_THAT(npz->keys(), ElementsAre("poses", "trans", "mocap_framerate", "joints", "betas"));
   auto rate = npz->Read("mocap_framerate");
@@ -169,7 +169,7 @@ TEST_F(AmassTest, WriteThenReadCarriesJointsAndExtras) {
   EXPECT_EQ(joints->data, *ForwardKinematics(Skeleton::Default(), m));
 
   AmassWriteOptions clash;
-  clash.extra.push_back(Member("joints", NpyArray::Scalar(1)));
+  clash.extra.push_back(Member("joints", io::NpyArray::Scalar(1)));
   auto s = WriteAmassNpz(dir_ + "/clash.npz", m, Skeleton::Default(), clash);
   ASSERT_FALSE(s.ok());
   EXPECT_THAT(s.message(), HasSubstr("joints"));

@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "gtest/gtest.h"
-#include "model/motion/atomic_dir.h"
+#include "model/io/atomic_dir.h"
 #include "tests/test_util.h"
 
 namespace motionedit::motion {
@@ -23,13 +23,13 @@ TEST(AtomicDirTest, CreatesThenReplacesWithoutLeftovers) {
   const fs::path root = testing::MakeTempDir("atomic");
   const std::string dir = (root / "out").string();
   for (const char* text : {"first", "second"}) {
-    auto staging = CreateStagingDirectory(dir);
+    auto staging = io::CreateStagingDirectory(dir);
     ASSERT_TRUE(staging.ok()) << staging.status();
     std::ofstream(fs::path(*staging) / "file.txt") << text;
     if (std::string(text) == "second") {
       EXPECT_EQ(Read(fs::path(dir) / "file.txt"), "first") << "old kept until commit";
     }
-    ASSERT_TRUE(CommitStagingDirectory(*staging, dir).ok());
+    ASSERT_TRUE(io::CommitStagingDirectory(*staging, dir).ok());
     EXPECT_EQ(Read(fs::path(dir) / "file.txt"), text);
   }
   int entries = 0;
@@ -38,7 +38,7 @@ TEST(AtomicDirTest, CreatesThenReplacesWithoutLeftovers) {
     EXPECT_EQ(e.path().filename(), "out");
   }
   EXPECT_EQ(entries, 1);
-  EXPECT_FALSE(CommitStagingDirectory((root / "missing").string(), (root / "other").string()).ok());
+  EXPECT_FALSE(io::CommitStagingDirectory((root / "missing").string(), (root / "other").string()).ok());
 }
 
 }  // namespace

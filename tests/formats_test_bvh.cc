@@ -12,7 +12,7 @@
 #include "gtest/gtest.h"
 #include "model/motion/bvh.h"
 #include "model/motion/kinematics.h"
-#include "model/motion/npy.h"
+#include "model/io/npy.h"
 #include "tests/formats_test_helpers.h"
 #include "tests/test_util.h"
 
@@ -244,7 +244,7 @@ open(')PY" + dir + R"PY(/names.txt', 'w').write(' '.join(names))
 )PY";
   std::string out;
   ASSERT_EQ(::motionedit::testing::RunPython(dir, "fk", script, &out), 0) << out;
-  auto pos = ReadNpyFile(dir + "/pos.npy");
+  auto pos = io::ReadNpyFile(dir + "/pos.npy");
   ASSERT_TRUE(pos.ok()) << pos.status();
   ASSERT_EQ(pos->data.size(), 6u * kNumJoints * 3);
   std::ifstream names_in(dir + "/names.txt");

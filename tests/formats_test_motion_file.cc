@@ -4,7 +4,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "model/motion/motion_file.h"
-#include "model/motion/npy.h"
+#include "model/io/npy.h"
 #include "tests/formats_test_helpers.h"
 #include "tests/test_util.h"
 
@@ -60,7 +60,7 @@ TEST(MotionFileTest, FeaturesNpy) {
   const std::string dir = MakeTempDir("motion_file_features");
   const Motion m = WavyMotion(25, 30, /*seed=*/2, /*amplitude=*/0.8);
   ASSERT_TRUE(WriteMotionFile(dir + "/f.npy", m, Skeleton::Default()).ok());
-  auto raw = ReadNpyFile(dir + "/f.npy");
+  auto raw = io::ReadNpyFile(dir + "/f.npy");
   ASSERT_TRUE(raw.ok());
   EXPECT_THAT(raw->shape, ElementsAre(25, 207));
   EXPECT_EQ(raw->dtype, "<f4");
@@ -80,14 +80,14 @@ TEST(MotionFileTest, FeaturesNpy) {
   EXPECT_LT(MaxTranslationDiff(m, *back), 1e-3);
 
   // Wrong shape and non-finite values are reported with the path.
-  ASSERT_TRUE(WriteNpyFile(dir + "/bad.npy", NpyArray{{2, 206}, std::vector<double>(412), ""}).ok());
+  ASSERT_TRUE(io::WriteNpyFile(dir + "/bad.npy", io::NpyArray{{2, 206}, std::vector<double>(412), ""}).ok());
   auto bad = ReadFeaturesNpy(dir + "/bad.npy");
   ASSERT_FALSE(bad.ok());
   EXPECT_THAT(bad.status().message(), HasSubstr("(2, 206)"));
   EXPECT_THAT(bad.status().message(), HasSubstr("bad.npy"));
-  NpyArray nan{{1, 207}, std::vector<double>(207, 0.0), ""};
+  io::NpyArray nan{{1, 207}, std::vector<double>(207, 0.0), ""};
   nan.data[100] = NAN;
-  ASSERT_TRUE(WriteNpyFile(dir + "/nan.npy", nan).ok());
+  ASSERT_TRUE(io::WriteNpyFile(dir + "/nan.npy", nan).ok());
   auto n = ReadFeaturesNpy(dir + "/nan.npy");
   ASSERT_FALSE(n.ok());
   EXPECT_THAT(n.status().message(), HasSubstr("nan.npy"));

@@ -7,9 +7,9 @@
 #include "gtest/gtest.h"
 #include "model/motion/amass_npz.h"
 #include "model/motion/bvh.h"
-#include "model/motion/npy.h"
-#include "model/motion/npz.h"
-#include "model/motion/safetensors.h"
+#include "model/io/npy.h"
+#include "model/io/npz.h"
+#include "model/io/safetensors.h"
 #include "tests/formats_test_helpers.h"
 #include "tests/test_util.h"
 
@@ -32,18 +32,18 @@ void Torture(const std::string& good, Parse parse, int flips = 300) {
 }
 
 TEST(RobustnessTest, Npy) {
-  const std::string good = *SerializeNpy(NpyArray{{4, 5}, std::vector<double>(20, 1.5), ""});
-  Torture(good, [](const std::string& b) { return ParseNpy(b).ok(); });
-  Torture(good, [](const std::string& b) { return ParseNpyStringScalar(b).ok(); });
+  const std::string good = *io::SerializeNpy(io::NpyArray{{4, 5}, std::vector<double>(20, 1.5), ""});
+  Torture(good, [](const std::string& b) { return io::ParseNpy(b).ok(); });
+  Torture(good, [](const std::string& b) { return io::ParseNpyStringScalar(b).ok(); });
 }
 
 TEST(RobustnessTest, SafeTensors) {
-  TensorMap t;
-  t["a"] = TensorData::FromFloats({2, 3}, {1, 2, 3, 4, 5, 6});
-  t["b"] = TensorData::FromInt64s({2}, {7, 8});
-  const std::string good = *SerializeSafeTensors(t, {{"k", "v"}});
+  io::TensorMap t;
+  t["a"] = io::TensorData::FromFloats({2, 3}, {1, 2, 3, 4, 5, 6});
+  t["b"] = io::TensorData::FromInt64s({2}, {7, 8});
+  const std::string good = *io::SerializeSafeTensors(t, {{"k", "v"}});
   Torture(good, [](const std::string& b) {
-    auto f = SafeTensorsFile::Parse(b);
+    auto f = io::SafeTensorsFile::Parse(b);
     if (f.ok())
       for (const auto& [name, tensor] : f->tensors()) (void)tensor.ToDoubles();
     return f.ok();
@@ -63,9 +63,9 @@ TEST(RobustnessTest, Npz) {
     ASSERT_TRUE(WriteAmassNpz(path, ::motionedit::testing::WavyMotion(4, 30), Skeleton::Default(),
                               {compressed, {}})
                     .ok());
-    const std::string good = *ReadFileBytes(path);
+    const std::string good = *io::ReadFileBytes(path);
     Torture(good, [](const std::string& b) {
-      auto npz = NpzReader::FromBuffer(b, "fuzz");
+      auto npz = io::NpzReader::FromBuffer(b, "fuzz");
       if (!npz.ok()) return false;
       return MotionFromAmassNpz(*npz).ok();
     }, 200);
@@ -89,7 +89,7 @@ TEST(RobustnessTest, NpzKeyEndingInNpyIsReadable) {
       "\x00\x00\x00\x00\x00\x00\x00\x00\x00\x80\x01\x00\x00\x00\x00" "a.npy.npy"
       "PK\x05\x06\x00\x00\x00\x00\x01\x00\x01\x00" "7\x00\x00\x00l\x00\x00\x00\x00\x00"s;
   ASSERT_EQ(zip.size(), 185u);
-  auto npz = NpzReader::FromBuffer(zip, "a.npz");
+  auto npz = io::NpzReader::FromBuffer(zip, "a.npz");
   ASSERT_TRUE(npz.ok()) << npz.status();
   ASSERT_EQ(npz->keys(), std::vector<std::string>{"a.npy"});
   for (const std::string& key : npz->keys()) {

@@ -5,8 +5,8 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
-#include "model/motion/npy.h"
-#include "model/motion/safetensors.h"
+#include "model/io/npy.h"
+#include "model/io/safetensors.h"
 #include "tests/formats_test_helpers.h"
 #include "tests/test_util.h"
 
@@ -27,21 +27,21 @@ std::string Build(const std::string& header, const std::string& data) {
   return out + header + data;
 }
 
-TensorMap Sample() {
-  TensorMap t;
-  t["w.f32"] = TensorData::FromFloats({2, 3}, {1, 2, 3, 4, 5, 6.5f});
-  t["b.f64"] = TensorData::FromDoubles({2}, {1e-300, -3.25});
-  t["step"] = TensorData::FromInt64s({}, {-1234567890123LL});
-  t["ids"] = TensorData::FromInt32s({3}, {-7, 0, 2147483647});
-  t["mask"] = TensorData::FromUint8s({2, 2}, {0, 1, 255, 3});
-  t["empty"] = TensorData::FromFloats({0, 4}, {});
+io::TensorMap Sample() {
+  io::TensorMap t;
+  t["w.f32"] = io::TensorData::FromFloats({2, 3}, {1, 2, 3, 4, 5, 6.5f});
+  t["b.f64"] = io::TensorData::FromDoubles({2}, {1e-300, -3.25});
+  t["step"] = io::TensorData::FromInt64s({}, {-1234567890123LL});
+  t["ids"] = io::TensorData::FromInt32s({3}, {-7, 0, 2147483647});
+  t["mask"] = io::TensorData::FromUint8s({2, 2}, {0, 1, 255, 3});
+  t["empty"] = io::TensorData::FromFloats({0, 4}, {});
   return t;
 }
 
 TEST(SafeTensorsTest, RoundTripInMemoryAndOnDisk) {
-  const TensorMap tensors = Sample();
+  const io::TensorMap tensors = Sample();
   const std::map<std::string, std::string> meta = {{"format", "pt"}, {"config", "{\"d\": 512}"}};
-  auto bytes = SerializeSafeTensors(tensors, meta);
+  auto bytes = io::SerializeSafeTensors(tensors, meta);
   ASSERT_TRUE(bytes.ok()) << bytes.status();
   uint64_t n = 0;
   std::memcpy(&n, bytes->data(), 8);
@@ -51,9 +51,9 @@ TEST(SafeTensorsTest, RoundTripInMemoryAndOnDisk) {
   EXPECT_THAT(*bytes, HasSubstr("\"b.f64\":{\"dtype\":\"F64\",\"shape\":[2],\"data_offsets\":[0,16]}"));
 
   const std::string dir = MakeTempDir("safetensors_roundtrip");
-  ASSERT_TRUE(WriteSafeTensors(dir + "/m.safetensors", tensors, meta).ok());
+  ASSERT_TRUE(io::WriteSafeTensors(dir + "/m.safetensors", tensors, meta).ok());
   for (bool from_file : {false, true}) {
-    auto f = from_file ? SafeTensorsFile::Load(dir + "/m.safetensors") : SafeTensorsFile::Parse(*bytes);
+    auto f = from_file ? io::SafeTensorsFile::Load(dir + "/m.safetensors") : io::SafeTensorsFile::Parse(*bytes);
     ASSERT_TRUE(f.ok()) << f.status();
     EXPECT_EQ(f->metadata(), meta);
     EXPECT_THAT(f->names(), ElementsAre("b.f64", "empty", "ids", "mask", "step", "w.f32"));
@@ -91,7 +91,7 @@ TEST(SafeTensorsTest, HalfBFloatAndSmallIntegerDtypes) {
       R"("s":{"dtype":"I16","shape":[1],"data_offsets":[10,12]},)"
       R"("c":{"dtype":"I8","shape":[2],"data_offsets":[12,14]},)"
       R"("m":{"dtype":"BOOL","shape":[2],"data_offsets":[14,16]}})";
-  auto f = SafeTensorsFile::Parse(Build(header, data));
+  auto f = io::SafeTensorsFile::Parse(Build(header, data));
   ASSERT_TRUE(f.ok()) << f.status();
   EXPECT_THAT(*(*f->Get("h"))->ToFloats(), ElementsAre(1.0f, -2.0f, 0.5f));
   EXPECT_THAT(*(*f->Get("bf"))->ToDoubles(), ElementsAre(1.0, -3.0));
@@ -101,9 +101,9 @@ TEST(SafeTensorsTest, HalfBFloatAndSmallIntegerDtypes) {
   auto not_int = (*f->Get("h"))->ToInt64s();
   ASSERT_FALSE(not_int.ok());
   EXPECT_THAT(not_int.status().message(), HasSubstr("F16"));
-  EXPECT_FLOAT_EQ(HalfBitsToFloat(0x7BFF), 65504.0f);
-  EXPECT_TRUE(std::isinf(HalfBitsToFloat(0x7C00)));
-  EXPECT_TRUE(std::isnan(HalfBitsToFloat(0x7E00)));
+  EXPECT_FLOAT_EQ(io::HalfBitsToFloat(0x7BFF), 65504.0f);
+  EXPECT_TRUE(std::isinf(io::HalfBitsToFloat(0x7C00)));
+  EXPECT_TRUE(std::isnan(io::HalfBitsToFloat(0x7E00)));
 }
 
 TEST(SafeTensorsTest, CorruptedFilesGiveErrorsNamingTheProblem) {
@@ -131,39 +131,39 @@ TEST(SafeTensorsTest, CorruptedFilesGiveErrorsNamingTheProblem) {
       {Build(R"({"w":3})", ""), "tensor 'w': header entry is not an object"},
   };
   for (const Case& c : cases) {
-    auto f = SafeTensorsFile::Parse(c.bytes, "bad.safetensors");
+    auto f = io::SafeTensorsFile::Parse(c.bytes, "bad.safetensors");
     ASSERT_FALSE(f.ok()) << c.expect;
     EXPECT_THAT(f.status().message(), HasSubstr(c.expect));
     EXPECT_THAT(f.status().message(), HasSubstr("bad.safetensors"));
   }
   // Load reports the same through the file path.
   const std::string dir = MakeTempDir("safetensors_bad");
-  ASSERT_TRUE(WriteFileBytesAtomic(dir + "/x.safetensors", cases[1].bytes).ok());
-  auto f = SafeTensorsFile::Load(dir + "/x.safetensors");
+  ASSERT_TRUE(io::WriteFileBytesAtomic(dir + "/x.safetensors", cases[1].bytes).ok());
+  auto f = io::SafeTensorsFile::Load(dir + "/x.safetensors");
   ASSERT_FALSE(f.ok());
   EXPECT_THAT(f.status().message(), HasSubstr("x.safetensors"));
-  EXPECT_FALSE(SafeTensorsFile::Load(dir + "/absent.safetensors").ok());
+  EXPECT_FALSE(io::SafeTensorsFile::Load(dir + "/absent.safetensors").ok());
 }
 
 TEST(SafeTensorsTest, SerializeRejectsBadTensors) {
-  TensorMap bad;
-  bad["w"] = TensorData::FromFloats({3}, {1, 2});
-  auto a = SerializeSafeTensors(bad);
+  io::TensorMap bad;
+  bad["w"] = io::TensorData::FromFloats({3}, {1, 2});
+  auto a = io::SerializeSafeTensors(bad);
   ASSERT_FALSE(a.ok());
   EXPECT_THAT(a.status().message(), HasSubstr("tensor 'w'"));
-  TensorMap unknown;
-  unknown["u"] = TensorData{"F8", {1}, {0}};
-  EXPECT_FALSE(SerializeSafeTensors(unknown).ok());
-  TensorMap reserved;
-  reserved["__metadata__"] = TensorData::FromUint8s({1}, {0});
-  EXPECT_FALSE(SerializeSafeTensors(reserved).ok());
-  EXPECT_TRUE(SerializeSafeTensors({}).ok());  // an empty file is valid
+  io::TensorMap unknown;
+  unknown["u"] = io::TensorData{"F8", {1}, {0}};
+  EXPECT_FALSE(io::SerializeSafeTensors(unknown).ok());
+  io::TensorMap reserved;
+  reserved["__metadata__"] = io::TensorData::FromUint8s({1}, {0});
+  EXPECT_FALSE(io::SerializeSafeTensors(reserved).ok());
+  EXPECT_TRUE(io::SerializeSafeTensors({}).ok());  // an empty file is valid
 }
 
 TEST(SafeTensorsTest, PythonCrossCheck) {
   if (!HavePythonNumpy()) GTEST_SKIP() << "/usr/bin/python3 with numpy not available";
   const std::string dir = MakeTempDir("safetensors_python");
-  ASSERT_TRUE(WriteSafeTensors(dir + "/ours.safetensors", Sample(), {{"k", "v"}}).ok());
+  ASSERT_TRUE(io::WriteSafeTensors(dir + "/ours.safetensors", Sample(), {{"k", "v"}}).ok());
   // A reader and a writer of the layout, in plain Python + NumPy.
   const std::string script = R"PY(
 import json, struct, numpy as np
@@ -197,7 +197,7 @@ open(d + '/theirs.safetensors', 'wb').write(struct.pack('<Q', len(hj)) + hj + b'
 )PY";
   std::string out;
   ASSERT_EQ(RunPython(dir, "st", script, &out), 0) << out;
-  auto f = SafeTensorsFile::Load(dir + "/theirs.safetensors");
+  auto f = io::SafeTensorsFile::Load(dir + "/theirs.safetensors");
   ASSERT_TRUE(f.ok()) << f.status();
   EXPECT_THAT(*(*f->Get("a"))->ToFloats(), ElementsAre(0.5f, -1.0f, 2.0f, 4.0f));
   EXPECT_THAT((*f->Get("a"))->shape, ElementsAre(2, 2));

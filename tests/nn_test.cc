@@ -391,23 +391,23 @@ TEST(CheckpointTest, SaveLoadRoundTripAndErrors) {
 
   // A tensor of the wrong shape or a missing one is named.
   auto tensors = CheckpointTensors(m);
-  motion::TensorMap broken;
+  io::TensorMap broken;
   for (const auto& [name, t] : tensors) {
     if (name == "sep") continue;  // missing
     auto c = t.detach().contiguous();
     std::vector<int64_t> shape(c.sizes().begin(), c.sizes().end());
     if (name == "out.bias") shape = {5}, c = c.narrow(0, 0, 5).contiguous();
-    broken[name] = motion::TensorData::FromFloats(shape, std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel()));
+    broken[name] = io::TensorData::FromFloats(shape, std::vector<float>(c.data_ptr<float>(), c.data_ptr<float>() + c.numel()));
   }
-  ASSERT_TRUE(motion::WriteSafeTensors(dir + "/model.safetensors", broken).ok());
+  ASSERT_TRUE(io::WriteSafeTensors(dir + "/model.safetensors", broken).ok());
   auto bad = LoadCheckpoint(dir, text);
   ASSERT_FALSE(bad.ok());
   EXPECT_THAT(std::string(bad.status().message()), ::testing::AnyOf(HasSubstr("'out.bias' has shape [5]"), HasSubstr("missing tensor 'sep'")));
   broken.erase("out.bias");
-  broken["sep"] = motion::TensorData::FromFloats({32}, std::vector<float>(32, 0));
-  broken["out.bias"] = motion::TensorData::FromFloats({207}, std::vector<float>(207, 0));
-  broken["extra.weight"] = motion::TensorData::FromFloats({1}, {1});
-  ASSERT_TRUE(motion::WriteSafeTensors(dir + "/model.safetensors", broken).ok());
+  broken["sep"] = io::TensorData::FromFloats({32}, std::vector<float>(32, 0));
+  broken["out.bias"] = io::TensorData::FromFloats({207}, std::vector<float>(207, 0));
+  broken["extra.weight"] = io::TensorData::FromFloats({1}, {1});
+  ASSERT_TRUE(io::WriteSafeTensors(dir + "/model.safetensors", broken).ok());
   EXPECT_THAT(std::string(LoadCheckpoint(dir, text).status().message()), HasSubstr("unexpected tensor 'extra.weight'"));
   EXPECT_THAT(std::string(LoadCheckpoint(dir + "/nope", text).status().message()), HasSubstr("config.json"));
 }

@@ -10,7 +10,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "model/motion/safetensors.h"
+#include "model/io/safetensors.h"
 #include "model/text/clip_tokenizer.h"
 #include "model/text/unicode_text.h"
 #include "model/text/word_vectors.h"
@@ -288,22 +288,22 @@ TEST(WordVectorTableTest, FileRoundTripAndHash) {
 TEST(WordVectorTableTest, RejectsMalformedTables) {
   const std::string dir = testing::MakeTempDir("word-table-bad");
   // Three words but two rows.
-  motion::TensorMap t;
-  t["vectors"] = motion::TensorData::FromFloats({2, 2}, {1, 2, 3, 4});
+  io::TensorMap t;
+  t["vectors"] = io::TensorData::FromFloats({2, 2}, {1, 2, 3, 4});
   const std::string blob = std::string("a\0b\0c\0", 6);
-  t["words"] = motion::TensorData::FromUint8s({6}, std::vector<uint8_t>(blob.begin(), blob.end()));
-  ASSERT_TRUE(motion::WriteSafeTensors(dir + "/count.safetensors", t).ok());
+  t["words"] = io::TensorData::FromUint8s({6}, std::vector<uint8_t>(blob.begin(), blob.end()));
+  ASSERT_TRUE(io::WriteSafeTensors(dir + "/count.safetensors", t).ok());
   auto count = WordVectorTable::Load(dir + "/count.safetensors");
   EXPECT_THAT(std::string(count.status().message()), HasSubstr("'words'"));
 
   t.erase("words");
-  ASSERT_TRUE(motion::WriteSafeTensors(dir + "/nowords.safetensors", t).ok());
+  ASSERT_TRUE(io::WriteSafeTensors(dir + "/nowords.safetensors", t).ok());
   auto nowords = WordVectorTable::Load(dir + "/nowords.safetensors");
   EXPECT_THAT(std::string(nowords.status().message()), HasSubstr("words"));
 
-  t["words"] = motion::TensorData::FromUint8s({4}, {'a', 0, 'b', 0});
+  t["words"] = io::TensorData::FromUint8s({4}, {'a', 0, 'b', 0});
   ASSERT_TRUE(
-      motion::WriteSafeTensors(dir + "/format.safetensors", t, {{"format", "other/9"}}).ok());
+      io::WriteSafeTensors(dir + "/format.safetensors", t, {{"format", "other/9"}}).ok());
   auto format = WordVectorTable::Load(dir + "/format.safetensors");
   EXPECT_THAT(std::string(format.status().message()), HasSubstr("format"));
 }

@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include "model/motion/safetensors.h"
+#include "model/io/safetensors.h"
 #include "model/text/clip_tokenizer.h"
 #include "model/text/text_encoder.h"
 #include "model/text/text_transformer.h"
@@ -32,15 +32,15 @@ struct TinyClip {
   std::string wrong_shape;   // tensor written with one row/column less
 };
 
-motion::TensorData Random(std::vector<int64_t> shape, double scale, double offset = 0.0) {
+io::TensorData Random(std::vector<int64_t> shape, double scale, double offset = 0.0) {
   torch::Tensor t = torch::randn(shape) * scale + offset;
   std::vector<float> v(t.data_ptr<float>(), t.data_ptr<float>() + t.numel());
-  return motion::TensorData::FromFloats(std::move(shape), v);
+  return io::TensorData::FromFloats(std::move(shape), v);
 }
 
-motion::TensorMap TinyTensors(const TinyClip& o) {
+io::TensorMap TinyTensors(const TinyClip& o) {
   torch::manual_seed(7);
-  motion::TensorMap m;
+  io::TensorMap m;
   const std::string p = "text_model.";
   m[p + "embeddings.token_embedding.weight"] = Random({o.vocab_rows, kWidth}, 0.5);
   m[p + "embeddings.position_embedding.weight"] = Random({kContext, kWidth}, 0.5);
@@ -64,7 +64,7 @@ motion::TensorMap TinyTensors(const TinyClip& o) {
   // Present in real files and ignored.
   std::vector<int64_t> pos_ids(kContext);
   for (int64_t i = 0; i < kContext; ++i) pos_ids[i] = i;
-  m[p + "embeddings.position_ids"] = motion::TensorData::FromInt64s({1, kContext}, pos_ids);
+  m[p + "embeddings.position_ids"] = io::TensorData::FromInt64s({1, kContext}, pos_ids);
   m["text_projection.weight"] = Random({32, kWidth}, 0.1);
   m["vision_model.embeddings.class_embedding"] = Random({48}, 0.1);
   m["logit_scale"] = Random({}, 0.1);
@@ -90,7 +90,7 @@ TinyClip With(int heads, std::string drop = "", std::string wrong_shape = "",
 
 std::string WriteTinyClip(const std::string& name, const TinyClip& o = {}) {
   const std::string dir = testing::MakeTempDir(name);
-  EXPECT_TRUE(motion::WriteSafeTensors(dir + "/model.safetensors", TinyTensors(o)).ok());
+  EXPECT_TRUE(io::WriteSafeTensors(dir + "/model.safetensors", TinyTensors(o)).ok());
   std::ofstream(dir + "/vocab.json") << kVocab;
   std::ofstream(dir + "/merges.txt") << kMerges;
   if (o.heads > 0) {
@@ -112,15 +112,15 @@ std::shared_ptr<TextEncoderImpl> MakeClip(const std::string& dir, const std::str
   return enc.ok() ? *enc : nullptr;
 }
 
-torch::Tensor Get(const motion::TensorMap& m, const std::string& name) {
-  const motion::TensorData& t = m.at("text_model." + name);
+torch::Tensor Get(const io::TensorMap& m, const std::string& name) {
+  const io::TensorData& t = m.at("text_model." + name);
   std::vector<float> v = *t.ToFloats();
   return torch::from_blob(v.data(), t.shape, torch::kFloat).clone();
 }
 
 // An independent, deliberately plain forward pass of CLIP's text model (one
 // sequence, per-head loops, hand-written layer norm): pooled state at the last id.
-torch::Tensor ReferencePooled(const motion::TensorMap& m, const std::vector<int64_t>& ids,
+torch::Tensor ReferencePooled(const io::TensorMap& m, const std::vector<int64_t>& ids,
                               int64_t heads) {
   const int64_t n = static_cast<int64_t>(ids.size()), dh = kWidth / heads;
   const auto layer_norm = [](const torch::Tensor& x, const torch::Tensor& w,
@@ -188,7 +188,7 @@ TEST(ClipTextEncoderTest, MatchesAPlainReferenceForward) {
   ASSERT_TRUE(enc);
   absl::StatusOr<torch::Tensor> out = enc->Encode({"Hello, World!!", "don't 42 abc"}, torch::kCPU);
   ASSERT_TRUE(out.ok()) << out.status();
-  const motion::TensorMap m = TinyTensors(o);
+  const io::TensorMap m = TinyTensors(o);
   const torch::Tensor ref0 = ReferencePooled(m, {38, 9, 1, 17, 19, 39}, 2);
   const torch::Tensor ref1 = ReferencePooled(m, {38, 23, 26, 27, 28, 29, 32, 39}, 2);
   EXPECT_TRUE(torch::allclose((*out)[0], ref0, 1e-4, 1e-5)) << (*out)[0] - ref0;

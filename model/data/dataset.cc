@@ -6,14 +6,14 @@
 #include <sstream>
 
 #include "absl/strings/str_format.h"
-#include "model/motion/atomic_dir.h"
+#include "model/io/atomic_dir.h"
 #include "nlohmann/json.hpp"
 
 namespace motionedit::data {
 namespace {
 
 namespace fs = std::filesystem;
-using motion::TensorData;
+using io::TensorData;
 using nlohmann::json;
 constexpr int kC = motion::kNumRotationChannels;
 
@@ -26,7 +26,7 @@ absl::Status WriteText(const fs::path& path, const std::string& text) {
 }
 
 template <typename T>
-absl::Status Expect(const motion::SafeTensorsFile& file, const char* name, int64_t rows, int64_t cols,
+absl::Status Expect(const io::SafeTensorsFile& file, const char* name, int64_t rows, int64_t cols,
                     std::vector<T>* out) {
   auto t = file.Get(name);
   if (!t.ok()) return t.status();
@@ -99,7 +99,7 @@ absl::Status WriteDataset(const std::string& dir, const std::vector<Triplet>& tr
     }
   }
   const int64_t p = static_cast<int64_t>(triplets.size());
-  motion::TensorMap tensors;
+  io::TensorMap tensors;
   tensors["source_features"] = TensorData::FromFloats({src_rows, motion::kFeatureDims}, src);
   tensors["target_features"] = TensorData::FromFloats({tgt_rows, motion::kFeatureDims}, tgt);
   if (labels) {
@@ -128,15 +128,15 @@ absl::Status WriteDataset(const std::string& dir, const std::vector<Triplet>& tr
                        : json(nullptr)},
       {"num_samples", p}, {"samples", samples}};
 
-  auto staging = motion::CreateStagingDirectory(dir);
+  auto staging = io::CreateStagingDirectory(dir);
   if (!staging.ok()) return staging.status();
   const fs::path tmp(*staging);
-  if (absl::Status s = motion::WriteSafeTensors((tmp / "data.safetensors").string(), tensors,
+  if (absl::Status s = io::WriteSafeTensors((tmp / "data.safetensors").string(), tensors,
                                                 {{"format", kDatasetFormat}});
       !s.ok())
     return s;
   if (absl::Status s = WriteText(tmp / "manifest.json", manifest.dump(1)); !s.ok()) return s;
-  return motion::CommitStagingDirectory(*staging, dir);
+  return io::CommitStagingDirectory(*staging, dir);
 }
 
 absl::StatusOr<Dataset> Dataset::Load(const std::string& dir) {
@@ -184,7 +184,7 @@ absl::StatusOr<Dataset> Dataset::Load(const std::string& dir) {
   } catch (const json::exception& e) {
     return absl::InvalidArgumentError(absl::StrFormat("%s/manifest.json: %s", dir, e.what()));
   }
-  auto file = motion::SafeTensorsFile::Load((root / "data.safetensors").string());
+  auto file = io::SafeTensorsFile::Load((root / "data.safetensors").string());
   if (!file.ok()) return file.status();
   int64_t src_rows = 0, tgt_rows = 0;
   for (const auto& s : d.samples_) {

@@ -14,7 +14,7 @@
 
 #include "absl/status/statusor.h"
 #include "model/motion/features.h"
-#include "model/motion/safetensors.h"
+#include "model/io/safetensors.h"
 
 namespace motionedit::data {
 

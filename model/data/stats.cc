@@ -4,7 +4,7 @@
 
 #include "absl/strings/str_format.h"
 #include "model/data/retime_source.h"
-#include "model/motion/safetensors.h"
+#include "model/io/safetensors.h"
 
 namespace motionedit::data {
 
@@ -114,21 +114,21 @@ absl::StatusOr<TargetStats> ComputeTargetStats(const Dataset& dataset, const std
   return st;
 }
 
-motion::TensorMap FeatureStatsTensors(const FeatureStats& stats) {
-  motion::TensorMap t;
+io::TensorMap FeatureStatsTensors(const FeatureStats& stats) {
+  io::TensorMap t;
   auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };
-  t["mean"] = motion::TensorData::FromDoubles({kFeatureDims}, vec(stats.mean));
-  t["std"] = motion::TensorData::FromDoubles({kFeatureDims}, vec(stats.std));
-  t["raw_std"] = motion::TensorData::FromDoubles({kFeatureDims}, vec(stats.raw_std));
+  t["mean"] = io::TensorData::FromDoubles({kFeatureDims}, vec(stats.mean));
+  t["std"] = io::TensorData::FromDoubles({kFeatureDims}, vec(stats.std));
+  t["raw_std"] = io::TensorData::FromDoubles({kFeatureDims}, vec(stats.raw_std));
   if (stats.first_frame) {
-    t["first_mean"] = motion::TensorData::FromDoubles({kTranslationDims}, vec(stats.first_mean));
-    t["first_std"] = motion::TensorData::FromDoubles({kTranslationDims}, vec(stats.first_std));
+    t["first_mean"] = io::TensorData::FromDoubles({kTranslationDims}, vec(stats.first_mean));
+    t["first_std"] = io::TensorData::FromDoubles({kTranslationDims}, vec(stats.first_std));
   }
   return t;
 }
 
 absl::Status WriteFeatureStats(const std::string& path, const FeatureStats& stats) {
-  return motion::WriteSafeTensors(path, FeatureStatsTensors(stats),
+  return io::WriteSafeTensors(path, FeatureStatsTensors(stats),
                                   {{"frames", std::to_string(stats.frames)}, {"min_std", absl::StrFormat("%g", kMinStd)}});
 }
 
@@ -136,7 +136,7 @@ namespace {
 
 // Copies the named tensor of `file` into `dst`, which must match its size.
 template <size_t N>
-absl::Status ReadVector(const motion::SafeTensorsFile& file, const std::string& path, const char* name,
+absl::Status ReadVector(const io::SafeTensorsFile& file, const std::string& path, const char* name,
                         std::array<double, N>* dst) {
   auto t = file.Get(name);
   if (!t.ok()) return t.status();
@@ -160,7 +160,7 @@ absl::Status CheckMeanStd(const std::array<double, N>& mean, const std::array<do
 }  // namespace
 
 absl::StatusOr<FeatureStats> ReadFeatureStats(const std::string& path) {
-  auto file = motion::SafeTensorsFile::Load(path);
+  auto file = io::SafeTensorsFile::Load(path);
   if (!file.ok()) return file.status();
   FeatureStats st;
   for (auto [name, dst] : {std::pair{"mean", &st.mean}, std::pair{"std", &st.std}, std::pair{"raw_std", &st.raw_std}})

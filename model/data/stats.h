@@ -10,7 +10,7 @@
 
 #include "absl/status/statusor.h"
 #include "model/data/dataset.h"
-#include "model/motion/safetensors.h"
+#include "model/io/safetensors.h"
 
 namespace motionedit::data {
 
@@ -48,7 +48,7 @@ struct FeatureStats {
 };
 // The tensors of a statistics file (mean, std, raw_std and, with first_frame,
 // first_mean, first_std), for writers that add their own.
-motion::TensorMap FeatureStatsTensors(const FeatureStats& stats);
+io::TensorMap FeatureStatsTensors(const FeatureStats& stats);
 
 // Per-channel standardisation of the Soft-DTW targets of one mode.
 struct TargetStats {

@@ -14,10 +14,10 @@ constexpr const char* kFrameRateKeys[] = {"mocap_framerate", "mocap_frame_rate"}
 
 bool AllowedPoseColumns(int64_t c) { return c == 66 || c == 72 || c == 156 || c == 165; }
 
-absl::StatusOr<double> ReadFrameRate(const NpzReader& npz, const AmassReadOptions& options) {
+absl::StatusOr<double> ReadFrameRate(const io::NpzReader& npz, const AmassReadOptions& options) {
   for (const char* key : kFrameRateKeys) {
     if (!npz.Contains(key)) continue;
-    absl::StatusOr<NpyArray> a = npz.Read(key);
+    absl::StatusOr<io::NpyArray> a = npz.Read(key);
     if (!a.ok()) return a.status();
     if (a->data.size() != 1)
       return absl::InvalidArgumentError(absl::StrFormat(
@@ -34,7 +34,7 @@ absl::StatusOr<double> ReadFrameRate(const NpzReader& npz, const AmassReadOption
       npz.source()));
 }
 
-absl::StatusOr<NpyArray> ReadRequired(const NpzReader& npz, const char* key) {
+absl::StatusOr<io::NpyArray> ReadRequired(const io::NpzReader& npz, const char* key) {
   if (!npz.Contains(key))
     return absl::InvalidArgumentError(
         absl::StrFormat("%s: missing key '%s' (an AMASS motion needs 'poses', 'trans' and a "
@@ -45,10 +45,10 @@ absl::StatusOr<NpyArray> ReadRequired(const NpzReader& npz, const char* key) {
 
 }  // namespace
 
-absl::StatusOr<Motion> MotionFromAmassNpz(const NpzReader& npz, const AmassReadOptions& options) {
-  absl::StatusOr<NpyArray> poses = ReadRequired(npz, "poses");
+absl::StatusOr<Motion> MotionFromAmassNpz(const io::NpzReader& npz, const AmassReadOptions& options) {
+  absl::StatusOr<io::NpyArray> poses = ReadRequired(npz, "poses");
   if (!poses.ok()) return poses.status();
-  absl::StatusOr<NpyArray> trans = ReadRequired(npz, "trans");
+  absl::StatusOr<io::NpyArray> trans = ReadRequired(npz, "trans");
   if (!trans.ok()) return trans.status();
   absl::StatusOr<double> fps = ReadFrameRate(npz, options);
   if (!fps.ok()) return fps.status();
@@ -83,7 +83,7 @@ absl::StatusOr<Motion> MotionFromAmassNpz(const NpzReader& npz, const AmassReadO
 }
 
 absl::StatusOr<Motion> ReadAmassNpz(const std::string& path, const AmassReadOptions& options) {
-  absl::StatusOr<NpzReader> npz = NpzReader::Open(path);
+  absl::StatusOr<io::NpzReader> npz = io::NpzReader::Open(path);
   if (!npz.ok()) return npz.status();
   return MotionFromAmassNpz(*npz, options);
 }
@@ -95,21 +95,21 @@ absl::Status WriteAmassNpz(const std::string& path, const Motion& motion,
   if (!joints.ok())
     return absl::InvalidArgumentError(absl::StrCat(path, ": ", joints.status().message()));
   const int64_t n = motion.num_frames;
-  std::vector<NpzMember> members;
-  members.push_back({"poses", NpyArray{{n, kPoseDims}, motion.poses, "<f8"}, NpyDtype::kFloat64});
-  members.push_back({"trans", NpyArray{{n, 3}, motion.trans, "<f8"}, NpyDtype::kFloat64});
-  members.push_back({"mocap_framerate", NpyArray::Scalar(motion.fps), NpyDtype::kFloat64});
+  std::vector<io::NpzMember> members;
+  members.push_back({"poses", io::NpyArray{{n, kPoseDims}, motion.poses, "<f8"}, io::NpyDtype::kFloat64});
+  members.push_back({"trans", io::NpyArray{{n, 3}, motion.trans, "<f8"}, io::NpyDtype::kFloat64});
+  members.push_back({"mocap_framerate", io::NpyArray::Scalar(motion.fps), io::NpyDtype::kFloat64});
   members.push_back(
-      {"joints", NpyArray{{n, kNumJoints, 3}, *std::move(joints), "<f8"}, NpyDtype::kFloat64});
+      {"joints", io::NpyArray{{n, kNumJoints, 3}, *std::move(joints), "<f8"}, io::NpyDtype::kFloat64});
   const size_t num_standard = members.size();
-  for (const NpzMember& extra : options.extra) {
+  for (const io::NpzMember& extra : options.extra) {
     for (size_t i = 0; i < num_standard; ++i)
       if (members[i].key == extra.key)
         return absl::InvalidArgumentError(absl::StrFormat(
             "%s: extra array '%s' would overwrite a standard AMASS key", path, extra.key));
     members.push_back(extra);
   }
-  return WriteNpz(path, members, options.compressed);
+  return io::WriteNpz(path, members, options.compressed);
 }
 
 }  // namespace motionedit::motion

@@ -20,7 +20,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "model/motion/motion.h"
-#include "model/motion/npz.h"
+#include "model/io/npz.h"
 #include "model/motion/skeleton.h"
 
 namespace motionedit::motion {
@@ -33,7 +33,7 @@ struct AmassReadOptions {
 
 // Builds a motion from an open archive; errors name the archive, the key and
 // the expected vs actual shape. The result is validated (ValidateMotion).
-absl::StatusOr<Motion> MotionFromAmassNpz(const NpzReader& npz,
+absl::StatusOr<Motion> MotionFromAmassNpz(const io::NpzReader& npz,
                                           const AmassReadOptions& options = {});
 // Opens `path` and calls MotionFromAmassNpz.
 absl::StatusOr<Motion> ReadAmassNpz(const std::string& path,
@@ -41,7 +41,7 @@ absl::StatusOr<Motion> ReadAmassNpz(const std::string& path,
 
 struct AmassWriteOptions {
   bool compressed = false;           // np.savez_compressed layout
-  std::vector<NpzMember> extra;      // more arrays; must not reuse the standard keys
+  std::vector<io::NpzMember> extra;      // more arrays; must not reuse the standard keys
 };
 
 // Validates the motion and writes the file (atomically).

@@ -7,7 +7,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "model/motion/npy.h"
+#include "model/io/npy.h"
 
 namespace motionedit::motion {
 namespace {
@@ -125,7 +125,7 @@ absl::Status WriteBvh(const std::string& path, const Motion& motion, const Skele
   absl::StatusOr<std::string> text = FormatBvh(motion, skeleton);
   if (!text.ok())
     return absl::Status(text.status().code(), absl::StrCat(path, ": ", text.status().message()));
-  return WriteFileBytesAtomic(path, *text);
+  return io::WriteFileBytesAtomic(path, *text);
 }
 
 // --- Import. ---
@@ -364,7 +364,7 @@ absl::StatusOr<BvhMotion> ParseBvh(std::string_view text, std::string_view sourc
 }
 
 absl::StatusOr<BvhMotion> ReadBvh(const std::string& path) {
-  absl::StatusOr<std::string> text = ReadFileBytes(path);
+  absl::StatusOr<std::string> text = io::ReadFileBytes(path);
   if (!text.ok()) return text.status();
   return ParseBvh(*text, path);
 }

@@ -9,7 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "model/motion/amass_npz.h"
 #include "model/motion/bvh.h"
-#include "model/motion/npy.h"
+#include "model/io/npy.h"
 
 namespace motionedit::motion {
 namespace {
@@ -102,7 +102,7 @@ absl::Status WriteMotionFile(const std::string& path, const Motion& motion,
 }
 
 absl::StatusOr<Features> ReadFeaturesNpy(const std::string& path, double fps) {
-  absl::StatusOr<NpyArray> a = ReadNpyFile(path);
+  absl::StatusOr<io::NpyArray> a = io::ReadNpyFile(path);
   if (!a.ok()) return a.status();
   if (a->shape.size() != 2 || a->shape[1] != kFeatureDims)
     return absl::InvalidArgumentError(absl::StrFormat(
@@ -119,10 +119,10 @@ absl::StatusOr<Features> ReadFeaturesNpy(const std::string& path, double fps) {
 
 absl::Status WriteFeaturesNpy(const std::string& path, const Features& features) {
   if (absl::Status s = ValidateFeatures(features); !s.ok()) return WithPath(path, s);
-  NpyArray a;
+  io::NpyArray a;
   a.shape = {features.num_frames, kFeatureDims};
   a.data.assign(features.data.begin(), features.data.end());
-  return WriteNpyFile(path, a, NpyDtype::kFloat32);
+  return io::WriteNpyFile(path, a, io::NpyDtype::kFloat32);
 }
 
 }  // namespace motionedit::motion

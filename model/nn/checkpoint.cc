@@ -6,8 +6,8 @@
 
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "model/motion/atomic_dir.h"
-#include "model/motion/safetensors.h"
+#include "model/io/atomic_dir.h"
+#include "model/io/safetensors.h"
 #include "model/text/learned_text_encoder.h"
 #include "model/text/word_vectors.h"
 
@@ -22,15 +22,15 @@ bool IsExternal(const std::string& name, const torch::Tensor& t) {
 }
 
 absl::Status WriteStats(const std::string& path, const data::FeatureStats& stats, const data::TargetStats* ts) {
-  motion::TensorMap t = data::FeatureStatsTensors(stats);
+  io::TensorMap t = data::FeatureStatsTensors(stats);
   auto vec = [](const auto& a) { return std::vector<double>(a.begin(), a.end()); };
   std::map<std::string, std::string> meta = {{"frames", std::to_string(stats.frames)}};
   if (ts) {
-    t["sdtw_mean"] = motion::TensorData::FromDoubles({motion::kNumRotationChannels}, vec(ts->mean));
-    t["sdtw_std"] = motion::TensorData::FromDoubles({motion::kNumRotationChannels}, vec(ts->std));
+    t["sdtw_mean"] = io::TensorData::FromDoubles({motion::kNumRotationChannels}, vec(ts->mean));
+    t["sdtw_std"] = io::TensorData::FromDoubles({motion::kNumRotationChannels}, vec(ts->std));
     meta["sdtw_mode"] = ts->mode;
   }
-  return motion::WriteSafeTensors(path, t, meta);
+  return io::WriteSafeTensors(path, t, meta);
 }
 
 // The learned encoder's frozen word table travels with the checkpoint as
@@ -77,20 +77,20 @@ std::map<std::string, torch::Tensor> CheckpointTensors(EditModel& model) {
 absl::Status SaveCheckpoint(const std::string& dir, EditModel& model, const data::FeatureStats& stats,
                             const data::TargetStats* target_stats,
                             const std::map<std::string, std::string>& metadata) {
-  auto staging = motion::CreateStagingDirectory(dir);
+  auto staging = io::CreateStagingDirectory(dir);
   if (!staging.ok()) return staging.status();
   const fs::path tmp(*staging);
-  motion::TensorMap tensors;
+  io::TensorMap tensors;
   for (const auto& [name, t] : CheckpointTensors(model)) {
     auto cpu = t.detach().to(torch::kCPU, torch::kFloat).contiguous();
     std::vector<int64_t> shape(cpu.sizes().begin(), cpu.sizes().end());
     std::vector<float> values(cpu.data_ptr<float>(), cpu.data_ptr<float>() + cpu.numel());
-    tensors[name] = motion::TensorData::FromFloats(shape, values);
+    tensors[name] = io::TensorData::FromFloats(shape, values);
   }
   std::map<std::string, std::string> meta = metadata;
   meta["format"] = "motionedit-checkpoint";
   meta["model"] = model->config().name;
-  if (absl::Status s = motion::WriteSafeTensors((tmp / "model.safetensors").string(), tensors, meta); !s.ok()) return s;
+  if (absl::Status s = io::WriteSafeTensors((tmp / "model.safetensors").string(), tensors, meta); !s.ok()) return s;
   if (absl::Status s = WriteStats((tmp / "stats.safetensors").string(), stats, target_stats); !s.ok()) return s;
   ModelConfig saved = model->config();
   if (absl::Status s = WriteVocabulary(tmp, model, &saved); !s.ok()) return s;
@@ -98,7 +98,7 @@ absl::Status SaveCheckpoint(const std::string& dir, EditModel& model, const data
   config << ModelConfigToJson(saved) << "\n";
   config.close();
   if (!config) return absl::InternalError(absl::StrFormat("cannot write %s/config.json", tmp.string()));
-  return motion::CommitStagingDirectory(*staging, dir);
+  return io::CommitStagingDirectory(*staging, dir);
 }
 
 absl::StatusOr<Checkpoint> LoadCheckpoint(const std::string& dir, std::shared_ptr<text::TextEncoderImpl> text,
@@ -110,7 +110,7 @@ absl::StatusOr<Checkpoint> LoadCheckpoint(const std::string& dir, std::shared_pt
     config->text.path = (fs::path(dir) / config->text.path).string();
   absl::StatusOr<EditModel> model = text ? MakeEditModel(*config, text) : MakeEditModel(*config);
   if (!model.ok()) return model.status();
-  auto file = motion::SafeTensorsFile::Load((fs::path(dir) / "model.safetensors").string());
+  auto file = io::SafeTensorsFile::Load((fs::path(dir) / "model.safetensors").string());
   if (!file.ok()) return file.status();
   auto expected = CheckpointTensors(*model);
   for (const auto& name : file->names())
@@ -143,7 +143,7 @@ absl::StatusOr<Checkpoint> LoadCheckpoint(const std::string& dir, std::shared_pt
   auto stats = data::ReadFeatureStats((fs::path(dir) / "stats.safetensors").string());
   if (!stats.ok()) return stats.status();
   ck.stats = *stats;
-  auto sfile = motion::SafeTensorsFile::Load((fs::path(dir) / "stats.safetensors").string());
+  auto sfile = io::SafeTensorsFile::Load((fs::path(dir) / "stats.safetensors").string());
   if (sfile.ok() && sfile->Contains("sdtw_mean")) {
     data::TargetStats ts;
     auto m = (*sfile->Get("sdtw_mean"))->ToDoubles();

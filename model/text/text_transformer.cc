@@ -9,7 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
-#include "model/motion/safetensors.h"
+#include "model/io/safetensors.h"
 #include "model/text/content_hash.h"
 
 namespace motionedit::text {
@@ -127,17 +127,17 @@ torch::Tensor ClipTextModelImpl::Pooled(const torch::Tensor& ids, const torch::T
 
 absl::StatusOr<std::shared_ptr<ClipTextModelImpl>> LoadClipTextModel(const std::string& directory) {
   const std::string path = (std::filesystem::path(directory) / "model.safetensors").string();
-  absl::StatusOr<motion::SafeTensorsFile> file = motion::SafeTensorsFile::Load(path);
+  absl::StatusOr<io::SafeTensorsFile> file = io::SafeTensorsFile::Load(path);
   if (!file.ok()) return file.status();
   const auto missing = [&](const std::string& name) {
     return absl::NotFoundError(
         absl::StrCat("CLIP weights ", path, ": missing tensor '", name, "'"));
   };
   const auto matrix =
-      [&](const std::string& short_name) -> absl::StatusOr<const motion::TensorData*> {
+      [&](const std::string& short_name) -> absl::StatusOr<const io::TensorData*> {
     const std::string name = kPrefix + short_name;
     if (!file->Contains(name)) return missing(name);
-    const motion::TensorData* t = *file->Get(name);
+    const io::TensorData* t = *file->Get(name);
     if (t->shape.size() != 2 || t->shape[0] <= 0 || t->shape[1] <= 0)
       return absl::InvalidArgumentError(absl::StrCat("CLIP weights ", path, ": tensor '", name,
                                                      "' has shape ", ShapeString(t->shape),
@@ -146,11 +146,11 @@ absl::StatusOr<std::shared_ptr<ClipTextModelImpl>> LoadClipTextModel(const std::
   };
 
   ClipTextConfig config;
-  absl::StatusOr<const motion::TensorData*> tok = matrix("embeddings.token_embedding.weight");
+  absl::StatusOr<const io::TensorData*> tok = matrix("embeddings.token_embedding.weight");
   if (!tok.ok()) return tok.status();
-  absl::StatusOr<const motion::TensorData*> pos = matrix("embeddings.position_embedding.weight");
+  absl::StatusOr<const io::TensorData*> pos = matrix("embeddings.position_embedding.weight");
   if (!pos.ok()) return pos.status();
-  absl::StatusOr<const motion::TensorData*> fc1 = matrix("encoder.layers.0.mlp.fc1.weight");
+  absl::StatusOr<const io::TensorData*> fc1 = matrix("encoder.layers.0.mlp.fc1.weight");
   if (!fc1.ok()) return fc1.status();
   config.vocab_size = (*tok)->shape[0];
   config.width = (*tok)->shape[1];
@@ -220,7 +220,7 @@ absl::StatusOr<std::shared_ptr<ClipTextModelImpl>> LoadClipTextModel(const std::
     const std::string name = kPrefix + item.key();
     torch::Tensor& param = item.value();
     if (!file->Contains(name)) return missing(name);
-    const motion::TensorData& t = **file->Get(name);
+    const io::TensorData& t = **file->Get(name);
     if (!c10::IntArrayRef(t.shape).equals(param.sizes()))
       return absl::InvalidArgumentError(absl::StrCat("CLIP weights ", path, ": tensor '", name,
                                                      "' has shape ", ShapeString(t.shape),

@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "absl/strings/str_cat.h"
-#include "model/motion/safetensors.h"
+#include "model/io/safetensors.h"
 #include "model/text/content_hash.h"
 #include "model/text/unicode_text.h"
 
@@ -166,7 +166,7 @@ std::vector<std::string> SplitInstructionWords(std::string_view text) {
 
 absl::StatusOr<std::shared_ptr<const WordVectorTable>> WordVectorTable::Load(
     const std::string& path) {
-  absl::StatusOr<motion::SafeTensorsFile> file = motion::SafeTensorsFile::Load(path);
+  absl::StatusOr<io::SafeTensorsFile> file = io::SafeTensorsFile::Load(path);
   if (!file.ok()) return file.status();
   const auto bad = [&](const std::string& what) {
     return absl::InvalidArgumentError(absl::StrCat("word-vector table ", path, ": ", what));
@@ -174,12 +174,12 @@ absl::StatusOr<std::shared_ptr<const WordVectorTable>> WordVectorTable::Load(
   if (auto it = file->metadata().find("format");
       it != file->metadata().end() && it->second != kWordVectorsFormat)
     return bad(absl::StrCat("format '", it->second, "', expected '", kWordVectorsFormat, "'"));
-  absl::StatusOr<const motion::TensorData*> vectors = file->Get("vectors");
+  absl::StatusOr<const io::TensorData*> vectors = file->Get("vectors");
   if (!vectors.ok()) return vectors.status();
-  absl::StatusOr<const motion::TensorData*> words = file->Get("words");
+  absl::StatusOr<const io::TensorData*> words = file->Get("words");
   if (!words.ok()) return words.status();
-  const motion::TensorData& v = **vectors;
-  const motion::TensorData& w = **words;
+  const io::TensorData& v = **vectors;
+  const io::TensorData& w = **words;
   if (v.dtype != "F16" && v.dtype != "F32")
     return bad(absl::StrCat("tensor 'vectors' has dtype ", v.dtype, ", expected F16 or F32"));
   if (v.shape.size() != 2 || v.shape[1] <= 0)
@@ -350,11 +350,11 @@ absl::Status WriteWordVectorTable(const std::string& path, const std::vector<std
     return absl::InvalidArgumentError(
         absl::StrCat(path, ": vectors must hold ", words.size(), " x ", dim, " floats"));
   const int64_t v = static_cast<int64_t>(words.size());
-  motion::TensorMap tensors;
+  io::TensorMap tensors;
   if (dtype == "F32") {
-    tensors["vectors"] = motion::TensorData::FromFloats({v, dim}, vectors);
+    tensors["vectors"] = io::TensorData::FromFloats({v, dim}, vectors);
   } else if (dtype == "F16") {
-    motion::TensorData t;
+    io::TensorData t;
     t.dtype = "F16";
     t.shape = {v, dim};
     t.bytes.resize(vectors.size() * 2);
@@ -367,9 +367,9 @@ absl::Status WriteWordVectorTable(const std::string& path, const std::vector<std
     return absl::InvalidArgumentError(absl::StrCat(path, ": dtype must be F16 or F32"));
   }
   const std::string blob = WordBlob(words);
-  tensors["words"] = motion::TensorData::FromUint8s({static_cast<int64_t>(blob.size())},
+  tensors["words"] = io::TensorData::FromUint8s({static_cast<int64_t>(blob.size())},
                                                     std::vector<uint8_t>(blob.begin(), blob.end()));
-  return motion::WriteSafeTensors(
+  return io::WriteSafeTensors(
       path, tensors,
       {{"format", kWordVectorsFormat}, {"count", std::to_string(v)}, {"dim", std::to_string(dim)}});
 }

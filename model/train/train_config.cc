@@ -10,7 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "model/motion/npy.h"
+#include "model/io/npy.h"
 
 namespace motionedit::train {
 namespace {
@@ -186,7 +186,7 @@ absl::StatusOr<TrainConfig> ParseTrainConfig(const std::string& json_text, const
 }
 
 absl::StatusOr<TrainConfig> LoadTrainConfig(const std::string& path) {
-  absl::StatusOr<std::string> text = motion::ReadFileBytes(path);
+  absl::StatusOr<std::string> text = io::ReadFileBytes(path);
   if (!text.ok()) return text.status();
   return ParseTrainConfig(*text, fs::path(path).parent_path().string());
 }

@@ -24,7 +24,7 @@
 #include "model/data/retime_source.h"
 #include "model/diffusion/sampler.h"
 #include "model/motion/features.h"
-#include "model/motion/npy.h"
+#include "model/io/npy.h"
 #include "model/nn/checkpoint.h"
 #include "model/train/losses.h"
 #include "model/train/word_dropout.h"
@@ -182,7 +182,7 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   } else {
     std::ofstream(fs::path(options.out_dir) / "train_log.jsonl", std::ios::trunc);
   }
-  if (absl::Status s = motion::WriteFileBytesAtomic((fs::path(options.out_dir) / "train_config.json").string(),
+  if (absl::Status s = io::WriteFileBytesAtomic((fs::path(options.out_dir) / "train_config.json").string(),
                                        TrainConfigToJson(config) + "\n");
       !s.ok())
     return s;
@@ -544,7 +544,7 @@ absl::Status Trainer::Save() {
   fs::remove_all(out / name, ec);
   fs::rename(tmp, out / name, ec);
   if (ec) return absl::InternalError(absl::StrFormat("cannot rename %s: %s", tmp.string(), ec.message()));
-  if (absl::Status s = motion::WriteFileBytesAtomic((out / "latest").string(), name + "\n"); !s.ok()) return s;
+  if (absl::Status s = io::WriteFileBytesAtomic((out / "latest").string(), name + "\n"); !s.ok()) return s;
   for (const auto& entry : fs::directory_iterator(out, ec)) {
     const std::string n = entry.path().filename().string();
     if (n.rfind("state-", 0) == 0 && n != name) fs::remove_all(entry.path(), ec);
@@ -555,12 +555,12 @@ absl::Status Trainer::Save() {
 
 absl::Status Trainer::Restore() {
   const fs::path out(options_.out_dir);
-  auto latest = motion::ReadFileBytes((out / "latest").string());
+  auto latest = io::ReadFileBytes((out / "latest").string());
   if (!latest.ok()) return latest.status();
   std::string name = *latest;
   while (!name.empty() && (name.back() == '\n' || name.back() == ' ')) name.pop_back();
   const fs::path dir = out / name;
-  auto text = motion::ReadFileBytes((dir / "trainer_state.json").string());
+  auto text = io::ReadFileBytes((dir / "trainer_state.json").string());
   if (!text.ok()) return text.status();
   try {
     const json st = json::parse(*text);
@@ -635,7 +635,7 @@ absl::Status Trainer::Restore() {
       kept += line + "\n";
     }
   }
-  return motion::WriteFileBytesAtomic(log_path, kept);
+  return io::WriteFileBytesAtomic(log_path, kept);
 }
 
 }  // namespace motionedit::train

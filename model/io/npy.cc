@@ -1,4 +1,4 @@
-#include "model/motion/npy.h"
+#include "model/io/npy.h"
 
 #include <unistd.h>
 
@@ -17,7 +17,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 
-namespace motionedit::motion {
+namespace motionedit::io {
 namespace {
 
 constexpr char kMagic[] = "\x93NUMPY";
@@ -479,4 +479,4 @@ float BFloat16BitsToFloat(uint16_t bits) {
   return value;
 }
 
-}  // namespace motionedit::motion
+}  // namespace motionedit::io

@@ -1,4 +1,4 @@
-#include "model/motion/npz.h"
+#include "model/io/npz.h"
 
 #include <zip.h>
 
@@ -10,7 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 
-namespace motionedit::motion {
+namespace motionedit::io {
 namespace {
 
 constexpr std::string_view kNpySuffix = ".npy";
@@ -233,4 +233,4 @@ absl::Status WriteNpz(const std::string& path, const std::vector<NpzMember>& mem
   return absl::OkStatus();
 }
 
-}  // namespace motionedit::motion
+}  // namespace motionedit::io

@@ -1,4 +1,4 @@
-#include "model/motion/atomic_dir.h"
+#include "model/io/atomic_dir.h"
 
 #include <fcntl.h>
 #include <stdio.h>
@@ -10,7 +10,7 @@
 
 #include "absl/strings/str_format.h"
 
-namespace motionedit::motion {
+namespace motionedit::io {
 
 namespace fs = std::filesystem;
 
@@ -38,4 +38,4 @@ absl::Status CommitStagingDirectory(const std::string& staging, const std::strin
   return absl::OkStatus();
 }
 
-}  // namespace motionedit::motion
+}  // namespace motionedit::io

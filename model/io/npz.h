@@ -4,8 +4,8 @@
 // Reading is lazy: opening reads only the zip directory, and a member is
 // decompressed and parsed when it is requested, so members of unsupported
 // dtypes (AMASS's `gender` as '<U6', say) are harmless unless asked for.
-#ifndef MOTIONEDIT_MODEL_MOTION_NPZ_H_
-#define MOTIONEDIT_MODEL_MOTION_NPZ_H_
+#ifndef MOTIONEDIT_MODEL_IO_NPZ_H_
+#define MOTIONEDIT_MODEL_IO_NPZ_H_
 
 #include <memory>
 #include <string>
@@ -15,9 +15,9 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "model/motion/npy.h"
+#include "model/io/npy.h"
 
-namespace motionedit::motion {
+namespace motionedit::io {
 
 // An open .npz archive. Movable, not copyable; owns the underlying zip handle
 // (and, for FromBuffer, the bytes). All methods are thread-safe: reads are
@@ -82,6 +82,6 @@ struct NpzMember {
 absl::Status WriteNpz(const std::string& path, const std::vector<NpzMember>& members,
                       bool compressed = false);
 
-}  // namespace motionedit::motion
+}  // namespace motionedit::io
 
-#endif  // MOTIONEDIT_MODEL_MOTION_NPZ_H_
+#endif  // MOTIONEDIT_MODEL_IO_NPZ_H_

@@ -9,8 +9,8 @@
 // Validation on read: header length beyond the file, bad JSON, unknown dtype,
 // negative shape, offsets out of range, not matching shape x dtype size,
 // overlapping or leaving holes; each error names the tensor.
-#ifndef MOTIONEDIT_MODEL_MOTION_SAFETENSORS_H_
-#define MOTIONEDIT_MODEL_MOTION_SAFETENSORS_H_
+#ifndef MOTIONEDIT_MODEL_IO_SAFETENSORS_H_
+#define MOTIONEDIT_MODEL_IO_SAFETENSORS_H_
 
 #include <cstdint>
 #include <map>
@@ -21,7 +21,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 
-namespace motionedit::motion {
+namespace motionedit::io {
 
 // Size in bytes of one element of a safetensors dtype ("F32" -> 4);
 // InvalidArgument for an unknown dtype.
@@ -90,6 +90,6 @@ absl::StatusOr<std::string> SerializeSafeTensors(
 absl::Status WriteSafeTensors(const std::string& path, const TensorMap& tensors,
                               const std::map<std::string, std::string>& metadata = {});
 
-}  // namespace motionedit::motion
+}  // namespace motionedit::io
 
-#endif  // MOTIONEDIT_MODEL_MOTION_SAFETENSORS_H_
+#endif  // MOTIONEDIT_MODEL_IO_SAFETENSORS_H_

@@ -1,4 +1,4 @@
-#include "model/motion/safetensors.h"
+#include "model/io/safetensors.h"
 
 #include <algorithm>
 #include <cstring>
@@ -8,10 +8,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
-#include "model/motion/npy.h"
+#include "model/io/npy.h"
 #include "nlohmann/json.hpp"
 
-namespace motionedit::motion {
+namespace motionedit::io {
 namespace {
 
 // The reference implementation refuses headers above 100 MB.
@@ -393,4 +393,4 @@ absl::Status WriteSafeTensors(const std::string& path, const TensorMap& tensors,
   return WriteFileBytesAtomic(path, *bytes);
 }
 
-}  // namespace motionedit::motion
+}  // namespace motionedit::io

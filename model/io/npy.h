@@ -9,8 +9,8 @@
 //
 // All functions are pure (or touch only the named file) and thread-safe.
 // Returned values are owned by the caller.
-#ifndef MOTIONEDIT_MODEL_MOTION_NPY_H_
-#define MOTIONEDIT_MODEL_MOTION_NPY_H_
+#ifndef MOTIONEDIT_MODEL_IO_NPY_H_
+#define MOTIONEDIT_MODEL_IO_NPY_H_
 
 #include <cstdint>
 #include <string>
@@ -20,7 +20,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 
-namespace motionedit::motion {
+namespace motionedit::io {
 
 // A numeric array in C (row-major) order. A 0-d array has an empty shape and one
 // element. Plain value type.
@@ -85,6 +85,6 @@ absl::Status WriteFileBytesAtomic(const std::string& path, std::string_view byte
 float HalfBitsToFloat(uint16_t bits);
 float BFloat16BitsToFloat(uint16_t bits);
 
-}  // namespace motionedit::motion
+}  // namespace motionedit::io
 
-#endif  // MOTIONEDIT_MODEL_MOTION_NPY_H_
+#endif  // MOTIONEDIT_MODEL_IO_NPY_H_

@@ -4,14 +4,14 @@
 // new directory under the target's name — never a half-written or missing one.
 // Thread-safe (no shared state); concurrent writers of one target must be
 // serialised by the caller.
-#ifndef MOTIONEDIT_MODEL_MOTION_ATOMIC_DIR_H_
-#define MOTIONEDIT_MODEL_MOTION_ATOMIC_DIR_H_
+#ifndef MOTIONEDIT_MODEL_IO_ATOMIC_DIR_H_
+#define MOTIONEDIT_MODEL_IO_ATOMIC_DIR_H_
 
 #include <string>
 
 #include "absl/status/statusor.h"
 
-namespace motionedit::motion {
+namespace motionedit::io {
 
 // Creates an empty staging directory "<dir>.tmp-<pid>" (removing a stale one).
 absl::StatusOr<std::string> CreateStagingDirectory(const std::string& dir);
@@ -20,6 +20,6 @@ absl::StatusOr<std::string> CreateStagingDirectory(const std::string& dir);
 // (renameat2 RENAME_EXCHANGE) and the old contents are then removed.
 absl::Status CommitStagingDirectory(const std::string& staging, const std::string& dir);
 
-}  // namespace motionedit::motion
+}  // namespace motionedit::io
 
-#endif  // MOTIONEDIT_MODEL_MOTION_ATOMIC_DIR_H_
+#endif  // MOTIONEDIT_MODEL_IO_ATOMIC_DIR_H_
