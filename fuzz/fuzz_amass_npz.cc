@@ -7,6 +7,7 @@
 #include "model/motion/features.h"
 
 using namespace motionedit::motion;  // NOLINT
+namespace io = motionedit::io;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   absl::StatusOr<io::NpzReader> npz =

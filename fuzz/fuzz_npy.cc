@@ -7,7 +7,7 @@
 #include "fuzz/fuzz_util.h"
 #include "model/io/npy.h"
 
-using namespace motionedit::motion;  // NOLINT
+namespace io = motionedit::io;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string_view bytes = motionedit::fuzz::AsText(data, size);

@@ -4,7 +4,7 @@
 #include "fuzz/fuzz_util.h"
 #include "model/io/npz.h"
 
-using namespace motionedit::motion;  // NOLINT
+namespace io = motionedit::io;
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   absl::StatusOr<io::NpzReader> npz =

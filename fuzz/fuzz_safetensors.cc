@@ -6,7 +6,7 @@
 #include "fuzz/fuzz_util.h"
 #include "model/io/safetensors.h"
 
-using namespace motionedit::motion;  // NOLINT
+namespace io = motionedit::io;
 
 namespace {
 

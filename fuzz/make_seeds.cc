@@ -28,6 +28,7 @@
 
 namespace fs = std::filesystem;
 namespace motion = motionedit::motion;
+namespace io = motionedit::io;
 namespace v1 = motionedit::v1;
 
 namespace {
