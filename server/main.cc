@@ -247,14 +247,11 @@ int Run(const server::ServerConfig& config) {
   // and reconnect elsewhere, while the calls in flight go on. gRPC cancels
   // what is still open at the drain deadline plus a grace for the final
   // statuses (a health Watch, say).
-  const auto deadline = server::Clock::now() + std::chrono::duration_cast<server::Clock::duration>(
-                                                   std::chrono::duration<double>(config.drain_timeout_s));
-  const auto grace = std::chrono::seconds(5);
-  std::thread goaway([&grpc_server, &config, grace] {
-    grpc_server->Shutdown(std::chrono::system_clock::now() +
-                          std::chrono::duration_cast<std::chrono::system_clock::duration>(
-                              std::chrono::duration<double>(config.drain_timeout_s)) +
-                          grace);
+  const auto drain = std::chrono::duration_cast<std::chrono::milliseconds>(
+      std::chrono::duration<double>(config.drain_timeout_s));
+  const auto deadline = server::Clock::now() + drain;
+  std::thread goaway([&grpc_server, drain] {
+    grpc_server->Shutdown(std::chrono::system_clock::now() + drain + std::chrono::seconds(5));  // 5 s of grace
   });
   if (!(*sched)->WaitIdle(deadline)) {
     Log(absl::StrFormat("drain deadline passed: cancelling %d active and %d queued edits", (*sched)->active(),

@@ -74,15 +74,16 @@ absl::StatusOr<std::shared_ptr<Job>> Scheduler::Enqueue(engine::EditRequest requ
     if (draining_ || stopping_) return absl::UnavailableError("the server is draining; retry on another replica");
     // Requests that gave up while queued (cancel, deadline) hold no place.
     gave_up = queue_.RemoveIf([](const Job& j) { return j.cancelled(); });
+    const int64_t held = options_.max_memory_bytes > 0 ? HeldBytesLocked() : 0;
     if (queue_.size() >= options_.max_queue &&
         !(queue_.empty() && static_cast<int>(active_.size()) < LimitLocked())) {
       refused = absl::ResourceExhaustedError(absl::StrFormat(
           "the queue is full (%d waiting, %d active); retry later", queue_.size(), active_.size()));
-    } else if (options_.max_memory_bytes > 0 && HeldBytesLocked() + bytes > options_.max_memory_bytes) {
+    } else if (options_.max_memory_bytes > 0 && held + bytes > options_.max_memory_bytes) {
       refused = absl::ResourceExhaustedError(absl::StrFormat(
           "the server's memory bound is taken (%d of %d MiB by %d waiting and %d active edits, --max_memory); "
           "retry later",
-          HeldBytesLocked() >> 20, options_.max_memory_bytes >> 20, queue_.size(), active_.size()));
+          held >> 20, options_.max_memory_bytes >> 20, queue_.size(), active_.size()));
     } else if (options_.max_queue_per_caller > 0 && queue_.waiting(job->caller()) >= options_.max_queue_per_caller) {
       refused = absl::ResourceExhaustedError(absl::StrFormat(
           "this client already has %d edits waiting, its share of the queue (--max_queue_per_caller); retry "
