@@ -206,14 +206,16 @@ TEST_F(ServerTest, EditStreamsQueuedProgressPreviewsAndResult) {
   EXPECT_EQ(res.source_distance().worst(), res.source_distance().groups().at(res.source_distance().worst_group()));
   for (const auto& [group, d] : res.source_distance().groups()) EXPECT_LE(d, res.source_distance().worst()) << group;
   EXPECT_DOUBLE_EQ(res.source_distance().warn_above(), 3.0);
-  // The request log: one JSON line for the finished edit, and one for a refused one.
+  // The request log: one JSON line for the finished edit, and one for a refused one
+  // (written after the reply, so waited for).
+  EXPECT_TRUE(server_.WaitForLog("\"request_id\":\"first\"")) << server_.log();
   EXPECT_THAT(server_.log(), HasSubstr("\"request_id\":\"first\""));
   EXPECT_THAT(server_.log(), HasSubstr("\"status\":\"OK\""));
   EXPECT_THAT(server_.log(), HasSubstr("\"sampler\":\"ddim\""));
   v1::EditRequest bad = Request("refused-one");
   bad.set_instruction("");
   EXPECT_EQ(RunEdit(*stub_, bad).status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
-  EXPECT_THAT(server_.log(), HasSubstr("\"request_id\":\"refused-one\""));
+  EXPECT_TRUE(server_.WaitForLog("\"request_id\":\"refused-one\"")) << server_.log();
   EXPECT_THAT(server_.log(), HasSubstr("\"status\":\"INVALID_ARGUMENT\""));
   // The result stands where the source does.
   EXPECT_NEAR(res.motion().trans(0), r.source().trans(0), 1e-4);

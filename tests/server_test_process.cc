@@ -83,6 +83,12 @@ bool ServerProcess::Start(const std::vector<std::string>& args, const std::vecto
   return false;
 }
 
+bool ServerProcess::WaitForLog(const std::string& text, std::chrono::seconds limit) {
+  std::unique_lock<std::mutex> l(mu_);
+  return cv_.wait_for(l, limit, [&] { return eof_ || log_.find(text) != std::string::npos; }) &&
+         log_.find(text) != std::string::npos;
+}
+
 std::string ServerProcess::log() const {
   std::lock_guard<std::mutex> l(mu_);
   return log_;

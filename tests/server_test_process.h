@@ -6,6 +6,7 @@
 
 #include <sys/types.h>
 
+#include <chrono>
 #include <condition_variable>
 #include <mutex>
 #include <string>
@@ -27,6 +28,9 @@ class ServerProcess {
   int metrics_port() const { return metrics_port_; }
   pid_t pid() const { return pid_; }
   std::string log() const;
+  // Waits until the log holds `text` (each line wakes it); false if the
+  // server exits first or after `limit`. For lines written after a reply.
+  bool WaitForLog(const std::string& text, std::chrono::seconds limit = std::chrono::seconds(20));
   // Sends `sig` and waits for the exit; returns the exit status (-1 on a crash).
   int Signal(int sig, int timeout_s = 30);
 
