@@ -40,3 +40,6 @@ target_link_libraries(motionedit PRIVATE motionedit_client motionedit_motion mot
   nlohmann_json::nlohmann_json PkgConfig::CAIRO giflib::giflib
   absl::flags absl::flags_parse absl::strings absl::str_format absl::status absl::statusor)
 set_target_properties(motionedit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# The Python client package (build/python/motionedit).
+add_subdirectory(python)

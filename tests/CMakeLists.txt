@@ -70,3 +70,17 @@ add_test(NAME DeployChecks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy_check
 add_test(NAME DeployKustomize COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy_checks.sh kustomize)
 set_tests_properties(DeployChecks DeployKustomize PROPERTIES TIMEOUT 120)
 set_tests_properties(DeployKustomize PROPERTIES SKIP_RETURN_CODE 77)
+
+# The Python client (client/python) against a real server with the bundled model.
+if(TARGET motionedit_python AND TARGET motionedit-server)
+  add_test(NAME PythonClient
+    COMMAND ${MOTIONEDIT_PYTHON} -m unittest -v test_client
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/client/python/tests)
+  set_tests_properties(PythonClient PROPERTIES TIMEOUT 300 ENVIRONMENT
+    "PYTHONPATH=${MOTIONEDIT_PYTHON_PATH};PYTHONDONTWRITEBYTECODE=1;OMP_NUM_THREADS=1;MOTIONEDIT_SERVER=${PROJECT_BINARY_DIR}/bin/motionedit-server;MOTIONEDIT_CLI=${PROJECT_BINARY_DIR}/bin/motionedit;MOTIONEDIT_MODEL=${PROJECT_SOURCE_DIR}/assets/models/default;MOTIONEDIT_SAMPLES=${PROJECT_SOURCE_DIR}/assets/samples")
+endif()
+if(TARGET motionedit_python)
+  add_test(NAME PythonPackage COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_package_check.sh
+           ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/python_package)
+  set_tests_properties(PythonPackage PROPERTIES TIMEOUT 120)
+endif()
