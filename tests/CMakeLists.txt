@@ -84,3 +84,15 @@ if(TARGET motionedit_python)
            ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/python_package)
   set_tests_properties(PythonPackage PROPERTIES TIMEOUT 120)
 endif()
+
+# The Blender add-on (client/blender) in headless Blender (Debian's, from scripts/setup).
+find_program(BLENDER blender)
+if(BLENDER AND TARGET motionedit_python AND TARGET motionedit-server)
+  add_test(NAME BlenderAddon
+    COMMAND ${BLENDER} -b --factory-startup --python-exit-code 1 --python ${PROJECT_SOURCE_DIR}/client/blender/tests/test_addon.py
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}/client/blender/tests)
+  set_tests_properties(BlenderAddon PROPERTIES TIMEOUT 300 ENVIRONMENT
+    "MOTIONEDIT_PYTHONPATH=${MOTIONEDIT_PYTHON_PATH};PYTHONDONTWRITEBYTECODE=1;OMP_NUM_THREADS=1;MOTIONEDIT_SERVER=${PROJECT_BINARY_DIR}/bin/motionedit-server;MOTIONEDIT_CLI=${PROJECT_BINARY_DIR}/bin/motionedit;MOTIONEDIT_MODEL=${PROJECT_SOURCE_DIR}/assets/models/default;MOTIONEDIT_SAMPLES=${PROJECT_SOURCE_DIR}/assets/samples")
+elseif(NOT BLENDER)
+  message(STATUS "Blender not found: the BlenderAddon test is not registered (scripts/setup installs it)")
+endif()

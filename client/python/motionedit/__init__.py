@@ -11,6 +11,7 @@ docs/python.md documents the API.
 """
 
 from ._bvh import BvhError, parse_bvh, read_bvh
+from ._rotation import axis_angle_to_matrix, matrix_to_axis_angle
 from ._client import Client, EditError, EditResult, Limits, ModelInfo, SourceDistance
 from ._skeleton import JOINT_NAMES, JOINT_PARENTS
 from ._source import Source, SourceError, load_source, save_npz
@@ -18,6 +19,6 @@ from ._source import Source, SourceError, load_source, save_npz
 __all__ = [
     "Client", "EditError", "EditResult", "Limits", "ModelInfo", "SourceDistance",
     "Source", "SourceError", "load_source", "save_npz", "BvhError", "parse_bvh", "read_bvh",
-    "JOINT_NAMES", "JOINT_PARENTS",
+    "JOINT_NAMES", "JOINT_PARENTS", "axis_angle_to_matrix", "matrix_to_axis_angle",
 ]
 __version__ = "0.1.0"

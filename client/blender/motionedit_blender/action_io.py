@@ -1,0 +1,124 @@
+"""Reading an armature's action as an SMPL motion and writing an edited motion
+as a new action (bpy). Functions run on Blender's main thread, like every bpy call."""
+
+import bpy
+import numpy as np
+from mathutils import Matrix
+
+from . import rig
+from .client_import import load_client
+
+SMPL_JOINTS = (
+    "pelvis", "left_hip", "right_hip", "spine1", "left_knee", "right_knee", "spine2",
+    "left_ankle", "right_ankle", "spine3", "left_foot", "right_foot", "neck",
+    "left_collar", "right_collar", "head", "left_shoulder", "right_shoulder",
+    "left_elbow", "right_elbow", "left_wrist", "right_wrist",
+)
+SMPL_PARENTS = (-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19)
+
+
+class RigError(ValueError):
+    """An armature or action the add-on cannot edit; the message says why."""
+
+
+def check_armature(obj):
+    """Raises RigError unless `obj` is an armature with the SMPL body joints and parents."""
+    if obj is None or obj.type != "ARMATURE":
+        raise RigError("select an armature (the active object is %s)" % ("nothing" if obj is None else obj.type.lower()))
+    bones = obj.data.bones
+    missing = [n for n in SMPL_JOINTS if n not in bones]
+    if missing:
+        raise RigError("'%s' is not an SMPL armature: it lacks the bones %s (import a BVH written by "
+                       "`motionedit convert`)" % (obj.name, ", ".join(missing[:6]) + (" ..." if len(missing) > 6 else "")))
+    for j, name in enumerate(SMPL_JOINTS[1:], start=1):
+        parent = bones[name].parent
+        want = SMPL_JOINTS[SMPL_PARENTS[j]]
+        if parent is None or parent.name != want:
+            raise RigError("'%s' is not an SMPL armature: bone '%s' should be a child of '%s'" % (obj.name, name, want))
+    if obj.animation_data is None or obj.animation_data.action is None:
+        raise RigError("'%s' has no action to edit" % obj.name)
+
+
+def rest_rotations(obj):
+    return np.array([np.array(obj.data.bones[n].matrix_local.to_3x3()) for n in SMPL_JOINTS])
+
+
+def read_action(scene, obj):
+    """The active action of `obj` as (poses N x 66, trans N x 3, fps), one frame
+    per scene frame over the action's range. Restores the current frame."""
+    action = obj.animation_data.action
+    start, end = (int(round(f)) for f in action.frame_range)
+    fps = scene.render.fps / scene.render.fps_base
+    rest = rest_rotations(obj)
+    pose = [obj.pose.bones[n] for n in SMPL_JOINTS]
+    basis = np.empty((end - start + 1, len(SMPL_JOINTS), 3, 3))
+    location = np.empty((end - start + 1, 3))
+    current = scene.frame_current
+    try:
+        for i, frame in enumerate(range(start, end + 1)):
+            scene.frame_set(frame)
+            for j, pb in enumerate(pose):
+                basis[i, j] = np.array(pb.matrix_basis.to_3x3())
+            location[i] = np.array(pose[0].matrix_basis.to_translation())
+    finally:
+        scene.frame_set(current)
+    local = rig.smpl_locals(rest, basis)
+    poses = load_client().matrix_to_axis_angle(local).reshape(len(local), 3 * len(SMPL_JOINTS))
+    return poses, rig.smpl_trans(rest[0], location), fps
+
+
+def _set_curve(action, group, path, index, frames, values):
+    fc = action.fcurves.new(data_path=path, index=index, action_group=group)
+    fc.keyframe_points.add(len(frames))
+    co = np.empty(2 * len(frames))
+    co[0::2], co[1::2] = frames, values
+    fc.keyframe_points.foreach_set("co", co.tolist())
+    for kp in fc.keyframe_points:
+        kp.interpolation = "LINEAR"
+    fc.update()
+
+
+def write_action(obj, name, poses, trans, start_frame):
+    """A new action `name` on the SMPL armature `obj` holding the motion (poses
+    N x 66, trans N x 3), keyed at every frame from start_frame, in each bone's
+    rotation mode; returns it (not yet assigned)."""
+    rest = rest_rotations(obj)
+    local = load_client().axis_angle_to_matrix(np.asarray(poses).reshape(len(poses), len(SMPL_JOINTS), 3))
+    basis = rig.bone_bases(rest, local)
+    location = rig.root_location(rest[0], trans)
+    action = bpy.data.actions.new(name)
+    frames = np.arange(len(poses), dtype=np.float64) + start_frame
+    for j, bone in enumerate(SMPL_JOINTS):
+        pb = obj.pose.bones[bone]
+        prefix = 'pose.bones["%s"].' % bone
+        mode = pb.rotation_mode
+        mats = [Matrix(b.tolist()) for b in basis[:, j]]
+        if mode == "QUATERNION":
+            values, prev = [], None
+            for m in mats:
+                q = m.to_quaternion()
+                if prev is not None and q.dot(prev) < 0:
+                    q.negate()  # the short way from the previous key
+                values.append(tuple(q))
+                prev = q
+            path, width = "rotation_quaternion", 4
+        elif mode == "AXIS_ANGLE":
+            values = []
+            for m in mats:
+                axis, angle = m.to_quaternion().to_axis_angle()
+                values.append((angle, *axis))
+            path, width = "rotation_axis_angle", 4
+        else:
+            values, prev = [], None
+            for m in mats:
+                e = m.to_euler(mode, prev) if prev is not None else m.to_euler(mode)
+                values.append(tuple(e))
+                prev = e
+            path, width = "rotation_euler", 3
+        values = np.array(values)
+        for k in range(width):
+            _set_curve(action, bone, prefix + path, k, frames, values[:, k])
+        if j == 0:
+            for k in range(3):
+                _set_curve(action, bone, prefix + "location", k, frames, location[:, k])
+    return action
