@@ -5,7 +5,7 @@
 
 namespace motionedit::client {
 
-absl::StatusOr<v1::Motion> ReadSource(const std::string& path, double features_fps) {
+absl::StatusOr<v1::Motion> ReadSource(const std::string& path, double features_fps, const std::string& joint_map) {
   auto format = motion::MotionFormatFromPath(path);
   if (!format.ok()) return format.status();
   if (*format == motion::MotionFormat::kFeaturesNpy) {
@@ -13,7 +13,9 @@ absl::StatusOr<v1::Motion> ReadSource(const std::string& path, double features_f
     if (!f.ok()) return f.status();
     return FeaturesToProto(*f, features_fps);
   }
-  auto m = motion::ReadMotionFile(path);
+  motion::ReadOptions options;
+  options.joint_map = joint_map;
+  auto m = motion::ReadMotionFile(path, options);
   if (!m.ok()) return m.status();
   return MotionToProto(*m);
 }

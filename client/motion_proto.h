@@ -22,8 +22,10 @@ using codec::MotionFromProto;
 using codec::MotionToProto;
 
 // A source read from a file: .npz and .bvh as poses + trans at their own
-// frame rate; .npy features as features at `features_fps`.
-absl::StatusOr<v1::Motion> ReadSource(const std::string& path, double features_fps = 30.0);
+// frame rate (BVH of another rig retargeted, with `joint_map` when its names
+// are not recognised); .npy features as features at `features_fps`.
+absl::StatusOr<v1::Motion> ReadSource(const std::string& path, double features_fps = 30.0,
+                                      const std::string& joint_map = "");
 // Writes a result by extension: .npz (poses, trans, joints, mocap_framerate),
 // .npy (the edited features), .bvh (default skeleton).
 absl::Status WriteResult(const std::string& path, const v1::EditResult& result);

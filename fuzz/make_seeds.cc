@@ -222,6 +222,19 @@ int main(int argc, char** argv) {
       {"walk3.bvh", bvh_small},
       {"rest1.bvh", OrDie(motion::FormatBvh(rest, skeleton), "bvh")},
       {"xyz_order.bvh", absl::StrReplaceAll(bvh_small, {{"3 Zrotation Xrotation Yrotation", "3 Xrotation Yrotation Zrotation"}})},
+      // Our skeleton under Mixamo's names: the any-rig retargeting reads it.
+      {"mixamo3.bvh", absl::StrReplaceAll(bvh_small, {
+          {"ROOT pelvis", "ROOT mixamorig:Hips"}, {"JOINT left_hip\n", "JOINT mixamorig:LeftUpLeg\n"},
+          {"JOINT right_hip\n", "JOINT mixamorig:RightUpLeg\n"}, {"JOINT spine1\n", "JOINT mixamorig:Spine\n"},
+          {"JOINT left_knee\n", "JOINT mixamorig:LeftLeg\n"}, {"JOINT right_knee\n", "JOINT mixamorig:RightLeg\n"},
+          {"JOINT spine2\n", "JOINT mixamorig:Spine1\n"}, {"JOINT left_ankle\n", "JOINT mixamorig:LeftFoot\n"},
+          {"JOINT right_ankle\n", "JOINT mixamorig:RightFoot\n"}, {"JOINT spine3\n", "JOINT mixamorig:Spine2\n"},
+          {"JOINT left_foot\n", "JOINT mixamorig:LeftToeBase\n"}, {"JOINT right_foot\n", "JOINT mixamorig:RightToeBase\n"},
+          {"JOINT neck\n", "JOINT mixamorig:Neck\n"}, {"JOINT left_collar\n", "JOINT mixamorig:LeftShoulder\n"},
+          {"JOINT right_collar\n", "JOINT mixamorig:RightShoulder\n"}, {"JOINT head\n", "JOINT mixamorig:Head\n"},
+          {"JOINT left_shoulder\n", "JOINT mixamorig:LeftArm\n"}, {"JOINT right_shoulder\n", "JOINT mixamorig:RightArm\n"},
+          {"JOINT left_elbow\n", "JOINT mixamorig:LeftForeArm\n"}, {"JOINT right_elbow\n", "JOINT mixamorig:RightForeArm\n"},
+          {"JOINT left_wrist\n", "JOINT mixamorig:LeftHand\n"}, {"JOINT right_wrist\n", "JOINT mixamorig:RightHand\n"}})},
   };
   for (const auto& [name, bytes] : bvh) {
     Seed("bvh", name, bytes);

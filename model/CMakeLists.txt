@@ -27,6 +27,9 @@ add_library(motionedit_motion STATIC
   motion/resample.cc
   motion/amass_npz.cc
   motion/bvh.cc
+  motion/bvh_tokens.cc
+  motion/bvh_rig.cc
+  motion/retarget.cc
   motion/motion_file.cc
 )
 target_link_libraries(motionedit_motion

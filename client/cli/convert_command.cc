@@ -20,14 +20,16 @@ using motion::MotionFormat;
 using motion::Skeleton;
 
 constexpr char kUsage[] =
-    "usage: motionedit convert IN OUT [--fps F] [--skeleton FILE] [--features-fps F]\n"
+    "usage: motionedit convert IN OUT [--fps F] [--skeleton FILE] [--features-fps F] [--joint_map FILE]\n"
     "\n"
     "Converts a motion file; the formats follow the extensions:\n"
     "  .npz  AMASS-style archive (poses, trans, mocap_framerate); written with\n"
     "        `joints`, the world joint positions (N x 22 x 3)\n"
     "  .npy  N x 207 motion features (MotionFix/TMED layout); read at the\n"
     "        default placement (heading 0, origin)\n"
-    "  .bvh  BVH with SMPL joint names, metres, y-up (Blender: import at scale 1)\n"
+    "  .bvh  BVH with SMPL joint names, metres, y-up (Blender: import at scale 1);\n"
+    "        reading also takes BVH of other humanoid rigs (Mixamo, CMU, Unity\n"
+    "        Humanoid names, or --joint_map), retargeted onto our skeleton\n"
     "\n"
     "Flags:\n"
     "  --fps F           resample to F frames per second before writing (slerp)\n"
@@ -35,13 +37,17 @@ constexpr char kUsage[] =
     "                    features and BVH offsets; default: a BVH input's own\n"
     "                    skeleton, otherwise the bundled default skeleton\n"
     "  --features-fps F  frame rate of a .npy features input (default 30)\n"
-    "  --compress        write .npz members deflated (np.savez_compressed)\n";
+    "  --compress        write .npz members deflated (np.savez_compressed)\n"
+    "  --joint_map FILE  JSON {\"<smpl joint>\": \"<rig joint>\"} for a BVH rig whose\n"
+    "                    names are not recognised (docs/formats.md)\n";
 
 int Run(const std::vector<std::string>& args) {
   double fps = 0, features_fps = 30.0;
   bool fps_set = false, help = false, compress = false;
-  std::string skeleton_path;
+  std::string skeleton_path, joint_map;
   FlagParser flags("convert");
+  flags.AddString("joint_map", &joint_map);
+  flags.AddString("joint-map", &joint_map);
   flags.AddDouble("fps", &fps, &fps_set);
   flags.AddDouble("features-fps", &features_fps);
   flags.AddString("skeleton", &skeleton_path);
@@ -76,8 +82,12 @@ int Run(const std::vector<std::string>& args) {
   }
   motion::ReadOptions read_options;
   read_options.features_fps = features_fps;
+  read_options.joint_map = joint_map;
   absl::StatusOr<LoadedMotion> loaded = motion::LoadMotionFile(in_path, read_options);
   if (!loaded.ok()) return Failure(loaded.status());
+  if (loaded->retargeted)
+    std::fprintf(stderr, "motionedit: note: retargeted a %s rig (units %s, scaled by %.4g) onto the SMPL skeleton\n",
+                 loaded->retargeted->scheme.c_str(), loaded->retargeted->units.c_str(), loaded->retargeted->scale);
   if (!skeleton) skeleton = loaded->skeleton ? *loaded->skeleton : Skeleton::Default();
   Motion m = std::move(loaded->motion);
 

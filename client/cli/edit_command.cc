@@ -43,6 +43,7 @@ constexpr char kUsage[] =
     "  --lock-frames LIST  frames kept as in the source: e.g. 0-9,50\n"
     "  --target-frames N   length of the edit at 30 fps (default: the source's)\n"
     "  --features-fps F    frame rate of a .npy source (default 30)\n"
+    "  --joint-map FILE    JSON joint map for a BVH rig whose names are not recognised\n"
     "  --id ID             request id (default: the output file name)\n"
     "Batch (pipelines): each manifest line is {\"in\": SRC, \"instruction\": TEXT,\n"
     "  \"out\": NAME, optional \"id\", \"sampler\", \"steps\", \"seed\", \"target_frames\",\n"
@@ -101,7 +102,7 @@ std::vector<std::pair<std::string, float>> ChangedJoints(const v1::EditResult& r
 
 int Run(const std::vector<std::string>& args) {
   ConnectionFlags conn;
-  std::string in, out, instruction, sampler, lock_joints, lock_frames, id;
+  std::string in, out, instruction, sampler, lock_joints, lock_frames, id, joint_map;
   double g_text = 0, g_motion = 0, strength = 0, features_fps = 30;
   int64_t steps = 0, target_frames = 0;
   uint64_t seed = 0;
@@ -126,6 +127,8 @@ int Run(const std::vector<std::string>& args) {
   p.AddString("lock-frames", &lock_frames);
   p.AddInt("target-frames", &target_frames);
   p.AddDouble("features-fps", &features_fps);
+  p.AddString("joint-map", &joint_map);
+  p.AddString("joint_map", &joint_map);
   p.AddString("id", &id);
   p.AddBool("json", &json);
   std::vector<std::string> positional;
@@ -157,7 +160,7 @@ int Run(const std::vector<std::string>& args) {
   if (!joints.ok()) return UsageError(std::string(joints.status().message()));
   auto frames = ParseFrames(lock_frames);
   if (!frames.ok()) return UsageError(std::string(frames.status().message()));
-  auto source = client::ReadSource(in, features_fps);
+  auto source = client::ReadSource(in, features_fps, joint_map);
   if (!source.ok()) return Failure(source.status());
 
   v1::EditRequest r;

@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "model/io/npy.h"
+#include "model/motion/bvh_tokens.h"
 
 namespace motionedit::motion {
 namespace {
@@ -131,36 +132,11 @@ absl::Status WriteBvh(const std::string& path, const Motion& motion, const Skele
 // --- Import. ---
 namespace {
 
-struct Token {
-  std::string_view text;
-  int line;
-};
-
-std::vector<Token> Tokenize(std::string_view text) {
-  std::vector<Token> tokens;
-  int line = 1;
-  size_t i = 0;
-  while (i < text.size()) {
-    const char ch = text[i];
-    if (ch == '\n') ++line;
-    if (std::isspace(static_cast<unsigned char>(ch))) {
-      ++i;
-      continue;
-    }
-    size_t j = i;
-    while (j < text.size() && !std::isspace(static_cast<unsigned char>(text[j]))) ++j;
-    tokens.push_back({text.substr(i, j - i), line});
-    i = j;
-  }
-  return tokens;
-}
-
-enum class Channel { kXpos, kYpos, kZpos, kXrot, kYrot, kZrot };
+using Channel = BvhChannel;
 
 class BvhParser {
  public:
-  BvhParser(std::string_view text, std::string_view source)
-      : tokens_(Tokenize(text)), source_(source) {}
+  BvhParser(std::string_view text, std::string_view source) : t_(text, source), source_(source) {}
 
   absl::StatusOr<BvhMotion> Parse() {
     if (absl::Status s = Expect("HIERARCHY"); !s.ok()) return s;
@@ -189,38 +165,13 @@ class BvhParser {
     std::vector<Channel> channels;
   };
 
-  absl::Status Error(std::string_view what) const {
-    const int line = pos_ < tokens_.size() ? tokens_[pos_].line
-                                           : (tokens_.empty() ? 1 : tokens_.back().line);
-    return absl::InvalidArgumentError(absl::StrFormat("%s:%d: %s", source_, line, what));
-  }
-  bool AtEnd() const { return pos_ >= tokens_.size(); }
-  std::string_view Peek() const { return AtEnd() ? std::string_view() : tokens_[pos_].text; }
-  absl::Status Expect(std::string_view word) {
-    if (Peek() != word)
-      return Error(AtEnd() ? absl::StrFormat("unexpected end of file, expected '%s'", word)
-                           : absl::StrFormat("expected '%s', found '%s'", word, Peek()));
-    ++pos_;
-    return absl::OkStatus();
-  }
-  absl::Status NextNumber(double* out) {
-    if (AtEnd()) return Error("unexpected end of file, expected a number");
-    if (!absl::SimpleAtod(absl::string_view(Peek().data(), Peek().size()), out) || !std::isfinite(*out))
-      return Error(absl::StrFormat("'%s' is not a finite number", Peek()));
-    ++pos_;
-    return absl::OkStatus();
-  }
-  absl::Status NextInt(int* out) {
-    if (AtEnd() || !absl::SimpleAtoi(absl::string_view(Peek().data(), Peek().size()), out))
-      return Error(absl::StrFormat("expected an integer, found '%s'", Peek()));
-    ++pos_;
-    return absl::OkStatus();
-  }
-  absl::Status NextVec3(Vec3* v) {
-    if (absl::Status s = NextNumber(&v->x); !s.ok()) return s;
-    if (absl::Status s = NextNumber(&v->y); !s.ok()) return s;
-    return NextNumber(&v->z);
-  }
+  absl::Status Error(std::string_view what) const { return t_.Error(what); }
+  bool AtEnd() const { return t_.AtEnd(); }
+  std::string_view Peek() const { return t_.Peek(); }
+  absl::Status Expect(std::string_view word) { return t_.Expect(word); }
+  absl::Status NextNumber(double* out) { return t_.NextNumber(out); }
+  absl::Status NextInt(int* out) { return t_.NextInt(out); }
+  absl::Status NextVec3(Vec3* v) { return t_.NextVec3(v); }
 
   absl::Status ParseJoint(int parent) {
     const std::string name(Peek());
@@ -236,7 +187,7 @@ class BvhParser {
           parent < 0 ? "(root)" : kJointNames[parent], want < 0 ? "(root)" : kJointNames[want]));
     }
     seen_[j] = true;
-    ++pos_;
+    t_.Skip();
     if (absl::Status s = Expect("{"); !s.ok()) return s;
     JointDef def;
     def.smpl = j;
@@ -247,22 +198,22 @@ class BvhParser {
       if (AtEnd()) return Error(absl::StrFormat("unexpected end of file inside joint '%s'", name));
       const std::string_view word = Peek();
       if (word == "}") {
-        ++pos_;
+        t_.Skip();
         break;
       }
       if (word == "OFFSET") {
-        ++pos_;
+        t_.Skip();
         if (absl::Status s = NextVec3(&joints_[index].offset); !s.ok()) return s;
         have_offset = true;
       } else if (word == "CHANNELS") {
-        ++pos_;
+        t_.Skip();
         if (absl::Status s = ParseChannels(name, parent < 0, &joints_[index].channels); !s.ok())
           return s;
       } else if (word == "JOINT") {
-        ++pos_;
+        t_.Skip();
         if (absl::Status s = ParseJoint(j); !s.ok()) return s;
       } else if (word == "End") {
-        ++pos_;
+        t_.Skip();
         Vec3 ignored;
         for (const char* w : {"Site", "{", "OFFSET"})
           if (absl::Status s = Expect(w); !s.ok()) return s;
@@ -283,18 +234,13 @@ class BvhParser {
     for (int k = 0; k < n; ++k) {
       const std::string_view c = Peek();
       Channel ch;
-      if (c == "Xposition") ch = Channel::kXpos;
-      else if (c == "Yposition") ch = Channel::kYpos;
-      else if (c == "Zposition") ch = Channel::kZpos;
-      else if (c == "Xrotation") ch = Channel::kXrot;
-      else if (c == "Yrotation") ch = Channel::kYrot;
-      else if (c == "Zrotation") ch = Channel::kZrot;
-      else return Error(absl::StrFormat("joint '%s': unknown channel '%s'", name, c));
+      if (!BvhTokens::ParseChannel(c, &ch))
+        return Error(absl::StrFormat("joint '%s': unknown channel '%s'", name, c));
       if (!root && ch <= Channel::kZpos)
         return Error(absl::StrFormat(
             "joint '%s' has position channels; only the root may translate", name));
       out->push_back(ch);
-      ++pos_;
+      t_.Skip();
     }
     return absl::OkStatus();
   }
@@ -306,7 +252,7 @@ class BvhParser {
     // allocate the whole motion up front.
     if (per_frame == 0) return Error("the hierarchy has no CHANNELS (no motion data)");
     const size_t want = static_cast<size_t>(frames) * per_frame;
-    const size_t have = tokens_.size() - pos_;
+    const size_t have = t_.remaining();
     if (have != want)
       return Error(absl::StrFormat(
           "motion data has %d values, expected %d frames x %d channels = %d", have, frames,
@@ -350,9 +296,8 @@ class BvhParser {
     return BvhMotion{std::move(m), *std::move(skeleton)};
   }
 
-  std::vector<Token> tokens_;
+  BvhTokens t_;
   std::string_view source_;
-  size_t pos_ = 0;
   std::vector<JointDef> joints_;  // in file (depth-first) order
   std::array<bool, kNumJoints> seen_{};
 };

@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "model/motion/amass_npz.h"
 #include "model/motion/bvh.h"
+#include "model/motion/bvh_rig.h"
 #include "model/io/npy.h"
 
 namespace motionedit::motion {
@@ -66,9 +67,22 @@ absl::StatusOr<LoadedMotion> LoadMotionFile(const std::string& path, const ReadO
       return LoadedMotion{*std::move(m), std::nullopt};
     }
     case MotionFormat::kBvh: {
-      absl::StatusOr<BvhMotion> b = ReadBvh(path);
-      if (!b.ok()) return b.status();
-      return LoadedMotion{std::move(b->motion), std::move(b->skeleton)};
+      absl::StatusOr<std::string> text = io::ReadFileBytes(path);
+      if (!text.ok()) return text.status();
+      // Our own skeleton (SMPL names) is read exactly, with its errors; any other rig is retargeted.
+      absl::StatusOr<BvhRig> rig = ParseBvhRig(*text, path);
+      if (options.joint_map.empty() && (!rig.ok() || IsSmplRig(*rig))) {
+        absl::StatusOr<BvhMotion> b = ParseBvh(*text, path);
+        if (!b.ok()) return b.status();
+        return LoadedMotion{std::move(b->motion), std::move(b->skeleton), std::nullopt};
+      }
+      if (!rig.ok()) return rig.status();
+      absl::StatusOr<JointMap> map = options.joint_map.empty() ? DetectJointMap(*rig) : ReadJointMap(options.joint_map);
+      if (!map.ok()) return absl::Status(map.status().code(), absl::StrCat(path, ": ", map.status().message()));
+      RetargetReport report;
+      absl::StatusOr<Motion> m = RetargetBvhRig(*rig, *map, Skeleton::Default(), &report);
+      if (!m.ok()) return absl::Status(m.status().code(), absl::StrCat(path, ": ", m.status().message()));
+      return LoadedMotion{*std::move(m), std::nullopt, report};
     }
   }
   return absl::InternalError("unreachable");

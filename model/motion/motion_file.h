@@ -2,7 +2,8 @@
 //   .npz  AMASS-style archive (amass_npz.h); written with `joints`
 //   .npy  N x 207 features (features.h): decoded at a placement and a frame
 //         rate the caller gives (the file stores neither); written encoded
-//   .bvh  BVH (bvh.h); reading also yields the file's skeleton
+//   .bvh  BVH (bvh.h); reading also yields the file's skeleton; BVH of another
+//         humanoid rig is retargeted onto ours (retarget.h)
 // Extensions are matched case-insensitively. All functions touch only the named
 // file and are thread-safe.
 #ifndef MOTIONEDIT_MODEL_MOTION_MOTION_FILE_H_
@@ -15,6 +16,7 @@
 #include "absl/status/statusor.h"
 #include "model/motion/features.h"
 #include "model/motion/motion.h"
+#include "model/motion/retarget.h"
 #include "model/motion/skeleton.h"
 
 namespace motionedit::motion {
@@ -31,12 +33,17 @@ struct ReadOptions {
   double features_fps = 30.0;  // frame rate of a features .npy (MotionFix: 30)
   Placement placement;         // where a decoded features .npy starts
   double default_npz_fps = 0;  // for .npz without a frame-rate key; 0 = error
+  // BVH of another rig than ours: a JSON joint map (retarget.h); "" = the
+  // names are recognised (Mixamo, CMU, Unity Humanoid).
+  std::string joint_map;
 };
 
-// A motion read from a file, with the skeleton when the file carries one (BVH).
+// A motion read from a file, with the skeleton when the file carries one
+// (BVH of our skeleton), or how another rig's BVH was retargeted onto ours.
 struct LoadedMotion {
   Motion motion;
   std::optional<Skeleton> skeleton;
+  std::optional<RetargetReport> retargeted;
 };
 
 absl::StatusOr<LoadedMotion> LoadMotionFile(const std::string& path,
