@@ -8,7 +8,7 @@ py=/usr/bin/python3
 rm -rf "$work" && mkdir -p "$work"
 cp -r "$src/client/python" "$work/pkg"
 rm -rf "$work/pkg/tests"
-export MOTIONEDIT_PROTO_ROOT="$src/proto" PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_INDEX=1 PYTHONDONTWRITEBYTECODE=1
+export MOTIONEDIT_PROTO_ROOT="$src/proto" MOTIONEDIT_SKELETON="$src/assets/skeleton/default.json" PIP_DISABLE_PIP_VERSION_CHECK=1 PIP_NO_INDEX=1 PYTHONDONTWRITEBYTECODE=1
 "$py" -m pip wheel --quiet --no-deps --no-build-isolation -w "$work/wheel" "$work/pkg"
 "$py" -m pip install --quiet --no-deps --target "$work/site" "$work"/wheel/motionedit-*.whl 2>&1 | grep -v "as the 'root' user" || true
 cd "$work"
@@ -21,6 +21,7 @@ src = motionedit.load_source({"poses": np.zeros((3, 156)), "trans": np.zeros((3,
 m = motionedit_pb2.Motion()
 src.fill(m)
 assert (m.num_frames, m.fps, len(m.poses)) == (3, 60.0, 3 * 66), m
+assert motionedit.default_offsets().shape == (22, 3)  # the skeleton ships inside
 with motionedit.Client("127.0.0.1:1", max_attempts=1) as c:
     try:
         c.health()

@@ -41,5 +41,10 @@ add_custom_command(OUTPUT ${health_stubs}
           --plugin=protoc-gen-grpc_python=${GRPC_PYTHON_PLUGIN} motionedit/_health/health.proto
   DEPENDS /usr/share/grpc-proto/grpc/health/v1/health.proto
   COMMENT "protoc (Python) health.proto")
-add_custom_target(motionedit_python ALL DEPENDS ${py_outputs} ${stubs} ${health_stubs})
+# Our default skeleton, for retargeting other rigs' BVH on the client.
+set(skeleton_json ${PY_PKG}/default_skeleton.json)
+add_custom_command(OUTPUT ${skeleton_json}
+  COMMAND ${CMAKE_COMMAND} -E copy_if_different ${PROJECT_SOURCE_DIR}/assets/skeleton/default.json ${skeleton_json}
+  DEPENDS ${PROJECT_SOURCE_DIR}/assets/skeleton/default.json)
+add_custom_target(motionedit_python ALL DEPENDS ${py_outputs} ${stubs} ${health_stubs} ${skeleton_json})
 set(MOTIONEDIT_PYTHON_PATH ${PY_OUT} CACHE INTERNAL "")

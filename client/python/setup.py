@@ -1,6 +1,7 @@
 """Builds the motionedit package with its generated gRPC stubs (pyproject.toml
 holds the metadata). The stubs of ../../proto/motionedit/v1/motionedit.proto
-land in motionedit/v1/; grpc.health.v1's in motionedit/_health/ when
+land in motionedit/v1/; our default skeleton (../../assets/skeleton) in
+motionedit/default_skeleton.json; grpc.health.v1's in motionedit/_health/ when
 grpc-proto's health.proto is found (Debian: /usr/share/grpc-proto), otherwise
 the client uses the grpcio-health-checking package."""
 
@@ -14,6 +15,7 @@ from setuptools.command.build_py import build_py
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 PROTO_ROOT = os.environ.get("MOTIONEDIT_PROTO_ROOT", os.path.join(HERE, "..", "..", "proto"))
+SKELETON = os.environ.get("MOTIONEDIT_SKELETON", os.path.join(HERE, "..", "..", "assets", "skeleton", "default.json"))
 HEALTH_PROTO = os.environ.get("MOTIONEDIT_HEALTH_PROTO", "/usr/share/grpc-proto/grpc/health/v1/health.proto")
 
 
@@ -41,6 +43,9 @@ class BuildWithStubs(build_py):
         if not os.path.isfile(proto):
             raise RuntimeError(f"{proto} not found: build from a checkout, or set MOTIONEDIT_PROTO_ROOT")
         protoc(PROTO_ROOT, "motionedit/v1/motionedit.proto", self.build_lib)
+        if not os.path.isfile(SKELETON):
+            raise RuntimeError(f"{SKELETON} not found: build from a checkout, or set MOTIONEDIT_SKELETON")
+        shutil.copy(SKELETON, os.path.join(self.build_lib, "motionedit", "default_skeleton.json"))
         if os.path.isfile(HEALTH_PROTO):
             with tempfile.TemporaryDirectory() as staging:
                 os.makedirs(os.path.join(staging, "motionedit", "_health"))

@@ -22,21 +22,28 @@ class RigError(ValueError):
 
 
 def check_armature(obj):
-    """Raises RigError unless `obj` is an armature with the SMPL body joints and parents."""
+    """What kind of rig `obj` is: "smpl" for an armature with the SMPL body
+    joints and parents (read exactly), or (scheme, joint map) for another
+    humanoid rig whose names are recognised (Mixamo, CMU, Unity: retargeted).
+    Raises RigError otherwise, or when it has no action."""
     if obj is None or obj.type != "ARMATURE":
         raise RigError("select an armature (the active object is %s)" % ("nothing" if obj is None else obj.type.lower()))
+    if obj.animation_data is None or obj.animation_data.action is None:
+        raise RigError("'%s' has no action to edit" % obj.name)
     bones = obj.data.bones
     missing = [n for n in SMPL_JOINTS if n not in bones]
     if missing:
-        raise RigError("'%s' is not an SMPL armature: it lacks the bones %s (import a BVH written by "
-                       "`motionedit convert`)" % (obj.name, ", ".join(missing[:6]) + (" ..." if len(missing) > 6 else "")))
+        try:
+            return load_client().detect_joint_map([b.name for b in bones])
+        except ValueError as e:
+            raise RigError("'%s' is not an SMPL armature: it lacks the bones %s, and %s" % (
+                obj.name, ", ".join(missing[:6]) + (" ..." if len(missing) > 6 else ""), e)) from None
     for j, name in enumerate(SMPL_JOINTS[1:], start=1):
         parent = bones[name].parent
         want = SMPL_JOINTS[SMPL_PARENTS[j]]
         if parent is None or parent.name != want:
             raise RigError("'%s' is not an SMPL armature: bone '%s' should be a child of '%s'" % (obj.name, name, want))
-    if obj.animation_data is None or obj.animation_data.action is None:
-        raise RigError("'%s' has no action to edit" % obj.name)
+    return "smpl"
 
 
 def rest_rotations(obj):
@@ -65,6 +72,59 @@ def read_action(scene, obj):
     local = rig.smpl_locals(rest, basis)
     poses = load_client().matrix_to_axis_angle(local).reshape(len(local), 3 * len(SMPL_JOINTS))
     return poses, rig.smpl_trans(rest[0], location), fps
+
+
+def read_rig_action(scene, obj, kind):
+    """Another humanoid rig's action (kind: (scheme, joint map) from
+    check_armature) retargeted onto our skeleton by the bones' world positions
+    (heads, plus the tips of leaf bones as "<bone>/End"): (poses, trans, fps)."""
+    scheme, joint_map = kind
+    me = load_client()
+    action = obj.animation_data.action
+    start, end = (int(round(f)) for f in action.frame_range)
+    fps = scene.render.fps / scene.render.fps_base
+    bones = list(obj.data.bones)
+    names = [b.name for b in bones]
+    parents = [names.index(b.parent.name) if b.parent else -1 for b in bones]
+    leaves = [i for i, b in enumerate(bones) if not b.children]
+    names += [names[i] + "/End" for i in leaves]
+    parents += leaves
+    mw = obj.matrix_world
+    rest = np.array([list(mw @ b.head_local) for b in bones] + [list(mw @ bones[i].tail_local) for i in leaves])
+    pose = [obj.pose.bones[b.name] for b in bones]
+    positions = np.empty((end - start + 1, len(names), 3))
+    current = scene.frame_current
+    try:
+        for f, frame in enumerate(range(start, end + 1)):
+            scene.frame_set(frame)
+            positions[f, :len(bones)] = [list(mw @ pb.head) for pb in pose]
+            positions[f, len(bones):] = [list(mw @ pose[i].tail) for i in leaves]
+    finally:
+        scene.frame_set(current)
+    try:
+        poses, trans, _ = me.retarget_positions(names, parents, rest, positions, me.default_offsets(), joint_map, scheme)
+    except ValueError as e:
+        raise RigError("'%s': %s" % (obj.name, e)) from None
+    return poses, trans, fps
+
+
+def new_smpl_armature(context, name, action_name, poses, trans, fps, start_frame):
+    """A new SMPL armature `name` holding the motion as action `action_name`, as
+    Blender's BVH importer builds it from our export; returns the object."""
+    import os
+    import tempfile
+    me = load_client()
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, name + ".bvh")
+        me.write_bvh(path, poses, trans, fps)
+        result = bpy.ops.import_anim.bvh(filepath=path, global_scale=1.0, frame_start=start_frame,
+                                         update_scene_fps=False, update_scene_duration=False)
+    if result != {"FINISHED"}:
+        raise RigError("Blender's BVH importer could not build the edited armature")
+    obj = context.view_layer.objects.active
+    obj.name = name
+    obj.animation_data.action.name = action_name
+    return obj
 
 
 def _set_curve(action, group, path, index, frames, values):

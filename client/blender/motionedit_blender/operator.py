@@ -1,6 +1,8 @@
-"""MOTIONEDIT_OT_edit_action: edits the active SMPL armature's action on a
-motionedit server and adds the result as a new action `<action>_edit`,
-assigned to the armature (the source action is kept). Runs on Blender's main
+"""MOTIONEDIT_OT_edit_action: edits the active armature's action on a
+motionedit server. An SMPL armature gets the result as a new action
+`<action>_edit`, assigned to it (the source action is kept); another
+humanoid rig (Mixamo, CMU, Unity names) is retargeted onto our skeleton and
+the result comes back as a new SMPL armature `<armature>_edit` beside it. Runs on Blender's main
 thread; progress goes to the window manager's progress indicator."""
 
 import bpy
@@ -31,7 +33,7 @@ class MOTIONEDIT_OT_edit_action(bpy.types.Operator):
     def execute(self, context):
         obj = context.active_object
         try:
-            action_io.check_armature(obj)
+            kind = action_io.check_armature(obj)
             if not self.instruction.strip():
                 raise action_io.RigError("type an instruction, e.g. 'raise your left arm higher'")
             me = load_client()
@@ -40,7 +42,14 @@ class MOTIONEDIT_OT_edit_action(bpy.types.Operator):
             return {"CANCELLED"}
         scene = context.scene
         source_action = obj.animation_data.action
-        poses, trans, fps = action_io.read_action(scene, obj)
+        try:
+            if kind == "smpl":
+                poses, trans, fps = action_io.read_action(scene, obj)
+            else:
+                poses, trans, fps = action_io.read_rig_action(scene, obj, kind)
+        except action_io.RigError as e:
+            self.report({"ERROR"}, str(e))
+            return {"CANCELLED"}
         wm = context.window_manager
         wm.progress_begin(0, 1)
         try:
@@ -55,15 +64,26 @@ class MOTIONEDIT_OT_edit_action(bpy.types.Operator):
         finally:
             wm.progress_end()
         start = int(round(source_action.frame_range[0]))
-        edited = action_io.write_action(obj, source_action.name + "_edit", result.poses, result.trans, start)
+        if kind == "smpl":
+            edited = action_io.write_action(obj, source_action.name + "_edit", result.poses, result.trans, start)
+            obj.animation_data.action = edited
+            where = edited.name
+        else:  # another rig: the edit comes back on a new SMPL armature beside it
+            try:
+                target = action_io.new_smpl_armature(context, obj.name + "_edit", source_action.name + "_edit",
+                                                     result.poses, result.trans, result.fps, start)
+            except action_io.RigError as e:
+                self.report({"ERROR"}, str(e))
+                return {"CANCELLED"}
+            edited = target.animation_data.action
+            where = "%s on the new SMPL armature %s (the %s rig is kept)" % (edited.name, target.name, kind[0])
         edited["motionedit_instruction"] = self.instruction
-        obj.animation_data.action = edited
         changed = rig.changed_joints(result.joint_change, action_io.SMPL_JOINTS)
         settings = getattr(scene, "motionedit", None)
         if settings is not None:
             settings.changed = ", ".join("%s %.2f" % c for c in changed[:8]) or "(none predicted)"
         note = " — source far from the training data (%s), the edit may not follow" % \
             result.source_distance.worst_group if result.source_distance.far else ""
-        self.report({"INFO"}, "motionedit: '%s' -> %s (%d frames)%s" % (self.instruction, edited.name,
+        self.report({"INFO"}, "motionedit: '%s' -> %s (%d frames)%s" % (self.instruction, where,
                                                                           result.num_frames, note))
         return {"FINISHED"}

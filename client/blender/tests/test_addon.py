@@ -21,7 +21,7 @@ from motionedit_blender import action_io  # noqa: E402
 from motionedit_blender.client_import import load_client  # noqa: E402
 
 me = load_client()  # the Python client, as the add-on finds it (before the helper imports it)
-from test_client import CLI, SAMPLES, Server  # noqa: E402
+from test_client import CLI, SAMPLES, Server, as_mixamo_cm  # noqa: E402
 
 
 def rotation_gap(a, b):
@@ -101,6 +101,31 @@ class AddonTest(unittest.TestCase):
                 self.assertTrue(bpy.context.scene.motionedit.changed)
                 self.assertNotEqual(bpy.context.scene.motionedit.changed, "(none predicted)")
 
+    def test_another_rig_is_retargeted_and_the_edit_is_a_new_smpl_armature(self):
+        with open(self.bvh) as f:
+            mixamo = os.path.join(self.tmp.name, "mixamo_walk.bvh")
+            with open(mixamo, "w") as out:
+                out.write(as_mixamo_cm(f.read()))
+        bpy.ops.wm.read_factory_settings(use_empty=True)
+        self.assertEqual(bpy.ops.import_anim.bvh(filepath=mixamo, global_scale=1.0, update_scene_fps=True,
+                                                 update_scene_duration=True), {"FINISHED"})
+        rig = bpy.context.active_object
+        self.assertIn("mixamorig:Hips", rig.data.bones)
+        got = bpy.ops.motionedit.edit_action(instruction="raise your left arm higher", server=self.server.address,
+                                             sampler="dpmpp2m", steps=4, seed=9)
+        self.assertEqual(got, {"FINISHED"})
+        self.assertIn("mixamo_walk", bpy.data.objects)  # the rig is kept
+        edited = bpy.data.objects["mixamo_walk_edit"]
+        self.assertIn("pelvis", edited.data.bones)
+        self.assertEqual(edited.animation_data.action.name, "mixamo_walk_edit")
+        # The new armature plays what the server returns for the rig's BVH retargeted by the client.
+        with me.Client(self.server.address) as client:
+            want = client.edit(mixamo, "raise your left arm higher", sampler="dpmpp2m", steps=4, seed=9)
+        poses, trans, _ = action_io.read_action(bpy.context.scene, edited)
+        self.assertEqual(poses.shape, (90, 66))
+        self.assertLess(rotation_gap(poses, want.poses), 1e-3)
+        np.testing.assert_allclose(trans, want.trans, atol=1e-3)
+
     def test_errors_are_reports(self):
         obj = self.import_walk()
         with self.assertRaisesRegex(RuntimeError, "type an instruction"):
@@ -111,7 +136,11 @@ class AddonTest(unittest.TestCase):
             bpy.ops.motionedit.edit_action(instruction="walk", server=self.server.address, sampler="ddpm", steps=1000)
         self.assertEqual(obj.animation_data.action.name, "walk")  # nothing added on failure
         bpy.ops.object.armature_add()
-        with self.assertRaisesRegex(RuntimeError, "not an SMPL armature: it lacks the bones pelvis"):
+        with self.assertRaisesRegex(RuntimeError, "'Armature' has no action to edit"):
+            bpy.ops.motionedit.edit_action(instruction="walk", server=self.server.address)
+        bpy.context.active_object.animation_data_create()
+        bpy.context.active_object.animation_data.action = bpy.data.actions.new("wave")
+        with self.assertRaisesRegex(RuntimeError, "not an SMPL armature: it lacks the bones pelvis.*no known scheme"):
             bpy.ops.motionedit.edit_action(instruction="walk", server=self.server.address)
 
     def test_the_panel_and_settings_are_registered(self):

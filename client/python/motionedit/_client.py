@@ -139,6 +139,11 @@ class EditResult:
         save_npz(path, self.poses, self.trans, self.fps, joints=self.joints,
                  joint_change=self.joint_change, frame_similarity=self.frame_similarity)
 
+    def save_bvh(self, path):
+        """Writes the edit as a BVH of our skeleton (as `motionedit convert` does)."""
+        from ._bvh import write_bvh
+        write_bvh(path, self.poses, self.trans, self.fps)
+
     def __repr__(self):
         return f"EditResult(request_id={self.request_id!r}, frames={self.num_frames}, fps={self.fps:g}, steps={self.steps})"
 
@@ -269,7 +274,8 @@ class Client:
 
     def edit(self, source, instruction, sampler=None, steps=None, seed=None, guidance_text=None,
              guidance_motion=None, strength=None, locked_joints=None, locked_frames=None,
-             target_frames=None, on_progress=None, request_id=None, output_fps=None, on_queued=None):
+             target_frames=None, on_progress=None, request_id=None, output_fps=None, on_queued=None,
+             joint_map=None):
         """Edits `source` (a path to .npz/.npy/.bvh, or a dict with poses, trans,
         mocap_framerate) as `instruction` says and returns an EditResult.
 
@@ -277,10 +283,12 @@ class Client:
         when the reader is slow); an exception raised in it cancels the edit on
         the server and propagates. on_queued(position) is told the queue
         position first. None leaves an option to the server's default.
+        joint_map: for a .bvh of a rig whose joint names are not recognised.
         Raises EditError with the gRPC code on failure (INVALID_ARGUMENT naming
         the field, RESOURCE_EXHAUSTED when the queue is full, ...)."""
         request = self._request(source, instruction, sampler, steps, seed, guidance_text, guidance_motion,
-                                strength, locked_joints, locked_frames, target_frames, request_id, output_fps)
+                                strength, locked_joints, locked_frames, target_frames, request_id, output_fps,
+                                joint_map)
 
         def attempt(timeout):
             call = self._stub.Edit(request, timeout=timeout, metadata=self._metadata)
@@ -307,13 +315,13 @@ class Client:
         return self._retrying(self._deadline(EDIT_TIMEOUT_S), attempt)
 
     def _request(self, source, instruction, sampler, steps, seed, guidance_text, guidance_motion, strength,
-                 locked_joints, locked_frames, target_frames, request_id, output_fps):
+                 locked_joints, locked_frames, target_frames, request_id, output_fps, joint_map=None):
         if not isinstance(instruction, str):
             raise EditError("INVALID_ARGUMENT", f"instruction must be a string, got {type(instruction).__name__}")
         if sampler is not None and not isinstance(sampler, str):
             raise EditError("INVALID_ARGUMENT", f"sampler must be a string, got {sampler!r}")
         try:
-            src = load_source(source)
+            src = load_source(source, joint_map)
         except SourceError as e:
             raise EditError("INVALID_ARGUMENT", str(e)) from None
         r = pb.EditRequest(request_id=request_id or "", instruction=instruction)

@@ -3,7 +3,7 @@
          66 columns are used), `trans` N x 3 metres z-up, `mocap_framerate` or
          `mocap_frame_rate`;
   .npy   N x 207 model features at the model's 30 fps (docs/motion-representation.md);
-  .bvh   BVH of the SMPL skeleton (_bvh.py);
+  .bvh   BVH of the SMPL skeleton, or of another humanoid rig (retargeted, _bvh.py);
   dict   `poses`, `trans` and `mocap_framerate` (or `mocap_frame_rate`, `fps`).
 Bad input raises SourceError naming the file and the problem, before any call.
 Pure functions apart from the named files; thread-safe."""
@@ -83,8 +83,10 @@ def _from_poses(mapping, where, keys):
                   trans.astype(np.float32))
 
 
-def load_source(source):
-    """A Source from a path (.npz, .npy, .bvh) or a dict (see the module doc)."""
+def load_source(source, joint_map=None):
+    """A Source from a path (.npz, .npy, .bvh) or a dict (see the module doc).
+    joint_map: for a BVH of another rig whose names are not recognised (a dict,
+    JSON text or a .json path: {"<smpl joint>": "<rig joint>"})."""
     if isinstance(source, Source):
         return source
     if isinstance(source, dict):
@@ -99,7 +101,7 @@ def load_source(source):
         raise SourceError(f"{path}: no such file")
     if ext == ".bvh":
         try:
-            poses, trans, fps = _bvh.read_bvh(path)
+            poses, trans, fps = _bvh.read_bvh(path, joint_map)
         except _bvh.BvhError as e:
             raise SourceError(str(e)) from None
         return Source(fps, poses.astype(np.float32), trans.astype(np.float32))

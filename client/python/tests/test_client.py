@@ -126,6 +126,17 @@ class ClientTest(unittest.TestCase):
             self.assertEqual(float(saved["mocap_framerate"]), 60.0)
             np.testing.assert_allclose(saved["joints"], r.joints, atol=1e-6)
         self.assertEqual(motionedit.load_source(out).num_frames, 120)
+        # save_bvh writes what the C++ reader (motionedit convert) reads back as the edit.
+        bvh = os.path.join(self.tmp.name, "edit.bvh")
+        r.save_bvh(bvh)
+        back = os.path.join(self.tmp.name, "edit_back.npz")
+        done = subprocess.run([CLI, "convert", bvh, back], capture_output=True, text=True)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        with np.load(back) as b:
+            got = _rotation.axis_angle_to_matrix(b["poses"].reshape(-1, 22, 3))
+            np.testing.assert_allclose(b["trans"], r.trans, atol=1e-5)
+        want = _rotation.axis_angle_to_matrix(r.poses.reshape(-1, 22, 3))
+        self.assertLess(np.abs(got - want).max(), 1e-4)
 
     def test_every_source_form(self):
         # A features .npy (at the model's 30 fps) and a BVH written by the CLI.
@@ -175,10 +186,12 @@ class ClientTest(unittest.TestCase):
         self.assertIn("seed", e.exception.details)
         bad_bvh = os.path.join(self.tmp.name, "mixamo.bvh")
         with open(bad_bvh, "w") as f:
-            f.write("HIERARCHY\nROOT mixamorig:Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n}\n")
+            f.write("HIERARCHY\nROOT mixamorig:Hips\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n}\n"
+                    "MOTION\nFrames: 1\nFrame Time: 0.1\n0 0 0\n")
         with self.assertRaises(motionedit.EditError) as e:
             self.client.edit(bad_bvh, "walk")
-        self.assertIn("mixamorig:Hips", e.exception.details)
+        self.assertIn("lacks LeftUpLeg", e.exception.details)
+        self.assertIn("joint map", e.exception.details)
         # No server there: UNAVAILABLE after the retries.
         with motionedit.Client("127.0.0.1:1", max_attempts=2, initial_backoff=0.01) as nobody:
             with self.assertRaises(motionedit.EditError) as e:
@@ -217,6 +230,71 @@ class ClientTest(unittest.TestCase):
                 self.assertEqual((r.request_id, r.num_frames), (f"many-{i}", 30 + 3 * i))
         self.assertIsInstance(out[6], motionedit.EditResult)
         self.assertEqual(out[6].num_frames, 120)
+
+
+MIXAMO = {"pelvis": "Hips", "left_hip": "LeftUpLeg", "right_hip": "RightUpLeg", "spine1": "Spine",
+          "left_knee": "LeftLeg", "right_knee": "RightLeg", "spine2": "Spine1", "left_ankle": "LeftFoot",
+          "right_ankle": "RightFoot", "spine3": "Spine2", "left_foot": "LeftToeBase", "right_foot": "RightToeBase",
+          "neck": "Neck", "left_collar": "LeftShoulder", "right_collar": "RightShoulder", "head": "Head",
+          "left_shoulder": "LeftArm", "right_shoulder": "RightArm", "left_elbow": "LeftForeArm",
+          "right_elbow": "RightForeArm", "left_wrist": "LeftHand", "right_wrist": "RightHand"}
+
+
+def as_mixamo_cm(smpl_bvh_text, prefix="mixamorig:"):
+    """Our BVH export renamed to Mixamo's joints, in centimetres."""
+    out, in_motion = [], False
+    for line in smpl_bvh_text.splitlines():
+        words = line.split()
+        if in_motion and len(words) > 6:
+            words[:3] = [f"{float(v) * 100:.6f}" for v in words[:3]]
+            out.append(" ".join(words))
+            continue
+        if words[:1] in (["ROOT"], ["JOINT"]):
+            line = line.replace(words[1], prefix + MIXAMO[words[1]])
+        elif words[:1] == ["OFFSET"]:
+            line = line.replace(" ".join(words[1:]), " ".join(f"{float(v) * 100:.6f}" for v in words[1:]))
+        elif words[:1] == ["MOTION"]:
+            in_motion = True
+        out.append(line)
+    return "\n".join(out) + "\n"
+
+
+class RetargetTest(unittest.TestCase):
+    """The Python retargeting against the C++ one (motionedit convert) on a Mixamo rig."""
+
+    def test_python_and_cpp_agree_on_a_mixamo_rig(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            walk = np.load(os.path.join(SAMPLES, "walk.npz"))
+            np.savez(os.path.join(tmp, "w.npz"), poses=walk["poses"][:60], trans=walk["trans"][:60],
+                     mocap_framerate=60.0)
+            done = subprocess.run([CLI, "convert", os.path.join(tmp, "w.npz"), os.path.join(tmp, "w.bvh")],
+                                  capture_output=True, text=True)
+            self.assertEqual(done.returncode, 0, done.stderr)
+            with open(os.path.join(tmp, "w.bvh")) as f:
+                text = as_mixamo_cm(f.read())
+            rig = os.path.join(tmp, "mixamo.bvh")
+            with open(rig, "w") as f:
+                f.write(text)
+            done = subprocess.run([CLI, "convert", rig, os.path.join(tmp, "cpp.npz")], capture_output=True, text=True)
+            self.assertEqual(done.returncode, 0, done.stderr)
+            self.assertIn("retargeted a mixamo rig (units cm", done.stderr)
+            with np.load(os.path.join(tmp, "cpp.npz")) as cpp:
+                want_poses, want_trans = cpp["poses"], cpp["trans"]
+            src = motionedit.load_source(rig)
+            self.assertEqual((src.num_frames, src.fps), (60, 60.0))
+            got = _rotation.axis_angle_to_matrix(src.poses.reshape(-1, 22, 3))
+            want = _rotation.axis_angle_to_matrix(want_poses.reshape(-1, 22, 3))
+            self.assertLess(np.abs(got - want).max(), 1e-4)
+            np.testing.assert_allclose(src.trans, want_trans, atol=1e-4)
+            # The rig's own names through a joint map give the same motion.
+            plain = text.replace("mixamorig:", "rig_")
+            path = os.path.join(tmp, "plain.bvh")
+            with open(path, "w") as f:
+                f.write(plain)
+            with self.assertRaises(motionedit.SourceError):
+                motionedit.load_source(path)
+            mapped = motionedit.load_source(path, joint_map={k: "rig_" + v for k, v in MIXAMO.items()})
+            np.testing.assert_allclose(mapped.poses, src.poses, atol=1e-6)
 
 
 class BvhTest(unittest.TestCase):
