@@ -20,6 +20,8 @@ ABSL_FLAG(std::string, metrics_listen, "127.0.0.1:9464", "Prometheus /metrics ad
 ABSL_FLAG(std::string, model, "", "checkpoint folder (default: the bundled model)");
 ABSL_FLAG(std::string, device, "cpu", "cpu or cuda");
 ABSL_FLAG(int, threads, 0, "LibTorch intra-op threads (0 = automatic: 1 on the CPU, see docs/performance.md)");
+ABSL_FLAG(int, cpu_workers, 0, "CPU: threads that run a step's denoiser chunks (0 = one per core; docs/engine.md)");
+ABSL_FLAG(int, chunk_rows, 0, "CPU: denoiser rows per chunk (0 = as many as fit the core's cache; docs/engine.md)");
 ABSL_FLAG(std::string, batching, "continuous", "batching policy: continuous, request or none");
 ABSL_FLAG(int, max_active, 16, "edits denoised together at most");
 ABSL_FLAG(int, max_queue, 64, "edits waiting for a slot at most (more: RESOURCE_EXHAUSTED)");
@@ -62,7 +64,7 @@ constexpr const char* kFlags[] = {"listen", "metrics_listen", "model", "device",
                                   "drain_timeout", "tls_cert", "tls_key", "tls_client_ca", "token_file",
                                   "max_queue_per_caller", "max_memory", "grpc_memory", "max_streams",
                                   "keepalive_time", "keepalive_timeout", "log_level", "allow_insecure",
-                                  "reflection", "step_timeout"};
+                                  "reflection", "step_timeout", "cpu_workers", "chunk_rows"};
 
 bool OnCommandLine(int argc, char** argv, const std::string& name) {
   for (int i = 1; i < argc; ++i) {
@@ -105,6 +107,8 @@ absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv) {
   c.model = absl::GetFlag(FLAGS_model).empty() ? DefaultModelDir() : absl::GetFlag(FLAGS_model);
   c.device = absl::GetFlag(FLAGS_device);
   c.threads = absl::GetFlag(FLAGS_threads);
+  c.cpu_workers = absl::GetFlag(FLAGS_cpu_workers);
+  c.chunk_rows = absl::GetFlag(FLAGS_chunk_rows);
   c.batching = absl::GetFlag(FLAGS_batching);
   c.max_active = absl::GetFlag(FLAGS_max_active);
   c.max_queue = absl::GetFlag(FLAGS_max_queue);
@@ -149,6 +153,8 @@ absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv) {
   if (c.grpc_memory_bytes < 0) return bad("--grpc_memory must be >= 0 bytes");
   if (c.max_streams < 1) return bad("--max_streams must be >= 1");
   if (c.step_timeout_s < 0) return bad("--step_timeout must be >= 0");
+  if (c.cpu_workers < 0 || c.cpu_workers > 256) return bad("--cpu_workers must be in [0, 256]");
+  if (c.chunk_rows < 0) return bad("--chunk_rows must be >= 0");
   if (c.keepalive_time_s < 1) return bad("--keepalive_time must be >= 1s");
   if (c.keepalive_timeout_s <= 0) return bad("--keepalive_timeout must be > 0");
   if (!ParseLogLevel(c.log_level).ok()) return bad("--log_level must be info, warning or error");
@@ -171,14 +177,14 @@ std::string DescribeConfig(const ServerConfig& c) {
       "max_tokens=%d max_queue_delay=%gs max_frames=%d max_steps=%d max_instruction_bytes=%d max_message_bytes=%d "
       "anchor_to_floor=%s default_sampler=%s drain_timeout=%gs tls=%s client_ca=%s token_file=%s "
       "max_queue_per_caller=%d max_memory=%d grpc_memory=%d max_streams=%d keepalive_time=%gs "
-      "keepalive_timeout=%gs log_level=%s allow_insecure=%s reflection=%s step_timeout=%gs",
+      "keepalive_timeout=%gs log_level=%s allow_insecure=%s reflection=%s step_timeout=%gs cpu_workers=%d chunk_rows=%d",
       c.listen, c.metrics_listen.empty() ? "(off)" : c.metrics_listen, c.model, c.device, c.threads, c.batching,
       c.max_active, c.max_queue, c.max_tokens, c.max_queue_delay_s, c.max_frames, c.max_steps,
       c.max_instruction_bytes, c.max_message_bytes, c.anchor_to_floor ? "true" : "false", c.default_sampler, c.drain_timeout_s,
       c.tls_cert.empty() ? "off" : "on", c.tls_client_ca.empty() ? "(none)" : c.tls_client_ca,
       c.token_file.empty() ? "(none)" : c.token_file, c.max_queue_per_caller, c.max_memory_bytes,
       c.grpc_memory_bytes, c.max_streams, c.keepalive_time_s, c.keepalive_timeout_s, c.log_level,
-      c.allow_insecure ? "true" : "false", c.reflection ? "on" : "off", c.step_timeout_s);
+      c.allow_insecure ? "true" : "false", c.reflection ? "on" : "off", c.step_timeout_s, c.cpu_workers, c.chunk_rows);
 }
 
 absl::StatusOr<std::set<std::string>> ReadTokens(const std::string& path) {

@@ -201,6 +201,8 @@ int Run(const server::ServerConfig& config) {
   eo.device = config.device;
   eo.limits = {config.max_frames, config.max_steps, config.max_instruction_bytes};  // the one place limits are set
   eo.threads = config.threads;
+  eo.cpu_workers = config.cpu_workers;
+  eo.chunk_rows = config.chunk_rows;
   eo.anchor_to_floor = config.anchor_to_floor;
   auto eng = engine::LoadEngine(config.model, eo);
   if (!eng.ok()) {

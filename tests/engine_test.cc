@@ -5,6 +5,7 @@
 
 #include <algorithm>
 
+#include "absl/strings/str_format.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include <fstream>
@@ -525,6 +526,67 @@ TEST(EngineSamplesTest, HandWrittenSamplesEdit) {
     EXPECT_NEAR(res.motion.trans[0], placements[id].x, 1e-6) << id;
     EXPECT_NEAR(res.motion.trans[1], placements[id].y, 1e-6) << id;
   }
+}
+
+}  // namespace
+}  // namespace motionedit::engine
+
+namespace motionedit::engine {
+namespace {
+
+// A busy scenario: requests of different lengths, samplers, guidance and
+// strength, joining at different steps; the results by request id.
+std::map<std::string, EditResult> BusyRun(const EngineOptions& options) {
+  auto created = Engine::Create(TinyCheckpoint("fusion", 3, "x0"), options);
+  EXPECT_TRUE(created.ok()) << created.status();
+  Engine& e = **created;
+  EditRequest b = Request(5, "ddpm", 12, 1);
+  b.target_frames = 50;
+  b.guidance_text = b.guidance_motion = 1.0;
+  EXPECT_TRUE(e.Add(b).ok());
+  EXPECT_TRUE(e.Add(Request(1, "dpmpp2m", 9, 4)).ok());
+  std::map<std::string, EditResult> done;
+  for (int i = 0; e.active() > 0 && i < 1000; ++i) {
+    if (i == 2) EXPECT_TRUE(e.Add(Request(2, "dpmpp2m", 10, 42)).ok());
+    if (i == 3) {
+      EditRequest c = Request(3, "ddim", 6, 9);
+      c.strength = 0.5;
+      c.guidance_motion = 1.0;
+      EXPECT_TRUE(e.Add(c).ok());
+      EXPECT_TRUE(e.Add(Request(4, "ddim", 7, 11)).ok());
+    }
+    for (auto& ev : e.Step()) {
+      EXPECT_TRUE(ev.error.ok()) << ev.error;
+      if (ev.result) done[ev.id] = *ev.result;
+    }
+  }
+  return done;
+}
+
+TEST(ChunkingTest, CpuResultsAreBitIdenticalWhateverTheChunksAndThreads) {
+  const std::map<std::string, EditResult> want = BusyRun({.chunk_rows = 1, .cpu_workers = 1});
+  ASSERT_EQ(want.size(), 5u);
+  for (auto [rows, workers] : std::vector<std::pair<int, int>>{{0, 0}, {1, 2}, {2, 2}, {3, 1}, {64, 1}, {64, 3}}) {
+    SCOPED_TRACE(absl::StrFormat("chunk_rows %d, cpu_workers %d", rows, workers));
+    EngineOptions o;
+    o.chunk_rows = rows;
+    o.cpu_workers = workers;
+    const std::map<std::string, EditResult> got = BusyRun(o);
+    ASSERT_EQ(got.size(), want.size());
+    for (const auto& [id, r] : want) {
+      ASSERT_TRUE(got.count(id)) << id;
+      EXPECT_EQ(got.at(id).features.data, r.features.data) << id;  // exactly, not nearly
+      EXPECT_EQ(got.at(id).motion.poses, r.motion.poses) << id;
+    }
+  }
+  // A request alone gives exactly what it gives among the others.
+  auto alone = Engine::Create(TinyCheckpoint("fusion", 3, "x0"), {.chunk_rows = 2, .cpu_workers = 2});
+  ASSERT_TRUE(alone.ok());
+  ASSERT_TRUE((*alone)->Add(Request(2, "dpmpp2m", 10, 42)).ok());
+  const auto one = Drain(**alone);
+  EXPECT_EQ(one.at("r2").features.data, want.at("r2").features.data);
+  EXPECT_FALSE(Engine::Create(TinyCheckpoint("fusion"), {.chunk_rows = -1}).ok());
+  EXPECT_FALSE(Engine::Create(TinyCheckpoint("fusion"), {.cpu_workers = -2}).ok());
 }
 
 }  // namespace

@@ -40,6 +40,16 @@ struct EngineOptions {
   // height, and a generated clip otherwise drifts up or down. Not where a
   // request locks the root or frames (the lock keeps the source's height).
   bool anchor_to_floor = true;
+  // CPU only (docs/engine.md "CPU chunks"): a step's denoiser rows run as
+  // chunks of at most `chunk_rows` rows each (0 = as many as keep a chunk's
+  // attention scores in the core's cache, denoise_plan.h), on `cpu_workers`
+  // threads (0 = one per core), with the BLAS library held to one thread.
+  // Results do not depend on either. On CUDA the step stays one big batch.
+  int chunk_rows = 0;
+  int cpu_workers = 0;
+  // false: the CPU too runs a step as one padded batch (the CUDA path; the
+  // benchmark's "before" baseline).
+  bool cpu_chunks = true;
 };
 
 // What one Step produced for one slot.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <thread>
 
 #include "absl/strings/ascii.h"
@@ -9,6 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "model/data/retime_source.h"
 #include "model/diffusion/guidance.h"
+#include "model/engine/denoise_plan.h"
 #include "model/engine/errors.h"
 #include "model/motion/floor_contact.h"
 #include "model/motion/kinematics.h"
@@ -30,6 +32,17 @@ std::string FirstLine(const char* what) {
 void MarkJoint(torch::Tensor& mask, int joint) {
   if (joint == 0) mask.narrow(1, 0, motion::kLocalRotOffset).fill_(true);
   else mask.narrow(1, motion::RotationChannel(joint, 0), 6).fill_(true);
+}
+
+// `c` with its tokens padded to `len` by masked zero tokens (a no-op in the
+// denoiser's attention: masked keys get weight 0).
+nn::Condition PadCondition(const nn::Condition& c, int64_t len) {
+  const int64_t lc = c.tokens.size(1);
+  if (lc >= len) return c;
+  nn::Condition p = c;
+  p.tokens = torch::cat({c.tokens, torch::zeros({c.tokens.size(0), len - lc, c.tokens.size(2)}, c.tokens.options())}, 1);
+  p.mask = torch::cat({c.mask, torch::zeros({c.mask.size(0), len - lc}, c.mask.options())}, 1);
+  return p;
 }
 
 }  // namespace
@@ -73,6 +86,15 @@ Engine::Engine(nn::Checkpoint checkpoint, const EngineOptions& options, torch::D
   }
   torch::NoGradGuard no_grad;
   null_ = checkpoint_.model->NullCondition(1, 1);
+  if (!device_.is_cuda() && options.cpu_chunks) {
+    // CPU chunks (denoise_plan.h): rows padded to canonical lengths, one worker per core,
+    // each matrix product on its worker's own thread.
+    const int workers = options.cpu_workers > 0 ? options.cpu_workers
+                                                : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    workers_ = std::make_unique<WorkerPool>(workers);
+    SetBlasThreads(1);
+    null_padded_ = PadCondition(null_, PadConditionLength(null_.tokens.size(1)));
+  }
 }
 
 Engine::~Engine() = default;
@@ -89,6 +111,8 @@ absl::StatusOr<std::unique_ptr<Engine>> Engine::Create(nn::Checkpoint checkpoint
   auto schedule = diffusion::Schedule::Create({"squaredcos_cap_v2", checkpoint.config.timesteps});
   if (!schedule.ok()) return schedule.status();
   if (options.threads < 0) return Invalid("threads must be >= 0");
+  if (options.chunk_rows < 0) return Invalid("chunk_rows must be >= 0");
+  if (options.cpu_workers < 0) return Invalid("cpu_workers must be >= 0");
   const int auto_threads =
       device.is_cuda() ? static_cast<int>(std::max(1u, std::thread::hardware_concurrency())) : 1;
   at::set_num_threads(options.threads > 0 ? options.threads : auto_threads);
@@ -135,6 +159,7 @@ absl::StatusOr<int64_t> Engine::AddSlot(const EditRequest& r) {
   auto mask2 = torch::ones({2, ns}, torch::TensorOptions().dtype(torch::kBool).device(device_));
   auto drop_text = torch::tensor({true, false}, torch::TensorOptions().dtype(torch::kBool)).to(device_);
   slot->cond = model->EncodeCondition(src2, mask2, text->expand({2, -1}), drop_text, {});
+  if (workers_) slot->cond = PadCondition(slot->cond, PadConditionLength(slot->cond.tokens.size(1)));
 
   diffusion::SamplerOptions so;
   so.name = *diffusion::CanonicalSamplerName(r.sampler.empty() ? "ddpm" : r.sampler);
@@ -189,13 +214,84 @@ motion::Features Engine::ToFeatures(const torch::Tensor& normalised, double fps)
   return f;
 }
 
+std::vector<torch::Tensor> Engine::DenoiseRows(const std::vector<Row>& rows) {
+  return workers_ ? DenoiseChunked(rows) : DenoiseBatched(rows);
+}
+
+std::vector<torch::Tensor> Engine::DenoiseBatched(const std::vector<Row>& rows) {
+  // Rows come as [u rows | m rows | tm rows] (StepSlots).
+  const int64_t total = static_cast<int64_t>(rows.size());
+  int64_t nu = 0, nt_max = 0;
+  for (const Row& r : rows) nu += r.cond_row < 0, nt_max = std::max(nt_max, r.slot->x.size(0));
+  auto x = torch::zeros({total, nt_max, motion::kFeatureDims}, torch::TensorOptions().device(device_));
+  auto mask = torch::zeros({total, nt_max}, torch::TensorOptions().dtype(torch::kBool).device(device_));
+  std::vector<int64_t> t(total), ids;
+  for (int64_t r = 0; r < total; ++r) {
+    const int64_t len = rows[r].slot->x.size(0);
+    x[r].narrow(0, 0, len).copy_(rows[r].slot->x);
+    mask[r].narrow(0, 0, len).fill_(true);
+    t[r] = rows[r].t;
+    ids.push_back(rows[r].slot->id * 4 + rows[r].cond_row + 1);
+  }
+  if (ids != batch_ids_) {
+    // Membership changed: rebuild the batched condition once (a slot's
+    // scales, hence its rows, never change).
+    auto row0 = torch::zeros({1}, torch::TensorOptions().dtype(torch::kLong).device(device_));
+    std::vector<nn::Condition> mt_rows;
+    for (int64_t r = nu; r < total; ++r) mt_rows.push_back(rows[r].slot->cond.Select(row0 + rows[r].cond_row));
+    batch_u_cond_ = null_.Select(torch::zeros({nu}, torch::TensorOptions().dtype(torch::kLong).device(device_)));
+    batch_mt_cond_ = nn::Condition::Cat(mt_rows);
+    batch_ids_ = ids;
+  }
+  auto tt = torch::tensor(t).to(device_);
+  auto out_mt = checkpoint_.model->Denoise(x.narrow(0, nu, total - nu), mask.narrow(0, nu, total - nu),
+                                           tt.narrow(0, nu, total - nu), batch_mt_cond_);
+  auto out = nu == 0 ? out_mt
+                     : torch::cat({checkpoint_.model->Denoise(x.narrow(0, 0, nu), mask.narrow(0, 0, nu),
+                                                              tt.narrow(0, 0, nu), batch_u_cond_),
+                                   out_mt});
+  std::vector<torch::Tensor> result;
+  for (int64_t r = 0; r < total; ++r) result.push_back(out[r].narrow(0, 0, rows[r].slot->x.size(0)));
+  return result;
+}
+
+std::vector<torch::Tensor> Engine::DenoiseChunked(const std::vector<Row>& rows) {
+  std::vector<PlanRow> plan;
+  for (const Row& r : rows)
+    plan.push_back({r.cond_row < 0 ? null_padded_.tokens.size(1) : r.slot->cond.tokens.size(1), r.slot->x.size(0)});
+  const std::vector<Chunk> chunks = PlanChunks(plan, checkpoint_.config.heads, options_.chunk_rows);
+  std::vector<torch::Tensor> result(rows.size());
+  std::vector<std::function<void()>> tasks;
+  for (const Chunk& chunk : chunks)
+    tasks.push_back([&, chunk] {
+      torch::NoGradGuard no_grad;  // thread-local: each worker sets its own
+      const int64_t k = static_cast<int64_t>(chunk.rows.size());
+      auto x = torch::zeros({k, chunk.target_pad, motion::kFeatureDims});
+      auto mask = torch::zeros({k, chunk.target_pad}, torch::TensorOptions().dtype(torch::kBool));
+      std::vector<int64_t> t(k);
+      std::vector<nn::Condition> conds;
+      auto index = torch::zeros({1}, torch::kLong);
+      for (int64_t i = 0; i < k; ++i) {
+        const Row& r = rows[chunk.rows[i]];
+        const int64_t len = r.slot->x.size(0);
+        x[i].narrow(0, 0, len).copy_(r.slot->x);
+        mask[i].narrow(0, 0, len).fill_(true);
+        t[i] = r.t;
+        conds.push_back(r.cond_row < 0 ? null_padded_ : r.slot->cond.Select(index + r.cond_row));
+      }
+      auto out = checkpoint_.model->Denoise(x, mask, torch::tensor(t), nn::Condition::Cat(conds), /*rowwise=*/true);
+      for (int64_t i = 0; i < k; ++i) result[chunk.rows[i]] = out[i].narrow(0, 0, rows[chunk.rows[i]].slot->x.size(0));
+    });
+  workers_->Run(tasks);
+  return result;
+}
+
 std::vector<SlotEvent> Engine::StepSlots() {
   std::vector<SlotEvent> events;
   if (slots_.empty()) return events;
   torch::NoGradGuard no_grad;
   std::vector<Slot*> active;
-  int64_t nt_max = 0;
-  for (auto& [id, s] : slots_) active.push_back(s.get()), nt_max = std::max(nt_max, s->x.size(0));
+  for (auto& [id, s] : slots_) active.push_back(s.get());
   const int64_t n = static_cast<int64_t>(active.size());
   // Guidance out = (1 − s_m)·u + (s_m − s_t)·m + s_t·tm: a slot needs its u
   // row only when s_m ≠ 1 and its m row only when s_m ≠ s_t (docs/diffusion.md);
@@ -212,43 +308,17 @@ std::vector<SlotEvent> Engine::StepSlots() {
     if (all || sc.source != sc.text) m_row[i] = nu + nm++;
   }
   const int64_t rows = nu + nm + n;
-  auto x = torch::zeros({rows, nt_max, motion::kFeatureDims}, torch::TensorOptions().device(device_));
-  auto mask = torch::zeros({rows, nt_max}, torch::TensorOptions().dtype(torch::kBool).device(device_));
-  std::vector<int64_t> t(rows);
-  std::vector<int64_t> ids;
-  for (Slot* s : active) ids.push_back(s->id);
+  std::vector<Row> plan(rows);
   for (int64_t i = 0; i < n; ++i) {
-    Slot& s = *active[i];
-    const int64_t len = s.x.size(0);
-    const int64_t ts = s.sampler->Timestep(s.sampler->next_step());
-    for (int64_t r : {u_row[i], m_row[i], nu + nm + i}) {
-      if (r < 0) continue;
-      x[r].narrow(0, 0, len).copy_(s.x);
-      mask[r].narrow(0, 0, len).fill_(true);
-      t[r] = ts;
-    }
+    Slot* s = active[i];
+    const int64_t ts = s->sampler->Timestep(s->sampler->next_step());
+    if (u_row[i] >= 0) plan[u_row[i]] = {s, -1, ts};
+    if (m_row[i] >= 0) plan[m_row[i]] = {s, 0, ts};
+    plan[nu + nm + i] = {s, 1, ts};
   }
-  if (ids != batch_ids_) {
-    // Membership changed: rebuild the batched condition once (a slot's
-    // scales, hence its rows, never change).
-    auto row0 = torch::zeros({1}, torch::TensorOptions().dtype(torch::kLong).device(device_));
-    std::vector<nn::Condition> mt_rows;
-    for (int64_t i = 0; i < n; ++i)
-      if (m_row[i] >= 0) mt_rows.push_back(active[i]->cond.Select(row0));
-    for (Slot* s : active) mt_rows.push_back(s->cond.Select(row0 + 1));
-    batch_u_cond_ = null_.Select(torch::zeros({nu}, torch::TensorOptions().dtype(torch::kLong).device(device_)));
-    batch_mt_cond_ = nn::Condition::Cat(mt_rows);
-    batch_ids_ = ids;
-  }
-  torch::Tensor out;
+  std::vector<torch::Tensor> out;
   try {
-    auto tt = torch::tensor(t).to(device_);
-    auto out_mt = checkpoint_.model->Denoise(x.narrow(0, nu, nm + n), mask.narrow(0, nu, nm + n),
-                                             tt.narrow(0, nu, nm + n), batch_mt_cond_);
-    out = nu == 0 ? out_mt
-                  : torch::cat({checkpoint_.model->Denoise(x.narrow(0, 0, nu), mask.narrow(0, 0, nu),
-                                                           tt.narrow(0, 0, nu), batch_u_cond_),
-                                out_mt});
+    out = DenoiseRows(plan);
     rows_denoised_ += rows;
   } catch (const std::exception& e) {
     // Out of memory or a kernel failure fails this batch's requests, not the process.
@@ -272,9 +342,9 @@ std::vector<SlotEvent> Engine::StepSlots() {
     const int step = s.sampler->next_step();
     // A skipped branch's weight is 0; standing in tm for m and m for u makes
     // the combination exactly tm-, m- or u-free.
-    auto tm = out[nu + nm + i].narrow(0, 0, len);
-    auto m = m_row[i] >= 0 ? out[m_row[i]].narrow(0, 0, len) : tm;
-    auto u = u_row[i] >= 0 ? out[u_row[i]].narrow(0, 0, len) : m;
+    auto tm = out[nu + nm + i];
+    auto m = m_row[i] >= 0 ? out[m_row[i]] : tm;
+    auto u = u_row[i] >= 0 ? out[u_row[i]] : m;
     auto guided = diffusion::CombineGuidance(u, m, tm, s.scales.text, s.scales.source);
     SlotEvent ev;
     ev.slot = s.id;

@@ -3,16 +3,20 @@
 // m and tm branches; the unconditional u branch is one cached null condition),
 // its noisy state x_t, its own timestep, sampler state and random generator.
 // Step() runs the denoiser over all active slots x the guidance branches each
-// needs (padded to the longest, with masks; slots at different steps share it
-// through per-sample timesteps; the short u rows as their own forward), then
-// each slot's guided sampler update. Slots join
+// needs (slots at different steps share it through per-sample timesteps) —
+// on CUDA one batch padded to the longest, the short u rows as their own
+// forward; on the CPU cache-sized chunks of rows padded to canonical lengths,
+// on a worker thread per core (denoise_plan.h) — then each slot's guided
+// sampler update. Slots join
 // (Add) and leave (finish, Cancel) between steps: continuous batching.
 //
 // The EditEngine (edit_engine.h) on a LibTorch model. Ownership and threads:
 // one Engine per model, owned by the thread that runs it (the server's engine
-// thread); no method is thread-safe. Results of a
-// request do not depend on what else is batched with it (per-slot generators,
-// masks), up to float rounding.
+// thread); no method is thread-safe (the CPU chunks run on the engine's own
+// workers inside Step). Results of a request do not depend on what else is
+// batched with it (per-slot generators, masks): exactly on the CPU, whatever
+// the chunking and worker count (canonical padding), up to float rounding on
+// CUDA.
 #ifndef MOTIONEDIT_MODEL_ENGINE_ENGINE_H_
 #define MOTIONEDIT_MODEL_ENGINE_ENGINE_H_
 
@@ -27,6 +31,7 @@
 #include "model/diffusion/schedule.h"
 #include "model/engine/edit_engine.h"
 #include "model/engine/edit_request.h"
+#include "model/engine/worker_pool.h"
 #include "model/nn/checkpoint.h"
 
 namespace motionedit::engine {
@@ -66,6 +71,17 @@ class Engine final : public EditEngine {
   // Add and Step without the exception guard (engine.cc).
   absl::StatusOr<int64_t> AddSlot(const EditRequest& request);
   std::vector<SlotEvent> StepSlots();
+  // The denoiser's output rows [len, 207] for rows described by (slot,
+  // condition row: -1 = null, 0 = m, 1 = tm, timestep): one big padded batch
+  // on CUDA (the u rows as their own forward), planned chunks on the CPU.
+  struct Row {
+    Slot* slot;
+    int cond_row;
+    int64_t t;
+  };
+  std::vector<torch::Tensor> DenoiseRows(const std::vector<Row>& rows);
+  std::vector<torch::Tensor> DenoiseBatched(const std::vector<Row>& rows);
+  std::vector<torch::Tensor> DenoiseChunked(const std::vector<Row>& rows);
   absl::StatusOr<EditResult> Finish(Slot& slot);
   motion::Features ToFeatures(const torch::Tensor& normalised, double fps) const;
   // The normalised target a diffusion state `x` stands for (x + source with
@@ -88,6 +104,8 @@ class Engine final : public EditEngine {
   // run as two forwards so the short u rows are not padded to the source length.
   nn::Condition batch_u_cond_, batch_mt_cond_;
   std::map<int64_t, std::unique_ptr<Slot>> slots_;
+  nn::Condition null_padded_;           // null_ with its tokens padded (CPU chunks)
+  std::unique_ptr<WorkerPool> workers_;  // CPU chunks' threads (null on CUDA)
   int64_t next_id_ = 1;
   int64_t rows_denoised_ = 0;
 };

@@ -142,9 +142,9 @@ Condition EditModelImpl::NullCondition(int64_t batch, int64_t source_frames) {
 }
 
 torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tensor& target_mask,
-                                     const torch::Tensor& t, const Condition& cond) {
+                                     const torch::Tensor& t, const Condition& cond, bool rowwise) {
   const int64_t b = x_t.size(0), lc = cond.tokens.size(1), nt = x_t.size(1);
-  auto c = t_embed_(t);
+  auto c = t_embed_(t, rowwise);
   torch::Tensor index;  // the target's frame-index encoding, counted in source frames
   if (config_.target_on_source_time && cond.source_frames.defined()) {
     const auto ns = cond.source_frames.to(x_t.device());
@@ -153,15 +153,16 @@ torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tens
                                     torch::ones_like(ns));
     index = torch::arange(nt, x_t.options().dtype(torch::kFloat)).unsqueeze(0) * scale.unsqueeze(1);
   }
-  auto target = target_embed_(x_t, target_mask, index) + target_type_;
-  auto sep = (config_.separator_text ? sep_ + sep_text_(cond.text) : sep_.expand({b, sep_.size(0)})).unsqueeze(1);
+  auto target = target_embed_->forward(x_t, target_mask, index, rowwise) + target_type_;
+  auto sep = (config_.separator_text ? sep_ + RowLinear(sep_text_, cond.text, rowwise) : sep_.expand({b, sep_.size(0)}))
+                 .unsqueeze(1);
   auto seq = torch::cat({cond.tokens, sep, target}, 1);
   auto mask = torch::cat({cond.mask, torch::ones({b, 1}, target_mask.options()), target_mask}, 1);
   const torch::Tensor bias = AttentionBias(mask, config_.heads, seq.size(1));
-  for (const auto& block : *blocks_) seq = block->as<DiTBlock>()->forward(seq, c, bias);
+  for (const auto& block : *blocks_) seq = block->as<DiTBlock>()->forward(seq, c, bias, rowwise);
   auto out = seq.narrow(1, lc + 1, nt);
-  auto mod = final_ada_(torch::silu(c)).unsqueeze(1).chunk(2, -1);
-  return out_(final_norm_(out) * (1 + mod[1]) + mod[0]);
+  auto mod = RowLinear(final_ada_, torch::silu(c), rowwise).unsqueeze(1).chunk(2, -1);
+  return RowLinear(out_, final_norm_(out) * (1 + mod[1]) + mod[0], rowwise);
 }
 
 absl::StatusOr<EditModel> MakeEditModel(const ModelConfig& config, std::shared_ptr<text::TextEncoderImpl> text) {

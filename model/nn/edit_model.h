@@ -65,9 +65,11 @@ class EditModelImpl : public torch::nn::Module {
 
   // x_t [B, Nt, 207], target_mask [B, Nt], t [B] int64 (the diffusion timestep
   // of each sample), cond with B rows -> prediction [B, Nt, 207] (epsilon or
-  // x0 per config.prediction).
+  // x0 per config.prediction). rowwise: every linear runs a sample at a
+  // time (RowLinear, layers.h), so that a sample's result does not depend on
+  // the batch it is in — bit for bit (the CPU engine's chunks, docs/engine.md).
   torch::Tensor Denoise(const torch::Tensor& x_t, const torch::Tensor& target_mask, const torch::Tensor& t,
-                        const Condition& cond);
+                        const Condition& cond, bool rowwise = false);
 
  private:
   ModelConfig config_;

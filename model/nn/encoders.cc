@@ -33,9 +33,9 @@ FrameEmbeddingImpl::FrameEmbeddingImpl(int64_t dim, bool relative_time, int64_t 
 }
 
 torch::Tensor FrameEmbeddingImpl::forward(const torch::Tensor& frames, const torch::Tensor& mask,
-                                          const torch::Tensor& index) {
+                                          const torch::Tensor& index, bool rowwise) {
   auto frame = torch::arange(frames.size(1), frames.options().dtype(torch::kFloat));
-  auto out = proj_(frames) + (index.defined() ? Sinusoidal(index, dim_) : Sinusoidal(frame, dim_).unsqueeze(0));
+  auto out = RowLinear(proj_, frames, rowwise) + (index.defined() ? Sinusoidal(index, dim_) : Sinusoidal(frame, dim_).unsqueeze(0));
   if (!rel_time_) return out;
   // Frame i of a clip of n valid frames sits at i / (n - 1) of it; padded
   // frames (i >= n) get positions past the end, which the masks ignore.

@@ -29,9 +29,10 @@ class FrameEmbeddingImpl : public torch::nn::Module {
   FrameEmbeddingImpl(int64_t dim, bool relative_time, int64_t max_frames);
   // frames [B, N, 207], mask [B, N] bool (true = valid) -> [B, N, D].
   // `index` [B, N] float replaces the frame index 0..N-1 in its encoding
-  // (undefined = the frame index).
+  // (undefined = the frame index). rowwise: the projection a sample at a
+  // time (RowLinear, layers.h).
   torch::Tensor forward(const torch::Tensor& frames, const torch::Tensor& mask,
-                        const torch::Tensor& index = {});
+                        const torch::Tensor& index = {}, bool rowwise = false);
 
  private:
   int64_t dim_, max_frames_;

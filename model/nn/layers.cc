@@ -35,20 +35,21 @@ torch::Tensor AttentionImpl::forward(const torch::Tensor& query, const torch::Te
 }
 
 torch::Tensor AttentionImpl::Attend(const torch::Tensor& query, const torch::Tensor& key_value,
-                                    const torch::Tensor& bias) {
+                                    const torch::Tensor& bias, bool rowwise) {
   const int64_t b = query.size(0), lq = query.size(1), lk = key_value.size(1), d = query.size(2);
   const int64_t hd = d / heads_;
   // [B, L, D] -> [B * heads, L, hd]: batched matrix products over (batch, head).
   auto split = [&](const torch::Tensor& x, int64_t l) {
     return x.view({b, l, heads_, hd}).transpose(1, 2).reshape({b * heads_, l, hd});
   };
-  auto q = split(q_(query), lq), k = split(k_(key_value), lk), v = split(v_(key_value), lk);
+  auto q = split(RowLinear(q_, query, rowwise), lq), k = split(RowLinear(k_, key_value, rowwise), lk),
+       v = split(RowLinear(v_, key_value, rowwise), lk);
   const double scale = 1.0 / std::sqrt(static_cast<double>(hd));
   // One fused product: bias + scale * q k^T (no separate scaling or masking pass).
   auto scores = bias.defined() ? torch::baddbmm(bias, q, k.transpose(1, 2), 1.0, scale)
                                : torch::bmm(q * scale, k.transpose(1, 2));
   auto out = torch::bmm(torch::softmax(scores, -1), v);
-  return out_(out.view({b, heads_, lq, hd}).transpose(1, 2).reshape({b, lq, d}));
+  return RowLinear(out_, out.view({b, heads_, lq, hd}).transpose(1, 2).reshape({b, lq, d}), rowwise);
 }
 
 FeedForwardImpl::FeedForwardImpl(int64_t dim, int64_t hidden, double dropout) {
@@ -57,8 +58,8 @@ FeedForwardImpl::FeedForwardImpl(int64_t dim, int64_t hidden, double dropout) {
   drop_ = register_module("drop", torch::nn::Dropout(dropout));
 }
 
-torch::Tensor FeedForwardImpl::forward(const torch::Tensor& x) {
-  return fc2_(drop_(torch::gelu(fc1_(x))));
+torch::Tensor FeedForwardImpl::forward(const torch::Tensor& x, bool rowwise) {
+  return RowLinear(fc2_, drop_(torch::gelu(RowLinear(fc1_, x, rowwise))), rowwise);
 }
 
 EncoderLayerImpl::EncoderLayerImpl(int64_t dim, int64_t heads, int64_t ff, double dropout) {
@@ -114,12 +115,20 @@ DiTBlockImpl::DiTBlockImpl(int64_t dim, int64_t heads, int64_t ff, double dropou
   ada_->bias.zero_();
 }
 
-torch::Tensor DiTBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& c, const torch::Tensor& bias) {
-  auto mod = ada_(torch::silu(c)).unsqueeze(1).chunk(6, -1);
+torch::Tensor RowLinear(torch::nn::Linear& linear, const torch::Tensor& x, bool rowwise) {
+  if (!rowwise || x.size(0) == 1) return linear(x);
+  std::vector<torch::Tensor> rows;
+  for (int64_t i = 0; i < x.size(0); ++i) rows.push_back(linear(x.narrow(0, i, 1)));
+  return torch::cat(rows, 0);
+}
+
+torch::Tensor DiTBlockImpl::forward(const torch::Tensor& x, const torch::Tensor& c, const torch::Tensor& bias,
+                                    bool rowwise) {
+  auto mod = RowLinear(ada_, torch::silu(c), rowwise).unsqueeze(1).chunk(6, -1);
   auto h = ln1_(x) * (1 + mod[1]) + mod[0];
-  auto y = x + mod[2] * attn_->Attend(h, h, bias);
+  auto y = x + mod[2] * attn_->Attend(h, h, bias, rowwise);
   auto h2 = ln2_(y) * (1 + mod[4]) + mod[3];
-  return y + mod[5] * ff_(h2);
+  return y + mod[5] * ff_->forward(h2, rowwise);
 }
 
 TimestepEmbeddingImpl::TimestepEmbeddingImpl(int64_t dim) : dim_(dim) {
@@ -127,8 +136,8 @@ TimestepEmbeddingImpl::TimestepEmbeddingImpl(int64_t dim) : dim_(dim) {
   fc2_ = register_module("fc2", torch::nn::Linear(dim, dim));
 }
 
-torch::Tensor TimestepEmbeddingImpl::forward(const torch::Tensor& t) {
-  return fc2_(torch::silu(fc1_(Sinusoidal(t, dim_))));
+torch::Tensor TimestepEmbeddingImpl::forward(const torch::Tensor& t, bool rowwise) {
+  return RowLinear(fc2_, torch::silu(RowLinear(fc1_, Sinusoidal(t, dim_), rowwise)), rowwise);
 }
 
 }  // namespace motionedit::nn

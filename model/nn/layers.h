@@ -28,8 +28,10 @@ class AttentionImpl : public torch::nn::Module {
   // undefined = all valid). Every row must have at least one valid key.
   torch::Tensor forward(const torch::Tensor& query, const torch::Tensor& key_value,
                         const torch::Tensor& key_mask = {});
-  // The same with a precomputed AttentionBias(key_mask, heads(), Lq).
-  torch::Tensor Attend(const torch::Tensor& query, const torch::Tensor& key_value, const torch::Tensor& bias);
+  // The same with a precomputed AttentionBias(key_mask, heads(), Lq);
+  // rowwise: the projections one sample at a time (RowLinear).
+  torch::Tensor Attend(const torch::Tensor& query, const torch::Tensor& key_value, const torch::Tensor& bias,
+                       bool rowwise = false);
   int64_t heads() const { return heads_; }
 
  private:
@@ -41,7 +43,7 @@ TORCH_MODULE(Attention);
 class FeedForwardImpl : public torch::nn::Module {
  public:
   FeedForwardImpl(int64_t dim, int64_t hidden, double dropout);
-  torch::Tensor forward(const torch::Tensor& x);
+  torch::Tensor forward(const torch::Tensor& x, bool rowwise = false);
 
  private:
   torch::nn::Linear fc1_{nullptr}, fc2_{nullptr};
@@ -91,6 +93,14 @@ class CrossAttentionBlockImpl : public torch::nn::Module {
 };
 TORCH_MODULE(CrossAttentionBlock);
 
+// linear(x) for x [B, ...]; rowwise: one sample (x[i]) at a time, so each
+// sample's result is the same whatever B is. The BLAS library's kernels
+// otherwise round differently with the matrix's row count (OpenBLAS: a
+// linear of 80 rows differs by 6e-7 from the same rows inside 96); the CPU
+// engine's chunked steps need results independent of the chunking
+// (docs/engine.md "CPU chunks").
+torch::Tensor RowLinear(torch::nn::Linear& linear, const torch::Tensor& x, bool rowwise);
+
 // DiT block with adaLN-Zero: the timestep embedding c [B, D] regresses shift,
 // scale and gate of both sub-layers; the regression is zero-initialised so each
 // block starts as the identity.
@@ -98,7 +108,10 @@ class DiTBlockImpl : public torch::nn::Module {
  public:
   DiTBlockImpl(int64_t dim, int64_t heads, int64_t ff, double dropout);
   // bias: AttentionBias(mask, heads, L) over the whole sequence.
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& c, const torch::Tensor& bias);
+  // rowwise: the per-sample adaLN linear runs one sample at a time, so its
+  // result does not depend on the batch size (RowLinear).
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& c, const torch::Tensor& bias,
+                        bool rowwise = false);
 
  private:
   torch::nn::LayerNorm ln1_{nullptr}, ln2_{nullptr};
@@ -112,7 +125,7 @@ TORCH_MODULE(DiTBlock);
 class TimestepEmbeddingImpl : public torch::nn::Module {
  public:
   explicit TimestepEmbeddingImpl(int64_t dim);
-  torch::Tensor forward(const torch::Tensor& t);
+  torch::Tensor forward(const torch::Tensor& t, bool rowwise = false);
 
  private:
   int64_t dim_;

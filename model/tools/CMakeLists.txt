@@ -12,6 +12,7 @@ endif()
 
 if(MOTIONEDIT_WITH_TORCH AND MOTIONEDIT_BUILD_BENCHES)
   add_executable(engine_bench engine_bench.cc)
-  target_link_libraries(engine_bench PRIVATE motionedit_model absl::strings absl::flags absl::flags_parse absl::flags_usage)
+  target_link_libraries(engine_bench PRIVATE motionedit_model nlohmann_json::nlohmann_json absl::strings absl::flags
+    absl::flags_parse absl::flags_usage)
   target_precompile_headers(engine_bench REUSE_FROM motionedit_model)
 endif()

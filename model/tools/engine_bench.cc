@@ -7,12 +7,19 @@
 //
 //   engine_bench [--frames 120] [--configs small,paper|CONFIG.json,...] [--device cpu|cuda]
 //                [--threads N (default: as the engine, 1 on the CPU)] [--full]   (--full: also run paper DDPM-300 end to end)
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
+#include <fstream>
+#include <functional>
+#include <map>
 #include <string>
 #include <thread>
+#include <tuple>
 #include <vector>
 
+#include <torch/csrc/autograd/profiler_legacy.h>
 #include <torch/torch.h>
 
 #include "absl/flags/flag.h"
@@ -21,13 +28,18 @@
 #include "absl/strings/str_split.h"
 #include "model/data/synth.h"
 #include "model/engine/engine.h"
+#include "model/engine/worker_pool.h"
 #include "model/motion/floor_contact.h"
 #include "model/nn/edit_model.h"
 #include "model/text/learned_text_encoder.h"
+#include "nlohmann/json.hpp"
 
 ABSL_FLAG(int, frames, 120, "source and target frames of every slot, in [2, 300]");
 ABSL_FLAG(std::string, configs, "small,paper", "comma-separated presets (small, paper) or model config JSON files");
 ABSL_FLAG(std::string, device, "cpu", "cpu or cuda");
+ABSL_FLAG(int, chunk_rows, 0, "the engine's CPU chunk size in rows (0 = automatic, denoise_plan.h)");
+ABSL_FLAG(bool, engine_only, false, "only the engine-step tables (skip the raw denoiser table and the edits)");
+ABSL_FLAG(bool, profile, false, "also print a per-op profile of one engine step at 1/4/16/64 slots");
 ABSL_FLAG(int, threads, 0, "LibTorch intra-op threads (0 = as the engine: 1 on the CPU, one per core on CUDA)");
 ABSL_FLAG(bool, full, false, "also run the paper config's DDPM-300 end to end");
 
@@ -78,11 +90,125 @@ double DenoiserFlops(const nn::ModelConfig& c, int64_t rows, int64_t lc, int64_t
   return rows * (c.dit_layers * per_layer + io);
 }
 
+// The best of a 1024^2 product and a cache-resident one of the denoiser's
+// shapes (256 x 128 by 128 x 512), GFLOP/s.
 double PeakGflops(const torch::Device& d) {
-  auto a = torch::randn({1024, 1024}, torch::TensorOptions().device(d));
-  auto b = torch::randn({1024, 1024}, torch::TensorOptions().device(d));
-  const double t = Time(d, 10, [&] { auto c = torch::mm(a, b); });
-  return 2.0 * 1024 * 1024 * 1024 / t / 1e9;
+  double best = 0;
+  for (auto [m, k, n] : {std::tuple<int, int, int>{1024, 1024, 1024}, {256, 128, 512}}) {
+    auto a = torch::randn({m, k}, torch::TensorOptions().device(d));
+    auto b = torch::randn({k, n}, torch::TensorOptions().device(d));
+    const double t = Time(d, 20, [&] { auto c = torch::mm(a, b); });
+    best = std::max(best, 2.0 * m * k * n / t / 1e9);
+  }
+  return best;
+}
+
+// `slots` requests at guidance 2:2 (u, m and tm rows) in an engine, stepping
+// without finishing (DDPM-1000 is never reached).
+void FillEngine(engine::Engine& eng, const motion::Features& source, int frames, int slots) {
+  for (int i = 0; i < slots; ++i) {
+    engine::EditRequest r;
+    r.id = "slot" + std::to_string(i);
+    r.source = source;
+    r.target_frames = frames;
+    r.instruction = "raise your left arm higher";
+    r.sampler = "ddpm";
+    r.steps = std::min(300, eng.limits().max_steps);
+    r.guidance_text = r.guidance_motion = 2.0;
+    r.seed = static_cast<uint64_t>(i + 1);
+    if (!eng.Add(r).ok()) std::exit(1);
+  }
+}
+
+// Self time per op name of one profiled call (a chrome trace written by
+// LibTorch's profiler), children's time subtracted from their parents'.
+std::map<std::string, double> ProfileSelfMs(const std::function<void()>& fn) {
+  const std::string path = "/tmp/engine_bench_profile_" + std::to_string(::getpid()) + ".json";
+  {
+    torch::autograd::profiler::RecordProfile guard(path);
+    fn();
+  }
+  std::ifstream in(path);
+  nlohmann::json trace = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  std::remove(path.c_str());
+  const nlohmann::json& events = trace.is_object() ? trace["traceEvents"] : trace;
+  struct Ev { double ts, dur; std::string name; int64_t tid; };
+  std::vector<Ev> evs;
+  for (const auto& e : events)
+    if (e.is_object() && e.value("ph", "") == "X")
+      evs.push_back({e.value("ts", 0.0), e.value("dur", 0.0), e.value("name", "?"),
+                     e.contains("tid") && e["tid"].is_number() ? e["tid"].get<int64_t>() : 0});
+  std::sort(evs.begin(), evs.end(), [](const Ev& a, const Ev& b) {
+    return a.tid != b.tid ? a.tid < b.tid : a.ts != b.ts ? a.ts < b.ts : a.dur > b.dur;
+  });
+  std::map<std::string, double> self;
+  std::vector<std::pair<double, size_t>> stack;  // (end, event)
+  std::vector<double> child(evs.size(), 0);
+  for (size_t i = 0; i < evs.size(); ++i) {
+    while (!stack.empty() && (evs[stack.back().second].tid != evs[i].tid || stack.back().first <= evs[i].ts)) {
+      stack.pop_back();
+    }
+    if (!stack.empty()) child[stack.back().second] += evs[i].dur;
+    stack.push_back({evs[i].ts + evs[i].dur, i});
+  }
+  for (size_t i = 0; i < evs.size(); ++i) self[evs[i].name] += std::max(0.0, evs[i].dur - child[i]) / 1e3;
+  return self;
+}
+
+// The engine's serving path: Step() with `slots` active requests, for one
+// and for `cores` CPU workers, against the 1-slot figure and the peak.
+void BenchEngineSteps(const nn::Checkpoint& ck, const motion::Features& source, int frames,
+                      const torch::Device& device, double peak1, bool profile) {
+  const nn::ModelConfig& c = ck.config;
+  const int cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  std::printf("engine steps (Engine::Step, guidance 2:2: u, m, tm rows a slot, %d+%d frames)%s\n", frames, frames,
+              device.is_cuda() ? "" : "; CPU chunks (denoise_plan.h), BLAS on one thread a worker");
+  // workers 0: the step as one padded batch (what the CPU ran before the chunks; CUDA's path).
+  std::vector<int> worker_counts = {0};
+  if (!device.is_cuda()) worker_counts.push_back(1);
+  if (!device.is_cuda() && cores > 1) worker_counts.push_back(cores);
+  std::map<std::pair<int, int>, double> ms;
+  for (int workers : worker_counts) {
+    engine::EngineOptions eo;
+    eo.device = device.is_cuda() ? "cuda" : "cpu";
+    eo.threads = at::get_num_threads();
+    eo.cpu_workers = workers;
+    eo.cpu_chunks = workers > 0;
+    eo.chunk_rows = absl::GetFlag(FLAGS_chunk_rows);
+    if (workers == 0) std::printf("one padded batch a step (before the CPU chunks):\n");
+    else std::printf("CPU chunks, %d worker%s:\n", workers, workers > 1 ? "s" : "");
+    std::printf("%-8s %12s %14s %10s %10s %8s%s\n", "slots", "step ms", "ms/slot-step", "x 1 slot", "GFLOP/s",
+                "of peak", workers > 1 ? "   slot-steps/s vs 1 worker" : workers == 1 ? "   vs one batch" : "");
+    for (int slots : {1, 4, 16, 64}) {
+      auto eng = *engine::Engine::Create(ck, eo);
+      FillEngine(*eng, source, frames, slots);
+      const int reps = slots >= 16 ? 3 : 7;
+      const double sec = Time(device, reps, [&] { eng->Step(); });
+      ms[{workers, slots}] = sec * 1e3;
+      // Useful work: m and tm rows over the source's tokens, u rows over the one null token.
+      const int64_t lc = frames;
+      const double flops = DenoiserFlops(c, 2 * slots, lc, frames) + DenoiserFlops(c, slots, 1, frames);
+      const double per_slot = sec * 1e3 / slots, one = ms[{workers, 1}];
+      std::printf("%-8d %12.2f %14.2f %9.2fx %10.1f %7.0f%%", slots, sec * 1e3, per_slot, per_slot / one,
+                  flops / sec / 1e9, 100.0 * flops / sec / 1e9 / peak1);
+      if (workers > 1) std::printf("   %.2fx", ms[{1, slots}] / (sec * 1e3));
+      if (workers == 1) std::printf("   %.2fx faster", ms[{0, slots}] / (sec * 1e3));
+      std::printf("\n");
+      if (profile && workers <= 1) {
+        const std::map<std::string, double> self = ProfileSelfMs([&] { eng->Step(); });
+        double total = 0;
+        for (const auto& [name, t] : self) total += t;
+        std::vector<std::pair<double, std::string>> top;
+        for (const auto& [name, t] : self) top.push_back({t, name});
+        std::sort(top.rbegin(), top.rend());
+        std::printf("    profile (self time of one step, %.1f ms in ops):", total);
+        for (size_t i = 0; i < top.size() && i < 10; ++i)
+          std::printf("%s %s %.1f ms (%.0f%%)", i ? "," : "", top[i].second.c_str(), top[i].first,
+                      100 * top[i].first / total);
+        std::printf("\n");
+      }
+    }
+  }
 }
 
 void BenchConfig(const std::string& preset, int frames, const torch::Device& device, double peak, bool full) {
@@ -159,6 +285,7 @@ void BenchConfig(const std::string& preset, int frames, const torch::Device& dev
   for (int i = 0; source.num_frames < frames && i < 1000; ++i) source = data::GenerateTriplet(so, i)->source;
   source.num_frames = std::min(source.num_frames, frames);
   source.data.resize(static_cast<size_t>(source.num_frames) * 207);
+  BenchEngineSteps(ck, source, frames, device, peak, absl::GetFlag(FLAGS_profile));
   std::printf("edits: %d source frames -> %d target frames; guidance 2:2 runs u/m/tm (u rows as their own "
               "forward), 1:1 the tm row alone\n",
               source.num_frames, frames);
@@ -228,9 +355,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "engine_bench: error: no CUDA device\n");
     return 1;
   }
+  // The peak of one core: the engine's CPU workers each run BLAS on one thread.
+  const bool blas1 = !device.is_cuda() && engine::SetBlasThreads(1);
   const double peak = PeakGflops(device);
-  std::printf("device %s, %d intra-op threads; measured 1024^2 matmul peak: %.1f GFLOP/s\n", device_name.c_str(),
-              at::get_num_threads(), peak);
+  std::printf("device %s, %d intra-op threads; measured matmul peak (best of 1024^2 and 256x128x512): %.1f GFLOP/s%s\n", device_name.c_str(),
+              at::get_num_threads(), peak, blas1 ? " (BLAS on one thread)" : "");
   for (const auto& name : absl::StrSplit(configs, ',')) BenchConfig(std::string(name), frames, device, peak, full);
   return 0;
 }
