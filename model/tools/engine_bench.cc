@@ -7,6 +7,11 @@
 //
 //   engine_bench [--frames 120] [--configs small,paper|CONFIG.json,...] [--device cpu|cuda]
 //                [--threads N (default: as the engine, 1 on the CPU)] [--full]   (--full: also run paper DDPM-300 end to end)
+//                [--engine_only] [--profile] [--chunk_rows K]
+// The engine-step tables run Engine::Step itself: one padded batch (the CUDA
+// path, and the CPU's before its chunks), then the CPU chunks on one worker
+// and on one per core, with ratio columns against 1 slot, the peak, one batch
+// and one worker; --profile adds each op's self time in one step.
 #include <unistd.h>
 
 #include <chrono>
@@ -178,7 +183,7 @@ void BenchEngineSteps(const nn::Checkpoint& ck, const motion::Features& source, 
     if (workers == 0) std::printf("one padded batch a step (before the CPU chunks):\n");
     else std::printf("CPU chunks, %d worker%s:\n", workers, workers > 1 ? "s" : "");
     std::printf("%-8s %12s %14s %10s %10s %8s%s\n", "slots", "step ms", "ms/slot-step", "x 1 slot", "GFLOP/s",
-                "of peak", workers > 1 ? "   slot-steps/s vs 1 worker" : workers == 1 ? "   vs one batch" : "");
+                "of peak", workers > 1 ? "   slot-steps/s vs 1 worker" : workers == 1 ? "   speed vs one batch" : "");
     for (int slots : {1, 4, 16, 64}) {
       auto eng = *engine::Engine::Create(ck, eo);
       FillEngine(*eng, source, frames, slots);
@@ -192,7 +197,7 @@ void BenchEngineSteps(const nn::Checkpoint& ck, const motion::Features& source, 
       std::printf("%-8d %12.2f %14.2f %9.2fx %10.1f %7.0f%%", slots, sec * 1e3, per_slot, per_slot / one,
                   flops / sec / 1e9, 100.0 * flops / sec / 1e9 / peak1);
       if (workers > 1) std::printf("   %.2fx", ms[{1, slots}] / (sec * 1e3));
-      if (workers == 1) std::printf("   %.2fx faster", ms[{0, slots}] / (sec * 1e3));
+      if (workers == 1) std::printf("   %.2fx", ms[{0, slots}] / (sec * 1e3));
       std::printf("\n");
       if (profile && workers <= 1) {
         const std::map<std::string, double> self = ProfileSelfMs([&] { eng->Step(); });
@@ -240,8 +245,12 @@ void BenchConfig(const std::string& preset, int frames, const torch::Device& dev
   std::printf("condition encoder (text + f(S,c), 2 rows, once per request): %.2f ms (text alone %.2f ms)\n",
               t_cond * 1e3, t_text * 1e3);
   auto cond1 = model->EncodeCondition(src.narrow(0, 0, 1), smask.narrow(0, 0, 1), text.narrow(0, 0, 1));
-  std::printf("%-8s %12s %14s %12s %10s %8s\n", "slots", "step ms", "ms/slot-step", "GFLOP/step", "GFLOP/s", "of peak");
+  const bool engine_only = absl::GetFlag(FLAGS_engine_only);
+  if (!engine_only)
+    std::printf("raw denoiser, one forward over every row (u rows at the source's length):\n%-8s %12s %14s %12s %10s %8s\n",
+                "slots", "step ms", "ms/slot-step", "GFLOP/step", "GFLOP/s", "of peak");
   for (int slots : {1, 4, 16, 64}) {
+    if (engine_only) break;
     const int64_t rows = 3 * slots;
     auto x = torch::randn({rows, frames, 207}, opts);
     auto mask = torch::ones({rows, frames}, opts.dtype(torch::kBool));
@@ -254,7 +263,7 @@ void BenchConfig(const std::string& preset, int frames, const torch::Device& dev
                 flops / sec / 1e9, 100.0 * flops / sec / 1e9 / peak);
   }
   // Three branches as one batched forward vs three separate forwards (4 slots).
-  {
+  if (!engine_only) {
     const int slots = 4;
     auto x = torch::randn({slots, frames, 207}, opts);
     auto mask = torch::ones({slots, frames}, opts.dtype(torch::kBool));
@@ -286,6 +295,7 @@ void BenchConfig(const std::string& preset, int frames, const torch::Device& dev
   source.num_frames = std::min(source.num_frames, frames);
   source.data.resize(static_cast<size_t>(source.num_frames) * 207);
   BenchEngineSteps(ck, source, frames, device, peak, absl::GetFlag(FLAGS_profile));
+  if (engine_only) return;
   std::printf("edits: %d source frames -> %d target frames; guidance 2:2 runs u/m/tm (u rows as their own "
               "forward), 1:1 the tm row alone\n",
               source.num_frames, frames);
