@@ -596,8 +596,9 @@ TEST_F(ServerTest, TokensOverTlsAndOpenHealth) {
 }
 
 TEST_F(ServerTest, EnvironmentConfiguresFlagsButTheCommandLineWins) {
-  StartServer({"--max_active=3"}, {"MOTIONEDIT_MAX_QUEUE=7", "MOTIONEDIT_MAX_ACTIVE=9", "MOTIONEDIT_DEFAULT_SAMPLER=dpmpp2m",
-                                   "MOTIONEDIT_ANCHOR_TO_FLOOR=false"});
+  StartServer({"--max_active=3", "--chunk_rows=2"},
+              {"MOTIONEDIT_MAX_QUEUE=7", "MOTIONEDIT_MAX_ACTIVE=9", "MOTIONEDIT_DEFAULT_SAMPLER=dpmpp2m",
+               "MOTIONEDIT_ANCHOR_TO_FLOOR=false", "MOTIONEDIT_CPU_WORKERS=1"});
   grpc::ClientContext ctx;
   v1::ModelInfo info;
   ASSERT_TRUE(stub_->GetModelInfo(&ctx, {}, &info).ok());
@@ -606,6 +607,11 @@ TEST_F(ServerTest, EnvironmentConfiguresFlagsButTheCommandLineWins) {
   EXPECT_EQ(info.default_sampler(), "dpmpp2m");
   EXPECT_THAT(server_.log(), HasSubstr("max_queue=7"));
   EXPECT_THAT(server_.log(), HasSubstr("anchor_to_floor=false"));
+  EXPECT_THAT(server_.log(), HasSubstr("cpu_workers=1 chunk_rows=2"));
+  EXPECT_TRUE(RunEdit(*stub_, Request("chunked")).status.ok());  // the engine runs with them
+  testing::ServerProcess workers;
+  EXPECT_FALSE(workers.Start({"--model=" + Model(), "--cpu_workers=-1"}));
+  EXPECT_THAT(workers.log(), HasSubstr("--cpu_workers must be in [0, 256]"));
   // A bad value is refused at start with the variable named.
   testing::ServerProcess bad;
   EXPECT_FALSE(bad.Start({"--model=" + Model()}, {"MOTIONEDIT_MAX_QUEUE=lots"}));
