@@ -8,13 +8,11 @@ from mathutils import Matrix
 from . import rig
 from .client_import import load_client
 
-SMPL_JOINTS = (
-    "pelvis", "left_hip", "right_hip", "spine1", "left_knee", "right_knee", "spine2",
-    "left_ankle", "right_ankle", "spine3", "left_foot", "right_foot", "neck",
-    "left_collar", "right_collar", "head", "left_shoulder", "right_shoulder",
-    "left_elbow", "right_elbow", "left_wrist", "right_wrist",
-)
-SMPL_PARENTS = (-1, 0, 0, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 9, 9, 12, 13, 14, 16, 17, 18, 19)
+
+def smpl_joints():
+    """The SMPL body joints' names and parents (the Python client's)."""
+    me = load_client()
+    return me.JOINT_NAMES, me.JOINT_PARENTS
 
 
 class RigError(ValueError):
@@ -31,23 +29,24 @@ def check_armature(obj):
     if obj.animation_data is None or obj.animation_data.action is None:
         raise RigError("'%s' has no action to edit" % obj.name)
     bones = obj.data.bones
-    missing = [n for n in SMPL_JOINTS if n not in bones]
+    joints, parents = smpl_joints()
+    missing = [n for n in joints if n not in bones]
     if missing:
         try:
             return load_client().detect_joint_map([b.name for b in bones])
         except ValueError as e:
             raise RigError("'%s' is not an SMPL armature: it lacks the bones %s, and %s" % (
                 obj.name, ", ".join(missing[:6]) + (" ..." if len(missing) > 6 else ""), e)) from None
-    for j, name in enumerate(SMPL_JOINTS[1:], start=1):
+    for j, name in enumerate(joints[1:], start=1):
         parent = bones[name].parent
-        want = SMPL_JOINTS[SMPL_PARENTS[j]]
+        want = joints[parents[j]]
         if parent is None or parent.name != want:
             raise RigError("'%s' is not an SMPL armature: bone '%s' should be a child of '%s'" % (obj.name, name, want))
     return "smpl"
 
 
 def rest_rotations(obj):
-    return np.array([np.array(obj.data.bones[n].matrix_local.to_3x3()) for n in SMPL_JOINTS])
+    return np.array([np.array(obj.data.bones[n].matrix_local.to_3x3()) for n in smpl_joints()[0]])
 
 
 def read_action(scene, obj):
@@ -57,8 +56,9 @@ def read_action(scene, obj):
     start, end = (int(round(f)) for f in action.frame_range)
     fps = scene.render.fps / scene.render.fps_base
     rest = rest_rotations(obj)
-    pose = [obj.pose.bones[n] for n in SMPL_JOINTS]
-    basis = np.empty((end - start + 1, len(SMPL_JOINTS), 3, 3))
+    joints = smpl_joints()[0]
+    pose = [obj.pose.bones[n] for n in joints]
+    basis = np.empty((end - start + 1, len(joints), 3, 3))
     location = np.empty((end - start + 1, 3))
     current = scene.frame_current
     try:
@@ -70,7 +70,7 @@ def read_action(scene, obj):
     finally:
         scene.frame_set(current)
     local = rig.smpl_locals(rest, basis)
-    poses = load_client().matrix_to_axis_angle(local).reshape(len(local), 3 * len(SMPL_JOINTS))
+    poses = load_client().matrix_to_axis_angle(local).reshape(len(local), 3 * len(joints))
     return poses, rig.smpl_trans(rest[0], location), fps
 
 
@@ -143,12 +143,13 @@ def write_action(obj, name, poses, trans, start_frame):
     N x 66, trans N x 3), keyed at every frame from start_frame, in each bone's
     rotation mode; returns it (not yet assigned)."""
     rest = rest_rotations(obj)
-    local = load_client().axis_angle_to_matrix(np.asarray(poses).reshape(len(poses), len(SMPL_JOINTS), 3))
+    joints = smpl_joints()[0]
+    local = load_client().axis_angle_to_matrix(np.asarray(poses).reshape(len(poses), len(joints), 3))
     basis = rig.bone_bases(rest, local)
     location = rig.root_location(rest[0], trans)
     action = bpy.data.actions.new(name)
     frames = np.arange(len(poses), dtype=np.float64) + start_frame
-    for j, bone in enumerate(SMPL_JOINTS):
+    for j, bone in enumerate(joints):
         pb = obj.pose.bones[bone]
         prefix = 'pose.bones["%s"].' % bone
         mode = pb.rotation_mode

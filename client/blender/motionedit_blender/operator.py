@@ -78,7 +78,7 @@ class MOTIONEDIT_OT_edit_action(bpy.types.Operator):
             edited = target.animation_data.action
             where = "%s on the new SMPL armature %s (the %s rig is kept)" % (edited.name, target.name, kind[0])
         edited["motionedit_instruction"] = self.instruction
-        changed = rig.changed_joints(result.joint_change, action_io.SMPL_JOINTS)
+        changed = rig.changed_joints(result.joint_change, me.JOINT_NAMES)
         settings = getattr(scene, "motionedit", None)
         if settings is not None:
             settings.changed = ", ".join("%s %.2f" % c for c in changed[:8]) or "(none predicted)"

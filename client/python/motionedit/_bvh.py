@@ -13,6 +13,7 @@ import os
 import numpy as np
 
 from . import _retarget, _rotation
+from ._bvh_channels import apply_channels
 from ._skeleton import JOINT_NAMES, JOINT_PARENTS, NUM_JOINTS
 
 _WORLD_TO_BVH = _rotation.axis_rotation("X", -np.pi / 2)
@@ -168,15 +169,7 @@ def _smpl_motion(joints, data, frames):
         if name.endswith("/End"):
             continue
         index = JOINT_NAMES.index(name)
-        r = np.broadcast_to(np.eye(3), (frames, 3, 3)).copy()
-        pos = np.broadcast_to(offset, (frames, 3)).copy()
-        for ch in channels:
-            v = data[:, col]
-            col += 1
-            if ch.endswith("position"):
-                pos[:, "XYZ".index(ch[0])] = v
-            else:
-                r = r @ _rotation.axis_rotation(ch[0], np.radians(v))
+        pos, r, col = apply_channels(offset, channels, data, col)
         if index == 0:
             r = c.T @ r
             trans = pos @ c - root_offset  # c.T @ pos, row-wise

@@ -53,13 +53,11 @@ def _from_rpc(error):
 class Limits:
     """The server's limits (ModelInfo.limits). A plain value."""
 
+    FIELDS = ("max_frames", "max_steps", "max_instruction_bytes", "max_active", "max_queue", "max_message_bytes")
+
     def __init__(self, msg):
-        self.max_frames = msg.max_frames
-        self.max_steps = msg.max_steps
-        self.max_instruction_bytes = msg.max_instruction_bytes
-        self.max_active = msg.max_active
-        self.max_queue = msg.max_queue
-        self.max_message_bytes = msg.max_message_bytes
+        for name in self.FIELDS:
+            setattr(self, name, getattr(msg, name))
 
     def __repr__(self):
         return f"Limits({', '.join(f'{k}={v}' for k, v in vars(self).items())})"
@@ -69,20 +67,15 @@ class ModelInfo:
     """The loaded model, its limits and defaults (GetModelInfo). A plain value;
     `config` is `config_json` parsed."""
 
+    FIELDS = ("name", "architecture", "config_json", "fps", "default_sampler", "device", "batching", "checkpoint",
+              "guidance_text", "guidance_motion")
+
     def __init__(self, msg):
-        self.name = msg.name
-        self.architecture = msg.architecture
-        self.config_json = msg.config_json
+        for name in self.FIELDS:
+            setattr(self, name, getattr(msg, name))
         self.config = json.loads(msg.config_json) if msg.config_json else {}
-        self.fps = msg.fps
         self.limits = Limits(msg.limits)
         self.samplers = list(msg.samplers)
-        self.default_sampler = msg.default_sampler
-        self.device = msg.device
-        self.batching = msg.batching
-        self.checkpoint = msg.checkpoint
-        self.guidance_text = msg.guidance_text
-        self.guidance_motion = msg.guidance_motion
 
     def __repr__(self):
         return f"ModelInfo(name={self.name!r}, architecture={self.architecture!r}, fps={self.fps:g}, device={self.device!r})"

@@ -12,6 +12,7 @@ import json
 import numpy as np
 
 from . import _rotation
+from ._bvh_channels import apply_channels
 from ._skeleton import JOINT_NAMES, JOINT_PARENTS, NUM_JOINTS
 
 _MIXAMO = ("Hips", "LeftUpLeg", "RightUpLeg", "", "LeftLeg", "RightLeg", "", "LeftFoot", "RightFoot", "",
@@ -246,15 +247,7 @@ def rig_world_positions(joints, values, frames):
     rot = np.zeros((n, nj, 3, 3))
     col = 0
     for k, (name, parent, offset, channels) in enumerate(joints):
-        local = np.broadcast_to(np.asarray(offset, np.float64), (n, 3)).copy()
-        r = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
-        for ch in channels:
-            v = data[:, col]
-            col += 1
-            if ch.endswith("position"):
-                local[:, "XYZ".index(ch[0])] = v
-            else:
-                r = r @ _rotation.axis_rotation(ch[0], np.radians(v))
+        local, r, col = apply_channels(offset, channels, data, col)
         if parent < 0:
             rot[:, k], pos[:, k] = r, local
         else:
