@@ -46,13 +46,18 @@ target_link_libraries(fuzz_wire PUBLIC motionedit_motion PkgConfig::PROTOBUF abs
   PRIVATE absl::str_format)
 
 # One executable per target: fuzz_<name> from fuzz_<name>.cc.
-set(MOTIONEDIT_FUZZ_TARGETS npy npz safetensors amass_npz bvh motion_file codec)
+# The server's request edge (server/convert.cc; torch- and gRPC-free) for fuzz_request.
+add_library(fuzz_edge STATIC ${PROJECT_SOURCE_DIR}/server/convert.cc)
+target_link_libraries(fuzz_edge PUBLIC fuzz_wire motionedit_engine_api motionedit_motion absl::str_format)
+
+set(MOTIONEDIT_FUZZ_TARGETS npy npz safetensors amass_npz bvh motion_file codec request)
 foreach(t ${MOTIONEDIT_FUZZ_TARGETS})
   add_executable(fuzz_${t} fuzz_${t}.cc)
   target_link_libraries(fuzz_${t} PRIVATE motionedit_motion)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
 endforeach()
 target_link_libraries(fuzz_codec PRIVATE fuzz_wire)
+target_link_libraries(fuzz_request PRIVATE fuzz_edge)
 
 # The seed generator (scripts/fuzz): small valid inputs per target, from the
 # repository's sample motions. A plain program (no libFuzzer main).

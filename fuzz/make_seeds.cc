@@ -276,6 +276,18 @@ int main(int argc, char** argv) {
   Seed("codec", "edit_request_features.pb", features_request.SerializeAsString());
   Seed("codec", "edit_result.pb", result.SerializeAsString());
   Seed("codec", "empty.pb", "");
+  // The request edge: the same requests, one at 60 fps with locks and a target length.
+  Seed("request", "edit_request.pb", request.SerializeAsString());
+  Seed("request", "edit_request_features.pb", features_request.SerializeAsString());
+  v1::EditRequest busy = request;
+  busy.mutable_source()->set_fps(60);
+  busy.set_target_frames(20);
+  busy.set_output_fps(24);
+  busy.mutable_controls()->add_locked_joints(18);
+  busy.mutable_controls()->add_locked_frames(0);
+  busy.mutable_sampling()->set_sampler("dpmpp");
+  Seed("request", "edit_request_busy.pb", busy.SerializeAsString());
+  Seed("request", "empty.pb", "");
   std::printf("fuzz_make_seeds: seeds in %s\n", g_out.string().c_str());
   return 0;
 }
