@@ -17,7 +17,6 @@ TEST(DenoisePlanTest, PadsToTheQuantumAndSizesChunksToTheCache) {
   EXPECT_EQ(PadLength(8), 8);
   EXPECT_EQ(PadLength(120), 120);  // a 4-second edit pads nothing
   EXPECT_EQ(PadLength(121), 128);
-  EXPECT_EQ(PadConditionLength(1), 8);
   // The bundled model: 2 heads, 120 + 1 + 120 tokens: 465 KB of scores a row, one row a chunk.
   EXPECT_EQ(ChunkRows(2, 241), 1);
   // Short sequences share a chunk: 2 x 49^2 x 4 B = 19 KB a row.

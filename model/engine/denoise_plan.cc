@@ -8,8 +8,6 @@ namespace motionedit::engine {
 
 int64_t PadLength(int64_t len) { return std::max<int64_t>(1, (len + kPadQuantum - 1) / kPadQuantum) * kPadQuantum; }
 
-int64_t PadConditionLength(int64_t len) { return PadLength(len); }
-
 int ChunkRows(int heads, int64_t seq_len, int64_t cache_bytes) {
   const double per_row = static_cast<double>(std::max(1, heads)) * static_cast<double>(seq_len) *
                          static_cast<double>(seq_len) * sizeof(float);
@@ -20,7 +18,7 @@ std::vector<Chunk> PlanChunks(const std::vector<PlanRow>& rows, int heads, int m
   std::vector<std::pair<int64_t, int64_t>> order;  // group keys by first appearance
   std::map<std::pair<int64_t, int64_t>, std::vector<int>> groups;
   for (size_t i = 0; i < rows.size(); ++i) {
-    const std::pair<int64_t, int64_t> key{PadConditionLength(rows[i].cond_len), PadLength(rows[i].target_len)};
+    const std::pair<int64_t, int64_t> key{PadLength(rows[i].cond_len), PadLength(rows[i].target_len)};
     auto [it, fresh] = groups.try_emplace(key);
     if (fresh) order.push_back(key);
     it->second.push_back(static_cast<int>(i));

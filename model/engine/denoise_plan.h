@@ -2,7 +2,7 @@
 // (docs/engine.md "CPU chunks"). Torch-free and pure; thread-safe.
 //
 // Every row is padded to canonical lengths that depend on the row alone
-// (PadConditionLength, PadLength), never on what else is batched; with the
+// (PadLength), never on what else is batched; with the
 // denoiser's per-sample linears run a sample at a time (Denoise's rowwise),
 // a row's result is then bit-identical whatever the chunking and thread count. Rows of
 // equal padded lengths form a group; a group is cut into chunks small enough
@@ -22,10 +22,9 @@ namespace motionedit::engine {
 inline constexpr int64_t kPadQuantum = 8;
 inline constexpr int64_t kChunkCacheBytes = 512 << 10;  // attention scores per chunk: a 512 KiB L2 per core
 
-// A target of `len` frames padded: a multiple of kPadQuantum (>= 1 quantum).
+// A target of `len` frames or a condition of `len` tokens padded: a
+// multiple of kPadQuantum (>= 1 quantum).
 int64_t PadLength(int64_t len);
-// A condition of `len` tokens padded (the same rounding).
-int64_t PadConditionLength(int64_t len);
 
 // Rows per forward so that one layer's attention scores (heads x seq^2
 // floats per row) fit in `cache_bytes`; at least 1.

@@ -1,6 +1,7 @@
 #include "model/engine/engine.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <thread>
@@ -51,6 +52,7 @@ struct Engine::Slot {
   int64_t id = 0;
   EditRequest request;
   nn::Condition cond;     // rows: 0 = m (no text, source), 1 = tm (text, source)
+  std::array<nn::Condition, 2> cond_rows;  // CPU chunks: cond's rows apart, padded (PadLength)
   torch::Tensor source;   // [Ns, 207] normalised
   // What the diffusion variable is for "the source unchanged" (strength < 1,
   // locks): the source, or zeros with source_residual, whose variable is
@@ -93,7 +95,7 @@ Engine::Engine(nn::Checkpoint checkpoint, const EngineOptions& options, torch::D
                                                 : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     workers_ = std::make_unique<WorkerPool>(workers);
     SetBlasThreads(1);
-    null_padded_ = PadCondition(null_, PadConditionLength(null_.tokens.size(1)));
+    null_padded_ = PadCondition(null_, PadLength(null_.tokens.size(1)));
   }
 }
 
@@ -159,7 +161,12 @@ absl::StatusOr<int64_t> Engine::AddSlot(const EditRequest& r) {
   auto mask2 = torch::ones({2, ns}, torch::TensorOptions().dtype(torch::kBool).device(device_));
   auto drop_text = torch::tensor({true, false}, torch::TensorOptions().dtype(torch::kBool)).to(device_);
   slot->cond = model->EncodeCondition(src2, mask2, text->expand({2, -1}), drop_text, {});
-  if (workers_) slot->cond = PadCondition(slot->cond, PadConditionLength(slot->cond.tokens.size(1)));
+  if (workers_) {
+    // CPU chunks: the m and tm rows, padded once, as the chunks take them every step.
+    const nn::Condition padded = PadCondition(slot->cond, PadLength(slot->cond.tokens.size(1)));
+    auto row = torch::zeros({1}, torch::kLong);
+    slot->cond_rows = {padded.Select(row), padded.Select(row + 1)};
+  }
 
   diffusion::SamplerOptions so;
   so.name = *diffusion::CanonicalSamplerName(r.sampler.empty() ? "ddpm" : r.sampler);
@@ -258,7 +265,7 @@ std::vector<torch::Tensor> Engine::DenoiseBatched(const std::vector<Row>& rows) 
 std::vector<torch::Tensor> Engine::DenoiseChunked(const std::vector<Row>& rows) {
   std::vector<PlanRow> plan;
   for (const Row& r : rows)
-    plan.push_back({r.cond_row < 0 ? null_padded_.tokens.size(1) : r.slot->cond.tokens.size(1), r.slot->x.size(0)});
+    plan.push_back({(r.cond_row < 0 ? null_padded_ : r.slot->cond_rows[r.cond_row]).tokens.size(1), r.slot->x.size(0)});
   const std::vector<Chunk> chunks = PlanChunks(plan, checkpoint_.config.heads, options_.chunk_rows);
   std::vector<torch::Tensor> result(rows.size());
   std::vector<std::function<void()>> tasks;
@@ -270,16 +277,16 @@ std::vector<torch::Tensor> Engine::DenoiseChunked(const std::vector<Row>& rows) 
       auto mask = torch::zeros({k, chunk.target_pad}, torch::TensorOptions().dtype(torch::kBool));
       std::vector<int64_t> t(k);
       std::vector<nn::Condition> conds;
-      auto index = torch::zeros({1}, torch::kLong);
       for (int64_t i = 0; i < k; ++i) {
         const Row& r = rows[chunk.rows[i]];
         const int64_t len = r.slot->x.size(0);
         x[i].narrow(0, 0, len).copy_(r.slot->x);
         mask[i].narrow(0, 0, len).fill_(true);
         t[i] = r.t;
-        conds.push_back(r.cond_row < 0 ? null_padded_ : r.slot->cond.Select(index + r.cond_row));
+        conds.push_back(r.cond_row < 0 ? null_padded_ : r.slot->cond_rows[r.cond_row]);
       }
-      auto out = checkpoint_.model->Denoise(x, mask, torch::tensor(t), nn::Condition::Cat(conds), /*rowwise=*/true);
+      auto out = checkpoint_.model->Denoise(x, mask, torch::tensor(t), k == 1 ? conds[0] : nn::Condition::Cat(conds),
+                                            /*rowwise=*/true);
       for (int64_t i = 0; i < k; ++i) result[chunk.rows[i]] = out[i].narrow(0, 0, rows[chunk.rows[i]].slot->x.size(0));
     });
   workers_->Run(tasks);

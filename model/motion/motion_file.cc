@@ -70,12 +70,11 @@ absl::StatusOr<LoadedMotion> LoadMotionFile(const std::string& path, const ReadO
       absl::StatusOr<std::string> text = io::ReadFileBytes(path);
       if (!text.ok()) return text.status();
       // Our own skeleton (SMPL names) is read exactly, with its errors; any other rig is retargeted.
+      absl::StatusOr<BvhMotion> b = options.joint_map.empty() ? ParseBvh(*text, path)
+                                                               : absl::InvalidArgumentError("a joint map was given");
+      if (b.ok()) return LoadedMotion{std::move(b->motion), std::move(b->skeleton), std::nullopt};
       absl::StatusOr<BvhRig> rig = ParseBvhRig(*text, path);
-      if (options.joint_map.empty() && (!rig.ok() || IsSmplRig(*rig))) {
-        absl::StatusOr<BvhMotion> b = ParseBvh(*text, path);
-        if (!b.ok()) return b.status();
-        return LoadedMotion{std::move(b->motion), std::move(b->skeleton), std::nullopt};
-      }
+      if (options.joint_map.empty() && (!rig.ok() || IsSmplRig(*rig))) return b.status();
       if (!rig.ok()) return rig.status();
       absl::StatusOr<JointMap> map = options.joint_map.empty() ? DetectJointMap(*rig) : ReadJointMap(options.joint_map);
       if (!map.ok()) return absl::Status(map.status().code(), absl::StrCat(path, ": ", map.status().message()));

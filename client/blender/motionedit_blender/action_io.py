@@ -1,6 +1,9 @@
 """Reading an armature's action as an SMPL motion and writing an edited motion
 as a new action (bpy). Functions run on Blender's main thread, like every bpy call."""
 
+import os
+import tempfile
+
 import bpy
 import numpy as np
 from mathutils import Matrix
@@ -111,8 +114,6 @@ def read_rig_action(scene, obj, kind):
 def new_smpl_armature(context, name, action_name, poses, trans, fps, start_frame):
     """A new SMPL armature `name` holding the motion as action `action_name`, as
     Blender's BVH importer builds it from our export; returns the object."""
-    import os
-    import tempfile
     me = load_client()
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, name + ".bvh")
