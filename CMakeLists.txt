@@ -20,6 +20,15 @@ option(MOTIONEDIT_CUDA "Build the model against a CUDA LibTorch" OFF)
 option(MOTIONEDIT_WITH_SERVER "Build the gRPC server (needs LibTorch, gRPC, prometheus-cpp)" ON)
 set(MOTIONEDIT_SANITIZE OFF CACHE STRING "Sanitizers: OFF, ON/address (ASan + UBSan) or thread (TSan)")
 option(MOTIONEDIT_FUZZ "Build only the libFuzzer targets of fuzz/ (needs clang; see scripts/fuzz)" OFF)
+# MOTIONEDIT_MODEL_ONLY=ON builds model/ (the libraries, motionedit-train,
+# engine_bench) and its own tests, without gRPC, protobuf, prometheus-cpp, the
+# client or the server; Cairo is optional (without it training writes no loss
+# plot). scripts/gpu_check uses it on a GPU machine that has PyTorch's LibTorch
+# but not Debian's packages.
+option(MOTIONEDIT_MODEL_ONLY "Build only model/ and its tests (scripts/gpu_check)" OFF)
+if(MOTIONEDIT_MODEL_ONLY)
+  set(MOTIONEDIT_WITH_SERVER OFF)
+endif()
 if(MOTIONEDIT_FUZZ)
   # No LibTorch, server, client, tests or benchmarks in this configuration.
   set(MOTIONEDIT_WITH_TORCH OFF)
@@ -61,10 +70,14 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
-pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # PNG plots (training curves, renders)
-# gRPC and protobuf: Debian ships pkg-config files, not CMake packages.
-pkg_check_modules(GRPCPP REQUIRED IMPORTED_TARGET grpc++)
-pkg_check_modules(PROTOBUF REQUIRED IMPORTED_TARGET protobuf)
+if(MOTIONEDIT_MODEL_ONLY)
+  pkg_check_modules(CAIRO IMPORTED_TARGET cairo)  # optional here: the training loss plot
+else()
+  pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)  # PNG plots (training curves, renders)
+  # gRPC and protobuf: Debian ships pkg-config files, not CMake packages.
+  pkg_check_modules(GRPCPP REQUIRED IMPORTED_TARGET grpc++)
+  pkg_check_modules(PROTOBUF REQUIRED IMPORTED_TARGET protobuf)
+endif()
 if(MOTIONEDIT_WITH_SERVER)
   find_package(prometheus-cpp REQUIRED)
 endif()
@@ -82,6 +95,15 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 if(MOTIONEDIT_FUZZ)
   add_subdirectory(fuzz)
+  return()
+endif()
+
+if(MOTIONEDIT_MODEL_ONLY)
+  add_subdirectory(model)
+  if(MOTIONEDIT_BUILD_TESTS)
+    enable_testing()
+    add_subdirectory(tests)
+  endif()
   return()
 endif()
 

@@ -27,6 +27,7 @@ add_executable(motionedit
   cli/batch_edit.cc
   cli/bench_command.cc
   cli/cli_common.cc
+  cli/cli_flags.cc
   cli/connection.cc
   cli/convert_command.cc
   cli/edit_command.cc
@@ -38,7 +39,7 @@ add_executable(motionedit
 )
 target_link_libraries(motionedit PRIVATE motionedit_client motionedit_motion motionedit_tools_util
   nlohmann_json::nlohmann_json PkgConfig::CAIRO giflib::giflib
-  absl::flags absl::flags_parse absl::strings absl::str_format absl::status absl::statusor)
+  absl::flags absl::flags_parse absl::flags_reflection absl::strings absl::str_format absl::status absl::statusor)
 set_target_properties(motionedit PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # The Python client package (build/python/motionedit).

@@ -55,13 +55,18 @@ target_link_libraries(motionedit_engine_api
 if(MOTIONEDIT_WITH_TORCH)
   # One folder per concept; every .cc of these folders belongs to the library.
   file(GLOB MOTIONEDIT_MODEL_SOURCES CONFIGURE_DEPENDS
-    data/tensor_batch.cc text/*.cc nn/*.cc diffusion/*.cc engine/*.cc train/*.cc eval/*.cc)
+    data/tensor_batch.cc layers/*.cc text/*.cc nn/*.cc diffusion/*.cc engine/*.cc train/*.cc eval/*.cc)
   list(TRANSFORM MOTIONEDIT_ENGINE_API_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/ OUTPUT_VARIABLE api_sources)
   list(REMOVE_ITEM MOTIONEDIT_MODEL_SOURCES ${api_sources})
   add_library(motionedit_model STATIC ${MOTIONEDIT_MODEL_SOURCES})
   target_link_libraries(motionedit_model
     PUBLIC motionedit_engine_api motionedit_data ${TORCH_LIBRARIES} absl::status absl::statusor
-    PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format absl::synchronization PkgConfig::CAIRO)
+    PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format absl::synchronization)
+  if(TARGET PkgConfig::CAIRO)
+    target_link_libraries(motionedit_model PRIVATE PkgConfig::CAIRO)
+  else()  # MOTIONEDIT_MODEL_ONLY without Cairo: PlotCurves reports that it cannot draw
+    target_compile_definitions(motionedit_model PRIVATE MOTIONEDIT_NO_CAIRO=1)
+  endif()
   # Test and tool targets that use LibTorch reuse this PCH (REUSE_FROM); the
   # library is not position-independent so that executables can share it.
   target_precompile_headers(motionedit_model PRIVATE torch_pch.h)

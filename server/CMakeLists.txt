@@ -3,7 +3,7 @@
 # torch-free engine API) and the wire through proto/codec.
 # motionedit-server: its main, the one place that links the LibTorch engine
 # (model/engine/engine_factory.h).
-add_library(motionedit_server STATIC config.cc convert.cc fair_queue.cc job.cc log.cc metrics.cc scheduler.cc service.cc token_auth.cc)
+add_library(motionedit_server STATIC batching.cc config.cc convert.cc fair_queue.cc job.cc log.cc metrics.cc scheduler.cc service.cc token_auth.cc)
 target_link_libraries(motionedit_server PUBLIC motionedit_engine_api motionedit_codec motionedit_proto prometheus-cpp::pull
   nlohmann_json::nlohmann_json
   absl::flags absl::strings absl::str_format absl::time absl::status absl::statusor)

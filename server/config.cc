@@ -109,7 +109,10 @@ absl::StatusOr<ServerConfig> LoadServerConfig(int argc, char** argv) {
   c.threads = absl::GetFlag(FLAGS_threads);
   c.cpu_workers = absl::GetFlag(FLAGS_cpu_workers);
   c.chunk_rows = absl::GetFlag(FLAGS_chunk_rows);
-  c.batching = absl::GetFlag(FLAGS_batching);
+  if (absl::StatusOr<Batching> b = ParseBatching(absl::GetFlag(FLAGS_batching)); b.ok())
+    c.batching = *b;
+  else
+    return b.status();
   c.max_active = absl::GetFlag(FLAGS_max_active);
   c.max_queue = absl::GetFlag(FLAGS_max_queue);
   c.max_tokens = absl::GetFlag(FLAGS_max_tokens);
@@ -178,7 +181,7 @@ std::string DescribeConfig(const ServerConfig& c) {
       "anchor_to_floor=%s default_sampler=%s drain_timeout=%gs tls=%s client_ca=%s token_file=%s "
       "max_queue_per_caller=%d max_memory=%d grpc_memory=%d max_streams=%d keepalive_time=%gs "
       "keepalive_timeout=%gs log_level=%s allow_insecure=%s reflection=%s step_timeout=%gs cpu_workers=%d chunk_rows=%d",
-      c.listen, c.metrics_listen.empty() ? "(off)" : c.metrics_listen, c.model, c.device, c.threads, c.batching,
+      c.listen, c.metrics_listen.empty() ? "(off)" : c.metrics_listen, c.model, c.device, c.threads, BatchingName(c.batching),
       c.max_active, c.max_queue, c.max_tokens, c.max_queue_delay_s, c.max_frames, c.max_steps,
       c.max_instruction_bytes, c.max_message_bytes, c.anchor_to_floor ? "true" : "false", c.default_sampler, c.drain_timeout_s,
       c.tls_cert.empty() ? "off" : "on", c.tls_client_ca.empty() ? "(none)" : c.tls_client_ca,

@@ -12,11 +12,13 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "server/batching.h"
 
 namespace motionedit::server {
 
 struct ServerConfig {
-  std::string listen, metrics_listen, model, device, batching, default_sampler;
+  std::string listen, metrics_listen, model, device, default_sampler;
+  Batching batching = Batching::kContinuous;
   int cpu_workers = 0, chunk_rows = 0;  // CPU chunks (engine/edit_engine.h); 0 = automatic
   int threads = 0, max_active = 0, max_queue = 0, max_frames = 0, max_steps = 0, max_instruction_bytes = 0;
   int64_t max_tokens = 0, max_message_bytes = 0;

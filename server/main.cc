@@ -89,7 +89,7 @@ v1::ModelInfo MakeInfo(const engine::EditEngine& e, const server::ServerConfig& 
   for (const std::string& s : diffusion::SamplerNames()) info.add_samplers(s);
   info.set_default_sampler(c.default_sampler);
   info.set_device(c.device);
-  info.set_batching(c.batching);
+  info.set_batching(server::BatchingName(c.batching));
   // The model folder's name, not its path on the server (no filesystem layout leaks).
   std::filesystem::path dir = std::filesystem::path(c.model).lexically_normal();
   if (dir.filename().empty()) dir = dir.parent_path();  // "models/default/"

@@ -18,9 +18,6 @@ double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 absl::StatusOr<std::unique_ptr<Scheduler>> Scheduler::Create(std::unique_ptr<engine::EditEngine> engine,
                                                              const SchedulerOptions& options, Metrics* metrics) {
   if (!engine) return absl::InvalidArgumentError("scheduler needs an engine");
-  if (options.batching != "continuous" && options.batching != "request" && options.batching != "none")
-    return absl::InvalidArgumentError(
-        absl::StrFormat("--batching '%s' is not continuous, request or none", options.batching));
   if (options.max_active < 1) return absl::InvalidArgumentError("--max_active must be >= 1");
   if (options.max_queue < 0) return absl::InvalidArgumentError("--max_queue must be >= 0");
   if (options.max_tokens < 0) return absl::InvalidArgumentError("--max_tokens must be >= 0");
@@ -129,7 +126,7 @@ int64_t Scheduler::HeldBytesLocked() const {
 }
 
 int Scheduler::LimitLocked() const {
-  const int limit = options_.batching == "none" ? 1 : options_.max_active;
+  const int limit = options_.batching == Batching::kNone ? 1 : options_.max_active;
   return oom_cap_ > 0 ? std::min(limit, oom_cap_) : limit;
 }
 
@@ -179,7 +176,7 @@ bool Scheduler::CanAdmit(const Job& job) const {
 }
 
 void Scheduler::Admit(std::unique_lock<std::mutex>& lock, Posts& posts) {
-  if (options_.batching == "request") {
+  if (options_.batching == Batching::kRequest) {
     if (!active_.empty() && !batch_open_) return;  // the formed batch runs to completion
     if (active_.empty()) {
       // Form a batch when it is full or the oldest request has waited long enough.
@@ -188,7 +185,7 @@ void Scheduler::Admit(std::unique_lock<std::mutex>& lock, Posts& posts) {
       if (!full && Since(queue_.oldest()) < options_.max_queue_delay_s) return;
       batch_open_ = true;
     }
-  } else if (options_.batching == "none" && !active_.empty()) {
+  } else if (options_.batching == Batching::kNone && !active_.empty()) {
     return;
   }
   while (!queue_.empty() && CanAdmit(*queue_.Front())) {
@@ -216,7 +213,7 @@ void Scheduler::Admit(std::unique_lock<std::mutex>& lock, Posts& posts) {
     active_[*slot] = job;
     if (metrics_) metrics_->SetActive(static_cast<int>(active_.size()));
   }
-  if (options_.batching == "request") batch_open_ = false;
+  if (options_.batching == Batching::kRequest) batch_open_ = false;
 }
 
 void Scheduler::DropCancelled(Posts& posts) {
@@ -435,7 +432,7 @@ void Scheduler::Run() {
       NotifyIfIdleLocked();
       // Nothing to run: sleep until work arrives (the request policy also
       // wakes up when its queue delay runs out).
-      if (options_.batching == "request") {
+      if (options_.batching == Batching::kRequest) {
         const double left = queue_.empty() ? 1.0 : options_.max_queue_delay_s - Since(queue_.oldest());
         cv_.wait_for(lock, std::chrono::duration<double>(std::max(left, 1e-4)));
       } else {

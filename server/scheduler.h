@@ -39,6 +39,7 @@
 
 #include "absl/status/statusor.h"
 #include "model/engine/edit_engine.h"
+#include "server/batching.h"
 #include "server/fair_queue.h"
 #include "server/job.h"
 #include "server/metrics.h"
@@ -46,7 +47,7 @@
 namespace motionedit::server {
 
 struct SchedulerOptions {
-  std::string batching = "continuous";  // continuous | request | none
+  Batching batching = Batching::kContinuous;
   int max_active = 16;
   int max_queue = 64;
   int64_t max_tokens = 0;               // 0 = no token budget

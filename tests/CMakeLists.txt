@@ -54,6 +54,9 @@ if(MOTIONEDIT_WITH_TORCH)
     add_dependencies(train_test motionedit-train)  # the kill-and-resume test runs the tool
   endif()
 endif()
+if(MOTIONEDIT_MODEL_ONLY)
+  return()  # scripts/gpu_check: the model's tests only (no CLI, server, client or deployment)
+endif()
 motionedit_test(cli_test motionedit_motion)
 target_link_libraries(cli_test PRIVATE PkgConfig::CAIRO giflib::giflib)  # decodes what `render` writes
 add_dependencies(cli_test motionedit)

@@ -65,6 +65,37 @@ TEST_F(CliTest, UsageErrorsAreOneLineWithExitCode2) {
   EXPECT_THAT(output_, HasSubstr("--bogus"));
 }
 
+// The flags are one absl registry: a name takes dashes or underscores, each
+// subcommand accepts only its own flags, and values are typed.
+TEST_F(CliTest, FlagsTakeDashesOrUnderscoresAndOnlyTheirCommands) {
+  const Motion m = WavyMotion(12, 30);
+  ASSERT_TRUE(motion::WriteAmassNpz(Path("in.npz"), m, Skeleton::Default()).ok());
+  const std::string convert = "convert " + Path("in.npz") + " " + Path("out.bvh");
+  EXPECT_EQ(Run(convert + " --features_fps abc"), 2);
+  ExpectOneLineError();
+  EXPECT_THAT(output_, HasSubstr("'--features_fps' expects a number, got 'abc'"));
+  EXPECT_EQ(Run(convert + " --features-fps=-1"), 2);
+  EXPECT_THAT(output_, HasSubstr("--features-fps must be > 0"));
+  EXPECT_EQ(Run(convert + " --features-fps=inf"), 2);
+  EXPECT_THAT(output_, HasSubstr("expects a number"));
+  // --instruction is a flag of `edit`, not of `convert`.
+  EXPECT_EQ(Run(convert + " --instruction hello"), 2);
+  ExpectOneLineError();
+  EXPECT_THAT(output_, HasSubstr("unknown flag '--instruction' for 'convert'"));
+  EXPECT_EQ(Run("render " + Path("in.npz") + " --out " + Path("x.png") + " --width 2.5"), 2);
+  EXPECT_THAT(output_, HasSubstr("'--width' expects a whole number"));
+  EXPECT_EQ(Run(convert + " --compress=maybe"), 2);
+  EXPECT_THAT(output_, HasSubstr("'--compress' expects true or false"));
+  // Both spellings and both boolean forms work.
+  ASSERT_EQ(Run("convert " + Path("in.npz") + " " + Path("plain.npz") + " --compress=false --features_fps 30"), 0)
+      << output_;
+  ASSERT_EQ(Run("convert " + Path("in.npz") + " " + Path("packed.npz") + " --compress --features-fps=30"), 0)
+      << output_;
+  std::ifstream plain(Path("plain.npz"), std::ios::binary | std::ios::ate);
+  std::ifstream packed(Path("packed.npz"), std::ios::binary | std::ios::ate);
+  EXPECT_LT(static_cast<int64_t>(packed.tellg()), static_cast<int64_t>(plain.tellg()));
+}
+
 TEST_F(CliTest, FailuresAreOneLineWithExitCode1) {
   EXPECT_EQ(Run("convert " + Path("missing.npz") + " " + Path("out.bvh")), 1);
   ExpectOneLineError();

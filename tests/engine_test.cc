@@ -19,17 +19,25 @@
 #include "model/motion/resample.h"
 #include "nlohmann/json.hpp"
 #include "tests/nn_test_fake_text.h"
+#include "tests/test_util.h"
 
 namespace motionedit::engine {
 namespace {
 
 using ::testing::HasSubstr;
 
+// Engine::Create on the test device (testing::TestDevice) unless the options
+// name another device.
+absl::StatusOr<std::unique_ptr<Engine>> CreateEngine(nn::Checkpoint checkpoint, EngineOptions options = {}) {
+  if (options.device == "cpu") options.device = testing::TestDevice();
+  return Engine::Create(std::move(checkpoint), options);
+}
+
 nn::Checkpoint TinyCheckpoint(const std::string& arch, uint64_t seed = 3, const std::string& prediction = "epsilon",
                               int max_frames = 64) {
   nn::ModelConfig c = *nn::PresetConfig("tiny");
-  c.prediction = prediction;
-  c.architecture = arch;
+  c.prediction = *diffusion::ParsePrediction(prediction);
+  c.architecture = *nn::ParseArchitecture(arch);
   c.joint_head = arch == "fusion";
   c.similarity_head = arch != "tmed";
   c.max_frames = max_frames;
@@ -72,7 +80,7 @@ EditRequest Request(int index, const std::string& sampler = "ddim", int steps = 
 }
 
 std::unique_ptr<Engine> MakeEngine(const std::string& arch = "fusion", const std::string& prediction = "epsilon") {
-  auto e = Engine::Create(TinyCheckpoint(arch, 3, prediction), {});
+  auto e = CreateEngine(TinyCheckpoint(arch, 3, prediction), {});
   EXPECT_TRUE(e.ok()) << e.status();
   return *std::move(e);
 }
@@ -189,7 +197,7 @@ TEST_P(LockTest, LocksKeepJointsAndFramesEqualToTheSource) {
     ck.stats.first_mean = {0.0, 0.0, 0.9};
     ck.stats.first_std = {1.0, 1.0, 0.05};
   }
-  auto created = Engine::Create(std::move(ck), {});
+  auto created = CreateEngine(std::move(ck), {});
   ASSERT_TRUE(created.ok()) << created.status();
   auto& e = *created;
   EditRequest r = Request(4, "ddim", 6);
@@ -225,8 +233,8 @@ INSTANTIATE_TEST_SUITE_P(Statistics, LockTest, ::testing::Values(false, true));
 TEST(EngineTest, RetimeSourceEditsOnTheTargetsTimeAxis) {
   nn::Checkpoint on = TinyCheckpoint("fusion");
   on.config.retime_source = true;
-  auto a = Engine::Create(std::move(on), {});
-  auto b = Engine::Create(TinyCheckpoint("fusion"), {});
+  auto a = CreateEngine(std::move(on), {});
+  auto b = CreateEngine(TinyCheckpoint("fusion"), {});
   ASSERT_TRUE(a.ok() && b.ok());
   EditRequest r = Request(3, "ddim", 5);
   const int from = r.source.num_frames, to = from * 2 / 3;
@@ -245,7 +253,7 @@ TEST(EngineTest, RetimeSourceEditsOnTheTargetsTimeAxis) {
   for (int i = 0; i < from; ++i)
     EXPECT_EQ(ra.frame_similarity[i], rb.frame_similarity[data::RetimedSourceFrame(i, to, from)]) << i;
   // Without it the same request edits another source: the results differ.
-  auto c = Engine::Create(TinyCheckpoint("fusion"), {});
+  auto c = CreateEngine(TinyCheckpoint("fusion"), {});
   ASSERT_TRUE(c.ok() && (*c)->Add(r).ok());
   EXPECT_NE(Drain(**c)["r3"].features.data, ra.features.data);
 }
@@ -262,7 +270,7 @@ TEST(EngineTest, SourceResidualAddsTheSourceBack) {
     nn::Checkpoint ck = TinyCheckpoint("fusion", 3, "x0");
     ck.config.retime_source = true;
     ck.config.source_residual = residual;
-    auto e = Engine::Create(std::move(ck), eo);
+    auto e = CreateEngine(std::move(ck), eo);
     EXPECT_TRUE(e.ok()) << e.status();
     return *std::move(e);
   };
@@ -314,7 +322,7 @@ TEST(EngineTest, GuidanceRunsOnlyTheBranchesItWeighs) {
     for (bool skip : {true, false}) {
       EngineOptions o;
       o.skip_unused_branches = skip;
-      auto e = Engine::Create(TinyCheckpoint("fusion", 3, "x0"), o);
+      auto e = CreateEngine(TinyCheckpoint("fusion", 3, "x0"), o);
       ASSERT_TRUE(e.ok()) << e.status();
       EditRequest r = Request(2, "dpmpp2m", 6, 5);
       r.guidance_text = c.text;
@@ -364,7 +372,7 @@ TEST(EngineSamplesTest, EditsStandOnTheSourcesFloor) {
         ASSERT_TRUE(ck.ok()) << ck.status();
         EngineOptions o;
         o.anchor_to_floor = anchor;
-        auto e = Engine::Create(*std::move(ck), o);
+        auto e = CreateEngine(*std::move(ck), o);
         ASSERT_TRUE(e.ok()) << e.status();
         ASSERT_TRUE((*e)->Add(r).ok());
         results[anchor] = Drain(**e)[r.id];
@@ -481,7 +489,7 @@ TEST(EngineTest, PreviewsCancelAndValidation) {
   bad.target_frames = 10;
   expect_error(bad, "target_frames equal");
   EXPECT_EQ(e->active(), 0);
-  EXPECT_FALSE(Engine::Create(TinyCheckpoint("fusion"), {.device = "tpu"}).ok());
+  EXPECT_FALSE(CreateEngine(TinyCheckpoint("fusion"), {.device = "tpu"}).ok());
 }
 
 // The hand-written samples of assets/samples (not made by the generator) load,
@@ -493,7 +501,7 @@ TEST(EngineSamplesTest, HandWrittenSamplesEdit) {
   ASSERT_TRUE(index) << dir;
   const auto j = nlohmann::json::parse(index);
   ASSERT_GE(j["samples"].size(), 2u);
-  auto e = Engine::Create(TinyCheckpoint("fusion", 3, "epsilon", 128), {});
+  auto e = CreateEngine(TinyCheckpoint("fusion", 3, "epsilon", 128), {});
   ASSERT_TRUE(e.ok()) << e.status();
   std::map<std::string, motion::Placement> placements;
   for (const auto& sample : j["samples"]) {
@@ -537,7 +545,7 @@ namespace {
 // A busy scenario: requests of different lengths, samplers, guidance and
 // strength, joining at different steps; the results by request id.
 std::map<std::string, EditResult> BusyRun(const EngineOptions& options) {
-  auto created = Engine::Create(TinyCheckpoint("fusion", 3, "x0"), options);
+  auto created = CreateEngine(TinyCheckpoint("fusion", 3, "x0"), options);
   EXPECT_TRUE(created.ok()) << created.status();
   Engine& e = **created;
   EditRequest b = Request(5, "ddpm", 12, 1);
@@ -580,13 +588,13 @@ TEST(ChunkingTest, CpuResultsAreBitIdenticalWhateverTheChunksAndThreads) {
     }
   }
   // A request alone gives exactly what it gives among the others.
-  auto alone = Engine::Create(TinyCheckpoint("fusion", 3, "x0"), {.chunk_rows = 2, .cpu_workers = 2});
+  auto alone = CreateEngine(TinyCheckpoint("fusion", 3, "x0"), {.chunk_rows = 2, .cpu_workers = 2});
   ASSERT_TRUE(alone.ok());
   ASSERT_TRUE((*alone)->Add(Request(2, "dpmpp2m", 10, 42)).ok());
   const auto one = Drain(**alone);
   EXPECT_EQ(one.at("r2").features.data, want.at("r2").features.data);
-  EXPECT_FALSE(Engine::Create(TinyCheckpoint("fusion"), {.chunk_rows = -1}).ok());
-  EXPECT_FALSE(Engine::Create(TinyCheckpoint("fusion"), {.cpu_workers = -2}).ok());
+  EXPECT_FALSE(CreateEngine(TinyCheckpoint("fusion"), {.chunk_rows = -1}).ok());
+  EXPECT_FALSE(CreateEngine(TinyCheckpoint("fusion"), {.cpu_workers = -2}).ok());
 }
 
 }  // namespace

@@ -25,7 +25,7 @@ ModelConfig Tiny(std::string arch) {
   ModelConfig c = *PresetConfig("tiny");
   if (arch == "fusion+relative_time") arch = "fusion", c.relative_time = true;
   if (arch == "fusion+target_on_source_time") arch = "fusion", c.target_on_source_time = true;
-  c.architecture = arch;
+  c.architecture = *nn::ParseArchitecture(arch);
   c.joint_head = arch == "fusion";
   c.similarity_head = arch != "tmed";
   c.max_frames = 40;
@@ -74,7 +74,7 @@ TEST(ConfigTest, PresetsValidateAndRoundTrip) {
   EXPECT_EQ(paper.dit_layers, 8);
   EXPECT_EQ(paper.heads, 8);
   EXPECT_EQ(paper.text.kind, "clip");
-  EXPECT_EQ((*PresetConfig("tmed-small")).architecture, "tmed");
+  EXPECT_EQ((*PresetConfig("tmed-small")).architecture, nn::Architecture::kTmed);
   EXPECT_THAT(std::string(ParseModelConfig(R"({"preset":"small","d_modl":3})").status().message()),
               HasSubstr("unknown key 'd_modl'"));
   EXPECT_THAT(std::string(ParseModelConfig(R"({"preset":"small","heads":5})").status().message()),
@@ -95,7 +95,7 @@ TEST_P(ArchTest, ShapesHeadsAndMasks) {
   Condition c = m->EncodeCondition(source, smask, text);
   EXPECT_EQ(c.tokens.size(0), b);
   EXPECT_EQ(c.tokens.size(2), 32);
-  if (Tiny(GetParam()).architecture == "fusion") {
+  if (Tiny(GetParam()).architecture == nn::Architecture::kFusion) {
     EXPECT_EQ(c.similarity_logits.sizes(), (std::vector<int64_t>{b, ns, 3}));
     EXPECT_EQ(c.joint_change.sizes(), (std::vector<int64_t>{b, 126}));
   } else if (GetParam() == "simmotionedit") {
@@ -190,7 +190,7 @@ TEST_P(ArchTest, GradientsReachTheEncoders) {
   auto loss = out.pow(2).mean();
   if (c.joint_change.defined()) loss = loss + c.joint_change.pow(2).mean();
   loss.backward();
-  const std::string arch = Tiny(GetParam()).architecture;
+  const std::string arch = nn::ArchitectureName(Tiny(GetParam()).architecture);
   const std::string enc = arch == "fusion" ? "joint_anchored" : arch == "simmotionedit" ? "condition_transformer" : "source_proj";
   bool reached = false;
   for (const auto& p : m->named_parameters())

@@ -21,7 +21,7 @@ using server::Scheduler;
 using server::SchedulerOptions;
 
 TEST(SchedulerTest, ContinuousBatchingJoinsAndLeavesBetweenSteps) {
-  Harness h = Start({.batching = "continuous", .max_active = 4});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 4});
   auto a = Enqueue(*h.scheduler, FakeRequest("a", 3));
   JobWatcher wa(a);
   EXPECT_EQ(h.fake->WaitForStep(1), Batch({"a"}));
@@ -49,7 +49,7 @@ TEST(SchedulerTest, ContinuousBatchingJoinsAndLeavesBetweenSteps) {
 
 TEST(SchedulerTest, RequestBatchingRunsWholeBatchesToCompletion) {
   // A batch forms when max_active requests wait (the queue delay is never reached).
-  Harness h = Start({.batching = "request", .max_active = 2, .max_queue_delay_s = 1e6});
+  Harness h = Start({.batching = server::Batching::kRequest, .max_active = 2, .max_queue_delay_s = 1e6});
   auto a = Enqueue(*h.scheduler, FakeRequest("a", 2));
   auto b = Enqueue(*h.scheduler, FakeRequest("b", 2));
   EXPECT_EQ(h.fake->WaitForStep(1), Batch({"a", "b"}));
@@ -69,7 +69,7 @@ TEST(SchedulerTest, RequestBatchingRunsWholeBatchesToCompletion) {
 }
 
 TEST(SchedulerTest, NoBatchingRunsOneRequestAtATime) {
-  Harness h = Start({.batching = "none", .max_active = 4});
+  Harness h = Start({.batching = server::Batching::kNone, .max_active = 4});
   auto a = Enqueue(*h.scheduler, FakeRequest("a", 2));
   auto b = Enqueue(*h.scheduler, FakeRequest("b", 2));
   h.fake->FreeRun();
@@ -81,7 +81,7 @@ TEST(SchedulerTest, NoBatchingRunsOneRequestAtATime) {
 }
 
 TEST(SchedulerTest, QueueLimitAndDrain) {
-  Harness h = Start({.batching = "continuous", .max_active = 1, .max_queue = 1});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 1, .max_queue = 1});
   auto a = Enqueue(*h.scheduler, FakeRequest("a", 2));
   EXPECT_EQ(h.fake->WaitForStep(1), Batch({"a"}));
   auto b = Enqueue(*h.scheduler, FakeRequest("b", 2));  // waits: the one slot is busy
@@ -109,7 +109,7 @@ TEST(SchedulerTest, QueueLimitAndDrain) {
 
 TEST(SchedulerTest, TokenBudgetHoldsBackAndRejects) {
   // 20 source + 20 target frames = 40 tokens each: two do not fit in 60.
-  Harness h = Start({.batching = "continuous", .max_active = 4, .max_tokens = 60});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 4, .max_tokens = 60});
   auto big = h.scheduler->Enqueue(FakeRequest("big", 2, 40));  // 80 tokens: never fits
   ASSERT_FALSE(big.ok());
   EXPECT_EQ(big.status().code(), absl::StatusCode::kInvalidArgument);
@@ -130,7 +130,7 @@ TEST(SchedulerTest, TokenBudgetHoldsBackAndRejects) {
 }
 
 TEST(SchedulerTest, CancellationFreesTheSlotAndSkipsQueuedJobs) {
-  Harness h = Start({.batching = "continuous", .max_active = 1});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 1});
   auto a = Enqueue(*h.scheduler, FakeRequest("a", 100));
   EXPECT_EQ(h.fake->WaitForStep(1), Batch({"a"}));
   auto b = Enqueue(*h.scheduler, FakeRequest("b", 100));  // queued behind a
@@ -153,7 +153,7 @@ TEST(SchedulerTest, CancellationFreesTheSlotAndSkipsQueuedJobs) {
 }
 
 TEST(SchedulerTest, AnEngineRefusalFailsOnlyThatJob) {
-  Harness h = Start({.batching = "continuous", .max_active = 4});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 4});
   engine::EditRequest bad = FakeRequest("bad");
   bad.instruction = "fail to add";
   auto x = Enqueue(*h.scheduler, bad);
@@ -168,7 +168,7 @@ TEST(SchedulerTest, AnEngineRefusalFailsOnlyThatJob) {
 }
 
 TEST(SchedulerTest, RequestsThatGaveUpWhileQueuedHoldNoPlace) {
-  Harness h = Start({.batching = "continuous", .max_active = 1, .max_queue = 2});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 1, .max_queue = 2});
   auto a = Enqueue(*h.scheduler, FakeRequest("a", 2));
   EXPECT_EQ(h.fake->WaitForStep(1), Batch({"a"}));
   auto b = Enqueue(*h.scheduler, FakeRequest("b", 2));
@@ -187,7 +187,7 @@ TEST(SchedulerTest, RequestsThatGaveUpWhileQueuedHoldNoPlace) {
 }
 
 TEST(SchedulerTest, AnEngineThatThrowsFailsItsBatchAndTheSchedulerGoesOn) {
-  Harness h = Start({.batching = "continuous", .max_active = 4});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 4});
   std::vector<bool> health;
   std::mutex health_mu;
   h.scheduler->SetHealthCallback([&](bool healthy) {
@@ -224,7 +224,7 @@ TEST(SchedulerTest, AnEngineThatThrowsFailsItsBatchAndTheSchedulerGoesOn) {
 
 TEST(SchedulerTest, StopFailsEveryQueuedAndActiveJob) {
   // Edits that would run for ever: only Stop ends them.
-  Harness h = Start({.batching = "continuous", .max_active = 1}, {.max_steps = 1 << 30});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 1}, {.max_steps = 1 << 30});
   auto a = Enqueue(*h.scheduler, FakeRequest("a", 1 << 30));
   EXPECT_EQ(h.fake->WaitForStep(1), Batch({"a"}));
   auto b = Enqueue(*h.scheduler, FakeRequest("b", 1 << 30));
@@ -241,7 +241,7 @@ TEST(SchedulerTest, StopFailsEveryQueuedAndActiveJob) {
 }
 
 TEST(SchedulerTest, PreviewsAndLimitsComeFromTheEngine) {
-  Harness h = Start({.batching = "continuous", .max_active = 2}, {.max_frames = 64, .max_steps = 50});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 2}, {.max_frames = 64, .max_steps = 50});
   EXPECT_EQ(h.scheduler->limits().max_frames, 64);
   EXPECT_EQ(h.scheduler->description().name, "fake");
   engine::EditRequest r = FakeRequest("p", 4);
@@ -264,13 +264,23 @@ TEST(SchedulerTest, PreviewsAndLimitsComeFromTheEngine) {
 }
 
 TEST(SchedulerTest, BadOptionsAreRefused) {
-  for (SchedulerOptions o : {SchedulerOptions{.batching = "greedy"}, SchedulerOptions{.max_active = 0},
-                             SchedulerOptions{.max_queue = -1}, SchedulerOptions{.max_tokens = -5}}) {
+  for (SchedulerOptions o : {SchedulerOptions{.max_active = 0}, SchedulerOptions{.max_queue = -1},
+                             SchedulerOptions{.max_tokens = -5}}) {
     auto s = Scheduler::Create(std::make_unique<FakeEngine>(), o, nullptr);
-    EXPECT_FALSE(s.ok()) << o.batching;
+    EXPECT_FALSE(s.ok());
     EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
   }
   EXPECT_FALSE(Scheduler::Create(nullptr, {}, nullptr).ok());
+}
+
+// The policy is parsed once, from its flag's words.
+TEST(SchedulerTest, BatchingPolicyNamesRoundTrip) {
+  for (server::Batching b : {server::Batching::kContinuous, server::Batching::kRequest, server::Batching::kNone})
+    EXPECT_EQ(*server::ParseBatching(server::BatchingName(b)), b);
+  absl::StatusOr<server::Batching> bad = server::ParseBatching("greedy");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(std::string(bad.status().message()).find("--batching 'greedy'"), std::string::npos);
 }
 
 }  // namespace

@@ -72,7 +72,7 @@ TEST(FairQueueTest, PushFrontResumesFirstAndRemoveIfKeepsTheRest) {
 }
 
 TEST(SchedulerFairnessTest, AQuietCallerIsNotStuckBehindABusyOne) {
-  Harness h = Start({.batching = "continuous", .max_active = 1, .max_queue = 16});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 1, .max_queue = 16});
   auto first = Enqueue(*h.scheduler, FakeRequest("busy-0", 1), "busy");
   EXPECT_EQ(h.fake->WaitForStep(1), Batch({"busy-0"}));
   std::vector<std::shared_ptr<Job>> jobs = {first};
@@ -95,7 +95,7 @@ TEST(SchedulerFairnessTest, AQuietCallerIsNotStuckBehindABusyOne) {
 }
 
 TEST(SchedulerFairnessTest, ACallerMayHoldOnlyItsShareOfTheQueue) {
-  Harness h = Start({.batching = "continuous", .max_active = 1, .max_queue = 8, .max_queue_per_caller = 2});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 1, .max_queue = 8, .max_queue_per_caller = 2});
   auto running = Enqueue(*h.scheduler, FakeRequest("a0", 1), "a");
   EXPECT_EQ(h.fake->WaitForStep(1), Batch({"a0"}));
   Enqueue(*h.scheduler, FakeRequest("a1", 1), "a");
@@ -117,7 +117,7 @@ TEST(SchedulerFairnessTest, TheMemoryBoundRefusesWhatWouldNotFit) {
   EXPECT_GT(Scheduler::EstimateBytes(FakeRequest("x", 1, 40), 1000), one);
   EXPECT_EQ(Scheduler::EstimateBytes(FakeRequest("x", 1), 2000), one + 1000);
   // Room for two such edits, not three.
-  Harness h = Start({.batching = "continuous", .max_active = 1, .max_queue = 8, .max_memory_bytes = 2 * one + one / 2});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 1, .max_queue = 8, .max_memory_bytes = 2 * one + one / 2});
   auto a = Enqueue(*h.scheduler, FakeRequest("a", 1), "", 1000);
   EXPECT_EQ(h.fake->WaitForStep(1), Batch({"a"}));
   Enqueue(*h.scheduler, FakeRequest("b", 1), "", 1000);
@@ -138,7 +138,7 @@ TEST(SchedulerFairnessTest, TheMemoryBoundRefusesWhatWouldNotFit) {
 }
 
 TEST(SchedulerFairnessTest, OutOfMemoryReformsTheBatchSmallerAndEveryEditFinishes) {
-  Harness h = Start({.batching = "continuous", .max_active = 4, .max_queue = 8});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 4, .max_queue = 8});
   std::vector<std::shared_ptr<Job>> jobs;
   // Queue all four before the first step: hold the engine with a first job.
   jobs.push_back(Enqueue(*h.scheduler, FakeRequest("big", 2)));
@@ -173,7 +173,7 @@ TEST(SchedulerFairnessTest, OutOfMemoryReformsTheBatchSmallerAndEveryEditFinishe
 }
 
 TEST(SchedulerFairnessTest, AnEditThatDoesNotFitAloneFailsWithItsOwnMessage) {
-  Harness h = Start({.batching = "continuous", .max_active = 4});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 4});
   engine::EditRequest r = FakeRequest("huge", 2);
   r.instruction = "oom alone";
   auto job = Enqueue(*h.scheduler, r);
@@ -190,7 +190,7 @@ TEST(SchedulerFairnessTest, AnEditThatDoesNotFitAloneFailsWithItsOwnMessage) {
 }
 
 TEST(SchedulerFaultTest, AStepThatHangsTurnsHealthOffUntilItReturns) {
-  Harness h = Start({.batching = "continuous", .max_active = 2, .step_timeout_s = 0.05});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 2, .step_timeout_s = 0.05});
   std::mutex mu;
   std::condition_variable cv;
   std::vector<bool> changes;
@@ -222,7 +222,7 @@ TEST(SchedulerFaultTest, AStepThatHangsTurnsHealthOffUntilItReturns) {
 }
 
 TEST(SchedulerFairnessTest, WaitIdleReturnsWhenTheLastEditEndsOrAtTheDeadline) {
-  Harness h = Start({.batching = "continuous", .max_active = 2});
+  Harness h = Start({.batching = server::Batching::kContinuous, .max_active = 2});
   EXPECT_TRUE(h.scheduler->WaitIdle(Clock::now()));  // nothing to wait for
   auto a = Enqueue(*h.scheduler, FakeRequest("a", 2));
   EXPECT_EQ(h.fake->WaitForStep(1), Batch({"a"}));

@@ -36,4 +36,9 @@ std::string BinaryPath(const std::string& name) {
   return std::string(MOTIONEDIT_BINARY_DIR) + "/bin/" + name;
 }
 
+std::string TestDevice() {
+  const char* d = std::getenv("MOTIONEDIT_TEST_DEVICE");
+  return d != nullptr && *d != '\0' ? d : "cpu";
+}
+
 }  // namespace motionedit::testing

@@ -16,6 +16,9 @@ int RunCommand(const std::string& command, std::string* output);
 
 // Path of a binary built by this project (e.g. "motionedit").
 std::string BinaryPath(const std::string& name);
+// The device the engine tests run on: $MOTIONEDIT_TEST_DEVICE ("cuda" under
+// scripts/gpu_check), default "cpu".
+std::string TestDevice();
 
 }  // namespace motionedit::testing
 

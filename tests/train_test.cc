@@ -315,7 +315,7 @@ TEST(TrainerTest, SourceResidualLearnsTheDifference) {
   const std::string root = testing::MakeTempDir("train-residual-out");
   for (bool residual : {false, true}) {
     TrainConfig c = TinyConfig(ds, frames);
-    c.model.prediction = "x0";
+    c.model.prediction = diffusion::Prediction::kX0;
     c.model.retime_source = true;
     c.model.source_residual = residual;
     auto t = MakeTrainer(c, root + (residual ? "/on" : "/off"));
@@ -362,7 +362,7 @@ TEST(TrainerTest, LossTermsFollowTheHeads) {
     // The trajectory term, on the de-standardised root channels of x0 (or of
     // the x0 implied by a predicted epsilon).
     TrainConfig d = c;
-    d.model.prediction = prediction;
+    d.model.prediction = *diffusion::ParsePrediction(prediction);
     d.model.lambda_traj = 0.5;
     auto round = nn::ParseModelConfig(nn::ModelConfigToJson(d.model));
     ASSERT_TRUE(round.ok()) << round.status();
@@ -406,7 +406,7 @@ TEST(TrainerTest, LossTermsFollowTheHeads) {
   {
     TrainConfig d = c;
     d.model.joint_target = "l2";
-    d.model.prediction = "x0";
+    d.model.prediction = diffusion::Prediction::kX0;
     auto t = MakeTrainer(d, root + "/c");
     ASSERT_TRUE(t);
     auto l = t->ComputeLoss(*t->NextBatch(), 1);

@@ -105,37 +105,31 @@ v1::Motion StandingPose() {
   return client::MotionToProto(m);
 }
 
+constexpr absl::string_view kBenchFlags[] = {"concurrency", "rate", "requests", "duration", "in", "instruction",
+                                             "sampler",     "steps", "seed",    "json",     "soak"};
+
 int Run(const std::vector<std::string>& args) {
-  ConnectionFlags conn;
-  double concurrency = 0, rate = 0, requests = 20, duration = 0;
-  int64_t steps = 0;
-  uint64_t seed = 0;
-  std::string in, instruction = "raise your left arm higher", sampler;
-  bool json = false, soak = false;
-  FlagParser p("bench");
-  AddConnectionFlags(&p, &conn);
-  p.AddDouble("concurrency", &concurrency);
-  p.AddDouble("rate", &rate);
-  p.AddDouble("requests", &requests);
-  p.AddDouble("duration", &duration);
-  p.AddString("in", &in);
-  p.AddString("instruction", &instruction);
-  p.AddString("sampler", &sampler);
-  p.AddInt("steps", &steps);
-  p.AddUint("seed", &seed);
-  p.AddBool("json", &json);
-  p.AddBool("soak", &soak);
-  std::vector<std::string> positional;
-  bool help = false;
-  if (absl::Status s = p.Parse(args, &positional, &help); !s.ok()) return UsageError(std::string(s.message()));
-  if (help) return std::fputs(kUsage, stdout), std::fputs(kConnectionUsage, stdout), kExitOk;
+  ParsedArgs parsed;
+  if (absl::Status s = ParseFlags("bench", {kConnectionFlagNames, kBenchFlags}, args, &parsed); !s.ok())
+    return UsageError(std::string(s.message()));
+  if (parsed.help) return std::fputs(kUsage, stdout), std::fputs(kConnectionUsage, stdout), kExitOk;
+  const std::vector<std::string>& positional = parsed.positional;
+  const ConnectionFlags conn = ReadConnectionFlags(parsed);
+  int64_t concurrency = absl::GetFlag(FLAGS_concurrency);
+  const double rate = absl::GetFlag(FLAGS_rate), duration = absl::GetFlag(FLAGS_duration);
+  const int64_t requests = absl::GetFlag(FLAGS_requests), steps = absl::GetFlag(FLAGS_steps);
+  const uint64_t seed = absl::GetFlag(FLAGS_seed);
+  const std::string in = absl::GetFlag(FLAGS_in), sampler = absl::GetFlag(FLAGS_sampler);
+  const std::string instruction =
+      parsed.Given("instruction") ? absl::GetFlag(FLAGS_instruction) : "raise your left arm higher";
+  const bool json = absl::GetFlag(FLAGS_json), soak = absl::GetFlag(FLAGS_soak);
   if (!positional.empty()) return UsageError("bench: unexpected argument '" + positional[0] + "'");
   if (concurrency > 0 && rate > 0) return UsageError("bench: give --concurrency or --rate, not both");
-  if (concurrency <= 0 && rate <= 0) concurrency = 1;
-  if (concurrency > 0 && (concurrency != std::floor(concurrency) || concurrency > 1024))
-    return UsageError("bench: --concurrency must be a whole number in [1, 1024]");
-  if (rate < 0 || !std::isfinite(rate)) return UsageError("bench: --rate must be > 0");
-  if (requests < 1 || requests != std::floor(requests)) return UsageError("bench: --requests must be a whole number >= 1");
+  if (concurrency == 0 && rate <= 0) concurrency = 1;
+  if (concurrency < 0 || concurrency > 1024) return UsageError("bench: --concurrency must be a whole number in [1, 1024]");
+  if (rate < 0) return UsageError("bench: --rate must be > 0");
+  if (requests < 1 || requests > (int64_t{1} << 30))
+    return UsageError("bench: --requests must be a whole number in [1, 2^30]");
   if (duration < 0) return UsageError("bench: --duration must be >= 0");
   if (steps < 0 || steps > (1 << 30)) return UsageError("bench: --steps must be a whole number >= 0");
 

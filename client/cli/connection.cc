@@ -20,18 +20,20 @@ absl::StatusOr<std::string> ReadText(const std::string& path, const char* what) 
 
 }  // namespace
 
-void AddConnectionFlags(FlagParser* p, ConnectionFlags* f) {
-  if (const char* env = std::getenv("MOTIONEDIT_SERVER"); env && *env) f->server = env;
-  if (const char* env = std::getenv("MOTIONEDIT_TOKEN"); env && *env) f->token = env;
-  p->AddString("server", &f->server);
-  p->AddBool("tls", &f->tls);
-  p->AddString("ca", &f->ca);
-  p->AddString("cert", &f->cert);
-  p->AddString("key", &f->key);
-  p->AddString("token", &f->token);
-  p->AddString("token-file", &f->token_file);
-  p->AddDouble("timeout", &f->timeout_s);
-  p->AddString("lb", &f->lb);
+ConnectionFlags ReadConnectionFlags(const ParsedArgs& parsed) {
+  ConnectionFlags f;
+  f.server = absl::GetFlag(FLAGS_server);
+  if (const char* env = std::getenv("MOTIONEDIT_SERVER"); env && *env && !parsed.Given("server")) f.server = env;
+  f.token = absl::GetFlag(FLAGS_token);
+  if (const char* env = std::getenv("MOTIONEDIT_TOKEN"); env && *env && !parsed.Given("token")) f.token = env;
+  f.tls = absl::GetFlag(FLAGS_tls);
+  f.ca = absl::GetFlag(FLAGS_ca);
+  f.cert = absl::GetFlag(FLAGS_cert);
+  f.key = absl::GetFlag(FLAGS_key);
+  f.token_file = absl::GetFlag(FLAGS_token_file);
+  f.timeout_s = absl::GetFlag(FLAGS_timeout);
+  f.lb = absl::GetFlag(FLAGS_lb);
+  return f;
 }
 
 absl::StatusOr<std::unique_ptr<client::Client>> Connect(const ConnectionFlags& f) {

@@ -8,7 +8,8 @@
 #include <string>
 
 #include "absl/status/statusor.h"
-#include "client/cli/cli_common.h"
+#include "absl/strings/string_view.h"
+#include "client/cli/cli_flags.h"
 #include "client/client.h"
 
 namespace motionedit::cli {
@@ -30,7 +31,12 @@ inline constexpr char kConnectionUsage[] =
     "  --lb round_robin    spread calls over every replica the target resolves to\n"
     "                      (e.g. --server dns:///motionedit-headless:50051)\n";
 
-void AddConnectionFlags(FlagParser* parser, ConnectionFlags* flags);
+// The connection flags' names, for ParseFlags.
+inline constexpr absl::string_view kConnectionFlagNames[] = {"server", "tls",   "ca",      "cert", "key",
+                                                           "token",  "token_file", "timeout", "lb"};
+// The connection flags' values: --server, else $MOTIONEDIT_SERVER, else the
+// default; --token, else $MOTIONEDIT_TOKEN.
+ConnectionFlags ReadConnectionFlags(const ParsedArgs& parsed);
 // Reads the files the flags name and makes the client; errors name the file.
 absl::StatusOr<std::unique_ptr<client::Client>> Connect(const ConnectionFlags& flags);
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "absl/strings/str_format.h"
+#include "client/cli/cli_flags.h"
 #include "model/motion/motion_file.h"
 #include "model/motion/resample.h"
 #include "model/motion/skeleton.h"
@@ -41,24 +42,21 @@ constexpr char kUsage[] =
     "  --joint_map FILE  JSON {\"<smpl joint>\": \"<rig joint>\"} for a BVH rig whose\n"
     "                    names are not recognised (docs/formats.md)\n";
 
+constexpr absl::string_view kConvertFlags[] = {"joint_map", "fps", "features_fps", "skeleton", "compress"};
+
 int Run(const std::vector<std::string>& args) {
-  double fps = 0, features_fps = 30.0;
-  bool fps_set = false, help = false, compress = false;
-  std::string skeleton_path, joint_map;
-  FlagParser flags("convert");
-  flags.AddString("joint_map", &joint_map);
-  flags.AddString("joint-map", &joint_map);
-  flags.AddDouble("fps", &fps, &fps_set);
-  flags.AddDouble("features-fps", &features_fps);
-  flags.AddString("skeleton", &skeleton_path);
-  flags.AddBool("compress", &compress);
-  std::vector<std::string> positional;
-  if (absl::Status s = flags.Parse(args, &positional, &help); !s.ok())
+  ParsedArgs parsed;
+  if (absl::Status s = ParseFlags("convert", {kConvertFlags}, args, &parsed); !s.ok())
     return UsageError(std::string(s.message()));
-  if (help) {
+  if (parsed.help) {
     std::fputs(kUsage, stdout);
     return kExitOk;
   }
+  const std::vector<std::string>& positional = parsed.positional;
+  const bool fps_set = parsed.Given("fps");
+  const double fps = fps_set ? absl::GetFlag(FLAGS_fps) : 0, features_fps = absl::GetFlag(FLAGS_features_fps);
+  const bool compress = absl::GetFlag(FLAGS_compress);
+  const std::string skeleton_path = absl::GetFlag(FLAGS_skeleton), joint_map = absl::GetFlag(FLAGS_joint_map);
   if (positional.size() != 2)
     return UsageError(absl::StrFormat(
         "convert needs an input and an output file, got %d argument(s) (usage: motionedit "

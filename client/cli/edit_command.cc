@@ -85,7 +85,6 @@ absl::StatusOr<std::vector<int>> ParseFrames(const std::string& list) {
   return out;
 }
 
-bool IsInteger(double v) { return std::isfinite(v) && v == std::floor(v); }
 
 // The joints the model says it changed, largest first: scores above a tenth of
 // the largest (and above zero).
@@ -100,47 +99,36 @@ std::vector<std::pair<std::string, float>> ChangedJoints(const v1::EditResult& r
   return out;
 }
 
+constexpr absl::string_view kEditFlags[] = {
+    "batch",       "out_dir",     "concurrency",     "in",           "out",         "instruction",
+    "sampler",     "steps",       "seed",            "guidance_text", "guidance_motion", "strength",
+    "lock_joints", "lock_frames", "target_frames",   "features_fps", "joint_map",   "id",
+    "json"};
+
 int Run(const std::vector<std::string>& args) {
-  ConnectionFlags conn;
-  std::string in, out, instruction, sampler, lock_joints, lock_frames, id, joint_map;
-  double g_text = 0, g_motion = 0, strength = 0, features_fps = 30;
-  int64_t steps = 0, target_frames = 0;
-  uint64_t seed = 0;
-  std::string batch, out_dir;
-  double concurrency = 4;
-  bool json = false;
-  FlagParser p("edit");
-  p.AddString("batch", &batch);
-  p.AddString("out-dir", &out_dir);
-  p.AddDouble("concurrency", &concurrency);
-  AddConnectionFlags(&p, &conn);
-  p.AddString("in", &in);
-  p.AddString("out", &out);
-  p.AddString("instruction", &instruction);
-  p.AddString("sampler", &sampler);
-  p.AddInt("steps", &steps);
-  p.AddUint("seed", &seed);
-  p.AddDouble("guidance-text", &g_text);
-  p.AddDouble("guidance-motion", &g_motion);
-  p.AddDouble("strength", &strength);
-  p.AddString("lock-joints", &lock_joints);
-  p.AddString("lock-frames", &lock_frames);
-  p.AddInt("target-frames", &target_frames);
-  p.AddDouble("features-fps", &features_fps);
-  p.AddString("joint-map", &joint_map);
-  p.AddString("joint_map", &joint_map);
-  p.AddString("id", &id);
-  p.AddBool("json", &json);
-  std::vector<std::string> positional;
-  bool help = false;
-  if (absl::Status s = p.Parse(args, &positional, &help); !s.ok()) return UsageError(std::string(s.message()));
-  if (help) return std::fputs(kUsage, stdout), std::fputs(kConnectionUsage, stdout), kExitOk;
+  ParsedArgs parsed;
+  if (absl::Status s = ParseFlags("edit", {kConnectionFlagNames, kEditFlags}, args, &parsed); !s.ok())
+    return UsageError(std::string(s.message()));
+  if (parsed.help) return std::fputs(kUsage, stdout), std::fputs(kConnectionUsage, stdout), kExitOk;
+  const std::vector<std::string>& positional = parsed.positional;
+  const ConnectionFlags conn = ReadConnectionFlags(parsed);
+  const std::string in = absl::GetFlag(FLAGS_in), out = absl::GetFlag(FLAGS_out);
+  const std::string instruction = absl::GetFlag(FLAGS_instruction), sampler = absl::GetFlag(FLAGS_sampler);
+  const std::string lock_joints = absl::GetFlag(FLAGS_lock_joints), lock_frames = absl::GetFlag(FLAGS_lock_frames);
+  const std::string id = absl::GetFlag(FLAGS_id), joint_map = absl::GetFlag(FLAGS_joint_map);
+  const std::string batch = absl::GetFlag(FLAGS_batch), out_dir = absl::GetFlag(FLAGS_out_dir);
+  const double g_text = absl::GetFlag(FLAGS_guidance_text), g_motion = absl::GetFlag(FLAGS_guidance_motion);
+  const double strength = absl::GetFlag(FLAGS_strength), features_fps = absl::GetFlag(FLAGS_features_fps);
+  const int64_t steps = absl::GetFlag(FLAGS_steps), target_frames = absl::GetFlag(FLAGS_target_frames);
+  const uint64_t seed = absl::GetFlag(FLAGS_seed);
+  const int64_t concurrency = parsed.Given("concurrency") ? absl::GetFlag(FLAGS_concurrency) : 4;
+  const bool json = absl::GetFlag(FLAGS_json);
   if (!positional.empty()) return UsageError("edit: unexpected argument '" + positional[0] + "'");
   if (!batch.empty()) {
     if (!in.empty() || !out.empty() || !instruction.empty())
       return UsageError("edit: --batch takes its inputs from the manifest (no --in, --out, --instruction)");
     if (out_dir.empty()) return UsageError("edit: --batch needs --out-dir");
-    if (!IsInteger(concurrency) || concurrency < 1) return UsageError("edit: --concurrency must be a whole number >= 1");
+    if (concurrency < 1 || concurrency > 4096) return UsageError("edit: --concurrency must be a whole number in 1..4096");
     auto client = Connect(conn);
     if (!client.ok()) return Failure(client.status());
     BatchOptions bo;

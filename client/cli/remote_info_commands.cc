@@ -25,15 +25,14 @@ constexpr char kHealthUsage[] =
     "unreachable (the message says which), 2 on bad arguments.\n";
 
 int Info(const std::vector<std::string>& args) {
-  ConnectionFlags conn;
-  bool json = false;
-  FlagParser p("info");
-  AddConnectionFlags(&p, &conn);
-  p.AddBool("json", &json);
-  std::vector<std::string> positional;
-  bool help = false;
-  if (absl::Status s = p.Parse(args, &positional, &help); !s.ok()) return UsageError(std::string(s.message()));
-  if (help) return std::fputs(kInfoUsage, stdout), std::fputs(kConnectionUsage, stdout), kExitOk;
+  constexpr absl::string_view kFlags[] = {"json"};
+  ParsedArgs parsed;
+  if (absl::Status s = ParseFlags("info", {kConnectionFlagNames, kFlags}, args, &parsed); !s.ok())
+    return UsageError(std::string(s.message()));
+  const std::vector<std::string>& positional = parsed.positional;
+  const ConnectionFlags conn = ReadConnectionFlags(parsed);
+  const bool json = absl::GetFlag(FLAGS_json);
+  if (parsed.help) return std::fputs(kInfoUsage, stdout), std::fputs(kConnectionUsage, stdout), kExitOk;
   if (!positional.empty()) return UsageError("info: unexpected argument '" + positional[0] + "'");
   auto client = Connect(conn);
   if (!client.ok()) return Failure(client.status());
@@ -65,15 +64,14 @@ int Info(const std::vector<std::string>& args) {
 }
 
 int Health(const std::vector<std::string>& args) {
-  ConnectionFlags conn;
-  std::string service;
-  FlagParser p("health");
-  AddConnectionFlags(&p, &conn);
-  p.AddString("service", &service);
-  std::vector<std::string> positional;
-  bool help = false;
-  if (absl::Status s = p.Parse(args, &positional, &help); !s.ok()) return UsageError(std::string(s.message()));
-  if (help) return std::fputs(kHealthUsage, stdout), std::fputs(kConnectionUsage, stdout), kExitOk;
+  constexpr absl::string_view kFlags[] = {"service"};
+  ParsedArgs parsed;
+  if (absl::Status s = ParseFlags("health", {kConnectionFlagNames, kFlags}, args, &parsed); !s.ok())
+    return UsageError(std::string(s.message()));
+  const std::vector<std::string>& positional = parsed.positional;
+  const ConnectionFlags conn = ReadConnectionFlags(parsed);
+  const std::string service = absl::GetFlag(FLAGS_service);
+  if (parsed.help) return std::fputs(kHealthUsage, stdout), std::fputs(kConnectionUsage, stdout), kExitOk;
   if (!positional.empty()) return UsageError("health: unexpected argument '" + positional[0] + "'");
   auto client = Connect(conn);
   if (!client.ok()) return Failure(client.status());

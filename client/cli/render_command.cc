@@ -8,6 +8,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_format.h"
+#include "client/cli/cli_flags.h"
 #include "client/cli/motion_render.h"
 #include "client/cli/stick_figure.h"
 #include "model/motion/motion_file.h"
@@ -53,34 +54,32 @@ std::string Extension(const std::string& path) {
 }
 
 // An integer flag's value in [lo, hi]; InvalidArgument naming the flag.
-absl::Status IntFlag(const char* name, double value, int lo, int hi, int* out) {
-  if (!(value == std::floor(value) && value >= lo && value <= hi))
+absl::Status IntFlag(const char* name, int64_t value, int lo, int hi, int* out) {
+  if (!(value >= lo && value <= hi))
     return absl::InvalidArgumentError(
-        absl::StrFormat("--%s must be an integer in %d..%d, got %g", name, lo, hi, value));
+        absl::StrFormat("--%s must be an integer in %d..%d, got %d", name, lo, hi, value));
   *out = static_cast<int>(value);
   return absl::OkStatus();
 }
 
+constexpr absl::string_view kRenderFlags[] = {"out", "frames", "fps", "view", "width", "height", "skeleton",
+                                              "features_fps"};
+
 int Run(const std::vector<std::string>& args) {
-  std::string out_path, view_name = "side", skeleton_path;
-  double frames_flag = 8, fps = 15, width_flag = 200, height_flag = 300, features_fps = 30;
-  bool out_set = false, frames_set = false, fps_set = false, help = false;
-  FlagParser flags("render");
-  flags.AddString("out", &out_path, &out_set);
-  flags.AddDouble("frames", &frames_flag, &frames_set);
-  flags.AddDouble("fps", &fps, &fps_set);
-  flags.AddString("view", &view_name);
-  flags.AddDouble("width", &width_flag);
-  flags.AddDouble("height", &height_flag);
-  flags.AddString("skeleton", &skeleton_path);
-  flags.AddDouble("features-fps", &features_fps);
-  std::vector<std::string> inputs;
-  if (absl::Status s = flags.Parse(args, &inputs, &help); !s.ok())
+  ParsedArgs parsed;
+  if (absl::Status s = ParseFlags("render", {kRenderFlags}, args, &parsed); !s.ok())
     return UsageError(std::string(s.message()));
-  if (help) {
+  if (parsed.help) {
     std::fputs(kUsage, stdout);
     return kExitOk;
   }
+  const std::vector<std::string>& inputs = parsed.positional;
+  const bool out_set = parsed.Given("out"), frames_set = parsed.Given("frames"), fps_set = parsed.Given("fps");
+  const std::string out_path = absl::GetFlag(FLAGS_out), view_name = absl::GetFlag(FLAGS_view);
+  const std::string skeleton_path = absl::GetFlag(FLAGS_skeleton);
+  const int64_t frames_flag = absl::GetFlag(FLAGS_frames), width_flag = absl::GetFlag(FLAGS_width),
+                height_flag = absl::GetFlag(FLAGS_height);
+  const double fps = fps_set ? absl::GetFlag(FLAGS_fps) : 15, features_fps = absl::GetFlag(FLAGS_features_fps);
   if (inputs.empty() || inputs.size() > 2)
     return UsageError(absl::StrFormat(
         "render needs one or two input files, got %d (usage: motionedit render IN [IN2] --out "

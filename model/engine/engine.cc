@@ -72,7 +72,7 @@ Engine::Engine(nn::Checkpoint checkpoint, const EngineOptions& options, torch::D
   limits_.max_frames = options.limits.max_frames > 0 ? std::min(options.limits.max_frames, checkpoint_.config.max_frames)
                                                      : checkpoint_.config.max_frames;
   limits_.max_steps = std::min(options.limits.max_steps, schedule_->num_timesteps());
-  description_ = {checkpoint_.config.name, checkpoint_.config.architecture, nn::ModelConfigToJson(checkpoint_.config),
+  description_ = {checkpoint_.config.name, nn::ArchitectureName(checkpoint_.config.architecture), nn::ModelConfigToJson(checkpoint_.config),
                   checkpoint_.config.guidance_text, checkpoint_.config.guidance_motion};
   auto opts = torch::TensorOptions().dtype(torch::kFloat);
   mean_ = torch::tensor(std::vector<double>(checkpoint_.stats.mean.begin(), checkpoint_.stats.mean.end()), opts.dtype(torch::kDouble))
@@ -171,7 +171,7 @@ absl::StatusOr<int64_t> Engine::AddSlot(const EditRequest& r) {
   diffusion::SamplerOptions so;
   so.name = *diffusion::CanonicalSamplerName(r.sampler.empty() ? "ddpm" : r.sampler);
   so.eta = r.eta;
-  so.prediction = checkpoint_.config.prediction == "x0" ? diffusion::Prediction::kX0 : diffusion::Prediction::kEpsilon;
+  so.prediction = checkpoint_.config.prediction;
   const int full_steps = r.steps > 0 ? r.steps : diffusion::DefaultSteps(so.name);
   const int t_max = schedule_->num_timesteps();
   if (r.strength < 1) {
@@ -345,7 +345,6 @@ std::vector<SlotEvent> Engine::StepSlots() {
   }
   for (int64_t i = 0; i < n; ++i) {
     Slot& s = *active[i];
-    const int64_t len = s.x.size(0);
     const int step = s.sampler->next_step();
     // A skipped branch's weight is 0; standing in tm for m and m for u makes
     // the combination exactly tm-, m- or u-free.

@@ -117,7 +117,7 @@ absl::StatusOr<Checkpoint> LoadCheckpoint(const std::string& dir, std::shared_pt
     if (!expected.count(name))
       return absl::InvalidArgumentError(
           absl::StrFormat("%s/model.safetensors: unexpected tensor '%s' (not part of a '%s' model)", dir, name,
-                          config->architecture));
+                          ArchitectureName(config->architecture)));
   {
     torch::NoGradGuard no_grad;
     for (auto& [name, param] : expected) {

@@ -59,19 +59,10 @@ EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::Te
   target_type_ = Param(this, "target_type", d);
   text_proj_ = register_module("text_proj", torch::nn::Linear(text_encoder_->output_dim(), d));
   if (config.separator_text) sep_text_ = register_module("sep_text", torch::nn::Linear(d, d));
-  if (config.architecture == "fusion") {
-    time_ = register_module("time_anchored", TimeAnchored(config, config.time_layers));
-    joint_ = register_module("joint_anchored", JointAnchored(config));
-    fusion_ = register_module("fusion", CrossAxisFusion(config));
-    if (config.joint_head)
-      joint_head_ = register_module("joint_head", torch::nn::Sequential(torch::nn::Linear(d, d), torch::nn::GELU(),
-                                                                         torch::nn::Linear(d, 1)));
-  } else if (config.architecture == "simmotionedit") {
-    cond_tf_ = register_module("condition_transformer", TimeAnchored(config, config.cond_layers));
-  } else {
-    source_proj_ = register_module("source_proj", FrameEmbedding(d, config.relative_time, config.max_frames));
-  }
-  if (config.similarity_head) sim_head_ = register_module("similarity_head", torch::nn::Linear(d, 3));
+  // The architecture's modules, registered here in the checkpoints' order.
+  condition_ = MakeConditionEncoder(config, [this](const std::string& name, std::shared_ptr<torch::nn::Module> m) {
+    return register_module(name, std::move(m));
+  });
   target_embed_ = register_module("target_embed", FrameEmbedding(d, config.relative_time, config.max_frames));
   t_embed_ = register_module("t_embed", TimestepEmbedding(d));
   blocks_ = register_module("blocks", torch::nn::ModuleList());
@@ -99,22 +90,11 @@ Condition EditModelImpl::EncodeCondition(const torch::Tensor& source, const torc
   if (drop_text.defined()) text_vec = torch::where(drop_text.view({b, 1}), null_text_.unsqueeze(0), text);
   const torch::Tensor tp = text_proj_(text_vec);
   Condition c;
-  torch::Tensor mask = source_mask;
-  if (config_.architecture == "fusion") {
-    auto h_time = time_(source, source_mask, tp);
-    auto h_joint = joint_(source, source_mask, tp);
-    c.tokens = fusion_(h_time, source_mask, h_joint);
-    if (sim_head_) c.similarity_logits = sim_head_(config_.similarity_on == "time" ? h_time : c.tokens);
-    if (joint_head_)
-      c.joint_change =
-          joint_head_->forward(h_joint.narrow(1, motion::kLocalRotOffset, motion::kNumRotationChannels)).squeeze(-1);
-  } else if (config_.architecture == "simmotionedit") {
-    c.tokens = cond_tf_(source, source_mask, tp);
-    if (sim_head_) c.similarity_logits = sim_head_(c.tokens);
-  } else {
-    c.tokens = torch::cat({tp.unsqueeze(1), source_proj_(source, source_mask)}, 1);
-    mask = torch::cat({torch::ones({b, 1}, source_mask.options()), source_mask}, 1);
-  }
+  EncodedSource encoded = condition_->Encode(source, source_mask, tp);
+  c.tokens = std::move(encoded.tokens);
+  c.similarity_logits = std::move(encoded.similarity_logits);
+  c.joint_change = std::move(encoded.joint_change);
+  torch::Tensor mask = std::move(encoded.mask);
   c.source_frames = source_mask.sum(1).to(torch::kFloat);
   if (drop_source.defined()) {
     c.source_frames = torch::where(drop_source, torch::zeros_like(c.source_frames), c.source_frames);

@@ -20,6 +20,7 @@
 #include <torch/torch.h>
 
 #include "absl/status/statusor.h"
+#include "model/nn/condition_encoder.h"
 #include "model/nn/encoders.h"
 #include "model/nn/layers.h"
 #include "model/nn/model_config.h"
@@ -76,13 +77,7 @@ class EditModelImpl : public torch::nn::Module {
   std::shared_ptr<text::TextEncoderImpl> text_encoder_;
   torch::Tensor null_text_, null_source_, sep_, cond_type_, target_type_;
   torch::nn::Linear text_proj_{nullptr}, sep_text_{nullptr};
-  TimeAnchored time_{nullptr};
-  JointAnchored joint_{nullptr};
-  CrossAxisFusion fusion_{nullptr};
-  TimeAnchored cond_tf_{nullptr};  // simmotionedit's condition transformer
-  FrameEmbedding source_proj_{nullptr};  // tmed
-  torch::nn::Linear sim_head_{nullptr};
-  torch::nn::Sequential joint_head_{nullptr};
+  std::unique_ptr<ConditionEncoder> condition_;  // per architecture (condition_encoder.h)
   FrameEmbedding target_embed_{nullptr};
   TimestepEmbedding t_embed_{nullptr};
   torch::nn::ModuleList blocks_;

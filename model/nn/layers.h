@@ -1,6 +1,6 @@
-// Transformer building blocks shared by the encoders and the DiT: multi-head
-// attention with key-padding masks, pre-LN encoder layers, adaLN-Zero DiT
-// blocks, sinusoidal encodings and the timestep embedding.
+// The edit model's own blocks: cross-attention fusion, adaLN-Zero DiT blocks,
+// sinusoidal encodings and the timestep embedding. Attention, feed-forward
+// and encoder layers are the shared ones (model/layers/transformer.h).
 //
 // Modules are owned by their parent module (registered submodules). Forward
 // passes are not thread-safe on one instance (the engine thread owns them).
@@ -10,75 +10,20 @@
 
 #include <torch/torch.h>
 
+#include "model/layers/transformer.h"
+
 namespace motionedit::nn {
 
 // Sinusoidal encoding of positions or timesteps: [..] -> [.., dim].
 torch::Tensor Sinusoidal(const torch::Tensor& positions, int64_t dim);
 
-// Additive attention bias for a key mask [B, Lk] (true = valid): float
-// [B * heads, lq, Lk], 0 for valid keys and -1e9 for padding. Undefined when
-// the mask is undefined (no bias). Computed once and shared by every layer of
-// a stack (the mask does not change between layers).
-torch::Tensor AttentionBias(const torch::Tensor& key_mask, int64_t heads, int64_t lq);
-
-class AttentionImpl : public torch::nn::Module {
- public:
-  AttentionImpl(int64_t dim, int64_t heads);
-  // query [B, Lq, D], key_value [B, Lk, D], key_mask [B, Lk] (true = valid;
-  // undefined = all valid). Every row must have at least one valid key.
-  torch::Tensor forward(const torch::Tensor& query, const torch::Tensor& key_value,
-                        const torch::Tensor& key_mask = {});
-  // The same with a precomputed AttentionBias(key_mask, heads(), Lq);
-  // rowwise: the projections one sample at a time (RowLinear).
-  torch::Tensor Attend(const torch::Tensor& query, const torch::Tensor& key_value, const torch::Tensor& bias,
-                       bool rowwise = false);
-  int64_t heads() const { return heads_; }
-
- private:
-  int64_t heads_;
-  torch::nn::Linear q_{nullptr}, k_{nullptr}, v_{nullptr}, out_{nullptr};
-};
-TORCH_MODULE(Attention);
-
-class FeedForwardImpl : public torch::nn::Module {
- public:
-  FeedForwardImpl(int64_t dim, int64_t hidden, double dropout);
-  torch::Tensor forward(const torch::Tensor& x, bool rowwise = false);
-
- private:
-  torch::nn::Linear fc1_{nullptr}, fc2_{nullptr};
-  torch::nn::Dropout drop_{nullptr};
-};
-TORCH_MODULE(FeedForward);
-
-// Pre-LN transformer encoder layer (self-attention + feed-forward).
-class EncoderLayerImpl : public torch::nn::Module {
- public:
-  EncoderLayerImpl(int64_t dim, int64_t heads, int64_t ff, double dropout);
-  // bias: AttentionBias(mask, heads, L) (undefined = no padding).
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& bias);
-  int64_t heads() const { return attn_->heads(); }
-
- private:
-  torch::nn::LayerNorm ln1_{nullptr}, ln2_{nullptr};
-  Attention attn_{nullptr};
-  FeedForward ff_{nullptr};
-  torch::nn::Dropout drop_{nullptr};
-};
-TORCH_MODULE(EncoderLayer);
-
-// A stack of encoder layers with a final LayerNorm.
-class EncoderStackImpl : public torch::nn::Module {
- public:
-  EncoderStackImpl(int64_t layers, int64_t dim, int64_t heads, int64_t ff, double dropout);
-  torch::Tensor forward(torch::Tensor x, const torch::Tensor& mask);
-
- private:
-  int64_t heads_;
-  torch::nn::ModuleList layers_;
-  torch::nn::LayerNorm norm_{nullptr};
-};
-TORCH_MODULE(EncoderStack);
+// The transformer layers shared with the text encoders (model/layers/).
+using layers::Attention;
+using layers::AttentionBias;
+using layers::EncoderLayer;
+using layers::EncoderStack;
+using layers::FeedForward;
+using layers::RowLinear;
 
 // Pre-LN cross-attention block: x + Attn(LN(x), kv) [+ FF], then optional norm.
 class CrossAttentionBlockImpl : public torch::nn::Module {
@@ -92,14 +37,6 @@ class CrossAttentionBlockImpl : public torch::nn::Module {
   torch::nn::Dropout drop_{nullptr};
 };
 TORCH_MODULE(CrossAttentionBlock);
-
-// linear(x) for x [B, ...]; rowwise: one sample (x[i]) at a time, so each
-// sample's result is the same whatever B is. The BLAS library's kernels
-// otherwise round differently with the matrix's row count (OpenBLAS: a
-// linear of 80 rows differs by 6e-7 from the same rows inside 96); the CPU
-// engine's chunked steps need results independent of the chunking
-// (docs/engine.md "CPU chunks").
-torch::Tensor RowLinear(torch::nn::Linear& linear, const torch::Tensor& x, bool rowwise);
 
 // DiT block with adaLN-Zero: the timestep embedding c [B, D] regresses shift,
 // scale and gate of both sub-layers; the regression is zero-initialised so each

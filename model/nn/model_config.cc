@@ -20,6 +20,25 @@ bool OneOf(const std::string& v, std::initializer_list<const char*> options) {
 
 }  // namespace
 
+absl::StatusOr<Architecture> ParseArchitecture(absl::string_view name) {
+  if (name == "fusion") return Architecture::kFusion;
+  if (name == "simmotionedit") return Architecture::kSimMotionEdit;
+  if (name == "tmed") return Architecture::kTmed;
+  return absl::InvalidArgumentError(absl::StrFormat("architecture '%s' is not fusion, simmotionedit or tmed", name));
+}
+
+const char* ArchitectureName(Architecture architecture) {
+  switch (architecture) {
+    case Architecture::kFusion:
+      return "fusion";
+    case Architecture::kSimMotionEdit:
+      return "simmotionedit";
+    case Architecture::kTmed:
+      return "tmed";
+  }
+  return "?";
+}
+
 std::vector<std::string> PresetNames() {
   return {"paper", "small", "tiny", "tmed-small", "simmotionedit-small", "tmed-paper", "simmotionedit-paper"};
 }
@@ -65,17 +84,15 @@ absl::StatusOr<ModelConfig> PresetConfig(const std::string& name) {
                                                absl::StrJoin(PresetNames(), ", ")));
   }
   c.name = name == "paper" ? "fusion-paper" : name == "small" ? "fusion-small" : name;
-  if (name.rfind("tmed", 0) == 0) c.architecture = "tmed";
-  if (name.rfind("simmotionedit", 0) == 0) c.architecture = "simmotionedit";
-  if (c.architecture != "fusion") c.joint_head = false;
-  if (c.architecture == "tmed") c.similarity_head = false;
+  if (name.rfind("tmed", 0) == 0) c.architecture = Architecture::kTmed;
+  if (name.rfind("simmotionedit", 0) == 0) c.architecture = Architecture::kSimMotionEdit;
+  if (c.architecture != Architecture::kFusion) c.joint_head = false;
+  if (c.architecture == Architecture::kTmed) c.similarity_head = false;
   return c;
 }
 
 absl::Status ValidateModelConfig(const ModelConfig& c) {
   auto bad = [](const std::string& m) { return absl::InvalidArgumentError("model config: " + m); };
-  if (!OneOf(c.architecture, {"fusion", "simmotionedit", "tmed"}))
-    return bad(absl::StrFormat("architecture '%s' is not fusion, simmotionedit or tmed", c.architecture));
   if (c.d_model <= 0 || c.heads <= 0 || c.d_model % c.heads != 0)
     return bad(absl::StrFormat("d_model %d must be a positive multiple of heads %d", c.d_model, c.heads));
   if (c.ff_mult <= 0) return bad("ff_mult must be > 0");
@@ -83,12 +100,11 @@ absl::Status ValidateModelConfig(const ModelConfig& c) {
   if (c.time_layers < 0 || c.joint_layers < 0 || c.cond_layers < 0 || c.dit_layers <= 0 || c.fusion_layers <= 0)
     return bad("layer counts must be >= 0 (dit_layers and fusion_layers >= 1)");
   if (c.max_frames < 2 || c.max_frames > 4096) return bad("max_frames must be in [2, 4096]");
-  if (!OneOf(c.prediction, {"epsilon", "x0"})) return bad(absl::StrFormat("prediction '%s' is not epsilon or x0", c.prediction));
   if (c.timesteps < 2 || c.timesteps > 10000) return bad("timesteps must be in [2, 10000]");
   if (!OneOf(c.similarity_on, {"fusion", "time"})) return bad("similarity_on must be fusion or time");
   if (!OneOf(c.joint_target, {"softdtw", "l2"})) return bad("joint_target must be softdtw or l2");
   if (!OneOf(c.sdtw_mode, {"raw", "divergence", "debiased"})) return bad("sdtw_mode must be raw, divergence or debiased");
-  if (c.joint_head && c.architecture != "fusion") return bad("joint_head needs the fusion architecture");
+  if (c.joint_head && c.architecture != Architecture::kFusion) return bad("joint_head needs the fusion architecture");
   if (c.source_residual && !c.retime_source)
     return bad("source_residual needs retime_source (the source on the target's time axis)");
   if (!OneOf(c.text.kind, {"learned", "clip"})) return bad(absl::StrFormat("text.kind '%s' is not learned or clip", c.text.kind));
@@ -96,7 +112,7 @@ absl::Status ValidateModelConfig(const ModelConfig& c) {
 }
 
 std::string ModelConfigToJson(const ModelConfig& c) {
-  json j = {{"name", c.name}, {"architecture", c.architecture}, {"d_model", c.d_model}, {"heads", c.heads},
+  json j = {{"name", c.name}, {"architecture", ArchitectureName(c.architecture)}, {"d_model", c.d_model}, {"heads", c.heads},
             {"ff_mult", c.ff_mult}, {"dropout", c.dropout}, {"time_layers", c.time_layers},
             {"joint_layers", c.joint_layers}, {"cond_layers", c.cond_layers}, {"fusion_layers", c.fusion_layers},
             {"dit_layers", c.dit_layers}, {"max_frames", c.max_frames}, {"relative_time", c.relative_time},
@@ -104,7 +120,7 @@ std::string ModelConfigToJson(const ModelConfig& c) {
             {"separator_text", c.separator_text}, {"source_residual", c.source_residual}, {"text", {{"kind", c.text.kind}, {"path", c.text.path}, {"hash", c.text.hash},
                       {"max_tokens", c.text.max_tokens}, {"width", c.text.width}, {"layers", c.text.layers},
                       {"heads", c.text.heads}, {"dropout", c.text.dropout}}},
-            {"prediction", c.prediction}, {"timesteps", c.timesteps}, {"similarity_head", c.similarity_head},
+            {"prediction", diffusion::PredictionName(c.prediction)}, {"timesteps", c.timesteps}, {"similarity_head", c.similarity_head},
             {"similarity_on", c.similarity_on}, {"joint_head", c.joint_head}, {"joint_target", c.joint_target},
             {"sdtw_mode", c.sdtw_mode}, {"lambda_sim", c.lambda_sim}, {"lambda_aux", c.lambda_aux},
             {"lambda_traj", c.lambda_traj}, {"guidance_text", c.guidance_text}, {"guidance_motion", c.guidance_motion}};
@@ -130,7 +146,11 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
       if (std::find(kKnown.begin(), kKnown.end(), key) == kKnown.end())
         return absl::InvalidArgumentError(absl::StrFormat("model config: unknown key '%s'", key));
     c.name = j.value("name", c.name);
-    c.architecture = j.value("architecture", c.architecture);
+    if (j.contains("architecture")) {
+      absl::StatusOr<Architecture> a = ParseArchitecture(j["architecture"].get<std::string>());
+      if (!a.ok()) return absl::InvalidArgumentError("model config: " + std::string(a.status().message()));
+      c.architecture = *a;
+    }
     c.d_model = j.value("d_model", c.d_model);
     c.heads = j.value("heads", c.heads);
     c.ff_mult = j.value("ff_mult", c.ff_mult);
@@ -157,7 +177,12 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
       c.text.layers = t.value("layers", c.text.layers);
       c.text.heads = t.value("heads", c.text.heads);
     }
-    c.prediction = j.value("prediction", c.prediction);
+    if (j.contains("prediction")) {
+      const std::string name = j["prediction"].get<std::string>();
+      if (name != "epsilon" && name != "x0")
+        return absl::InvalidArgumentError(absl::StrFormat("model config: prediction '%s' is not epsilon or x0", name));
+      c.prediction = *diffusion::ParsePrediction(name);
+    }
     c.timesteps = j.value("timesteps", c.timesteps);
     c.similarity_head = j.value("similarity_head", c.similarity_head);
     c.similarity_on = j.value("similarity_on", c.similarity_on);

@@ -9,16 +9,25 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "model/diffusion/schedule.h"
 #include "model/text/text_encoder.h"
 
 namespace motionedit::nn {
 
+// The condition encoder (condition_encoder.h; one file per architecture).
+enum class Architecture {
+  kFusion,         // the paper: joint- and time-anchored transformers + cross-axis fusion
+  kSimMotionEdit,  // condition transformer + frame similarity
+  kTmed,           // text + linear source projection as DiT tokens
+};
+// "fusion", "simmotionedit" or "tmed"; anything else is InvalidArgument.
+absl::StatusOr<Architecture> ParseArchitecture(absl::string_view name);
+const char* ArchitectureName(Architecture architecture);
+
 struct ModelConfig {
   std::string name = "fusion-small";
-  // "fusion" (the paper: joint- and time-anchored transformers + cross-axis
-  // fusion), "simmotionedit" (condition transformer + frame similarity),
-  // "tmed" (text + linear source projection as DiT tokens).
-  std::string architecture = "fusion";
+  Architecture architecture = Architecture::kFusion;  // "architecture" in JSON
   int d_model = 128;
   int heads = 4;
   int ff_mult = 4;          // feed-forward width = ff_mult * d_model
@@ -68,7 +77,8 @@ struct ModelConfig {
   bool source_residual = false;
   text::TextEncoderConfig text;
   // Diffusion.
-  std::string prediction = "epsilon";  // "epsilon" (the paper) or "x0" (reference code)
+  // "epsilon" (the paper) or "x0" (reference code) in JSON.
+  diffusion::Prediction prediction = diffusion::Prediction::kEpsilon;
   int timesteps = 300;
   // Auxiliary tasks and ablations.
   bool similarity_head = true;          // frame-wise similarity (3 classes)

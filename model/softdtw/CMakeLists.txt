@@ -39,5 +39,5 @@ set_target_properties(motionedit_softdtw PROPERTIES POSITION_INDEPENDENT_CODE ON
 
 if(MOTIONEDIT_BUILD_BENCHES)
   add_executable(softdtw_bench bench_softdtw.cc)
-  target_link_libraries(softdtw_bench PRIVATE motionedit_softdtw absl::str_format)
+  target_link_libraries(softdtw_bench PRIVATE motionedit_softdtw absl::str_format absl::flags absl::flags_parse absl::flags_usage)
 endif()

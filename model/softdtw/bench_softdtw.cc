@@ -12,7 +12,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <fstream>
 #include <functional>
 #include <random>
@@ -20,58 +19,37 @@
 #include <thread>
 #include <vector>
 
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/usage.h"
 #include "model/softdtw/dispatch.h"
 #include "model/softdtw/softdtw.h"
+
+ABSL_FLAG(int, frames, 300, "frames of each sequence");
+ABSL_FLAG(int, channels, 126, "channels (joint rotation features)");
+ABSL_FLAG(int, pairs, 16, "pairs in the batched run");
+ABSL_FLAG(int, threads, 0, "threads of the batched run (0 = hardware)");
+ABSL_FLAG(double, gamma, 10.0, "soft-min temperature");
+ABSL_FLAG(double, min_seconds, 1.0, "shortest timing per figure");
 
 namespace motionedit::softdtw {
 namespace {
 
 struct Flags {
-  int frames = 300;
-  int channels = 126;
-  int pairs = 16;
-  int threads = 0;
-  double gamma = 10.0;
-  double min_seconds = 1.0;
+  int frames, channels, pairs, threads;
+  double gamma, min_seconds;
 };
 
-bool ParseFlag(const char* arg, const char* name, double* value) {
-  const size_t len = std::strlen(name);
-  if (std::strncmp(arg, name, len) != 0 || arg[len] != '=') return false;
-  char* end = nullptr;
-  *value = std::strtod(arg + len + 1, &end);
-  if (end == arg + len + 1 || *end != '\0') {
-    std::fprintf(stderr, "bad value in %s\n", arg);
+Flags ParseFlags(int argc, char** argv) {
+  absl::SetProgramUsageMessage("softdtw_bench [--frames=N] [--channels=N] [--pairs=N] [--threads=N] [--gamma=G] [--min_seconds=S]");
+  if (absl::ParseCommandLine(argc, argv).size() > 1) {
+    std::fprintf(stderr, "softdtw_bench takes no positional arguments\n");
     std::exit(2);
   }
-  return true;
-}
-
-Flags ParseFlags(int argc, char** argv) {
-  Flags f;
-  for (int i = 1; i < argc; ++i) {
-    double v = 0.0;
-    if (ParseFlag(argv[i], "--frames", &v)) {
-      f.frames = static_cast<int>(v);
-    } else if (ParseFlag(argv[i], "--channels", &v)) {
-      f.channels = static_cast<int>(v);
-    } else if (ParseFlag(argv[i], "--pairs", &v)) {
-      f.pairs = static_cast<int>(v);
-    } else if (ParseFlag(argv[i], "--threads", &v)) {
-      f.threads = static_cast<int>(v);
-    } else if (ParseFlag(argv[i], "--gamma", &v)) {
-      f.gamma = v;
-    } else if (ParseFlag(argv[i], "--min_seconds", &v)) {
-      f.min_seconds = v;
-    } else {
-      std::fprintf(stderr,
-                   "usage: softdtw_bench [--frames=N] [--channels=N] "
-                   "[--pairs=N] [--threads=N] [--gamma=G] [--min_seconds=S]\n");
-      std::exit(2);
-    }
-  }
-  if (f.frames <= 0 || f.channels <= 0 || f.pairs <= 0 || f.threads < 0) {
-    std::fprintf(stderr, "sizes must be positive\n");
+  Flags f{absl::GetFlag(FLAGS_frames), absl::GetFlag(FLAGS_channels), absl::GetFlag(FLAGS_pairs),
+          absl::GetFlag(FLAGS_threads), absl::GetFlag(FLAGS_gamma),    absl::GetFlag(FLAGS_min_seconds)};
+  if (f.frames <= 0 || f.channels <= 0 || f.pairs <= 0 || f.threads < 0 || !(f.gamma > 0) || !(f.min_seconds > 0)) {
+    std::fprintf(stderr, "softdtw_bench: sizes, --gamma and --min_seconds must be positive\n");
     std::exit(2);
   }
   return f;

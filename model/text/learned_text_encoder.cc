@@ -24,7 +24,7 @@ LearnedTextEncoderImpl::LearnedTextEncoderImpl(const TextEncoderConfig& config,
   eot_ = register_parameter("eot", torch::randn({width_}) * 0.02);
   // The model's own pre-LN encoder stack (GELU, final LayerNorm).
   encoder_ = register_module("encoder",
-                             nn::EncoderStack(config.layers, width_, config.heads, 4 * width_, config.dropout));
+                             layers::EncoderStack(config.layers, width_, config.heads, 4 * width_, config.dropout));
 }
 
 absl::StatusOr<WordBatch> LearnedTextEncoderImpl::Gather(

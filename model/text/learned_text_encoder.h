@@ -23,7 +23,7 @@
 
 #include "absl/status/statusor.h"
 #include "model/text/text_encoder.h"
-#include "model/nn/layers.h"
+#include "model/layers/transformer.h"
 #include "model/text/word_vectors.h"
 
 namespace motionedit::text {
@@ -61,7 +61,7 @@ class LearnedTextEncoderImpl : public TextEncoderImpl {
   int width_;
   torch::Tensor unk_, position_, eot_;
   torch::nn::Linear in_proj_{nullptr};
-  nn::EncoderStack encoder_{nullptr};
+  layers::EncoderStack encoder_{nullptr};
 };
 TORCH_MODULE(LearnedTextEncoder);
 

@@ -1,6 +1,5 @@
 #include "model/text/text_transformer.h"
 
-#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -23,72 +22,6 @@ std::string ShapeString(c10::IntArrayRef shape) {
 
 }  // namespace
 
-SelfAttentionImpl::SelfAttentionImpl(int64_t width, int64_t heads) : heads_(heads) {
-  TORCH_CHECK(heads > 0 && width % heads == 0, "width ", width, " is not a multiple of heads ",
-              heads);
-  q_proj = register_module("q_proj", torch::nn::Linear(width, width));
-  k_proj = register_module("k_proj", torch::nn::Linear(width, width));
-  v_proj = register_module("v_proj", torch::nn::Linear(width, width));
-  out_proj = register_module("out_proj", torch::nn::Linear(width, width));
-}
-
-torch::Tensor SelfAttentionImpl::forward(const torch::Tensor& x, const torch::Tensor& bias) {
-  const int64_t b = x.size(0), l = x.size(1), w = x.size(2), dh = w / heads_;
-  const auto split = [&](const torch::Tensor& t) {
-    return t.view({b, l, heads_, dh}).transpose(1, 2);  // [B, H, L, Dh]
-  };
-  const torch::Tensor q = split(q_proj(x) * (1.0 / std::sqrt(static_cast<double>(dh))));
-  const torch::Tensor k = split(k_proj(x));
-  const torch::Tensor v = split(v_proj(x));
-  torch::Tensor logits = torch::matmul(q, k.transpose(-2, -1));
-  if (bias.defined()) logits = logits + bias;
-  const torch::Tensor ctx = torch::matmul(torch::softmax(logits, -1), v);
-  return out_proj(ctx.transpose(1, 2).reshape({b, l, w}));
-}
-
-MlpImpl::MlpImpl(int64_t width, int64_t hidden, Activation activation) : activation_(activation) {
-  fc1 = register_module("fc1", torch::nn::Linear(width, hidden));
-  fc2 = register_module("fc2", torch::nn::Linear(hidden, width));
-}
-
-torch::Tensor MlpImpl::forward(const torch::Tensor& x) {
-  torch::Tensor h = fc1(x);
-  h = activation_ == Activation::kQuickGelu ? h * torch::sigmoid(1.702 * h) : torch::gelu(h);
-  return fc2(h);
-}
-
-TransformerLayerImpl::TransformerLayerImpl(int64_t width, int64_t heads, int64_t hidden,
-                                           Activation activation, double layer_norm_eps, double p) {
-  self_attn = register_module("self_attn", SelfAttention(width, heads));
-  layer_norm1 = register_module(
-      "layer_norm1",
-      torch::nn::LayerNorm(torch::nn::LayerNormOptions({width}).eps(layer_norm_eps)));
-  mlp = register_module("mlp", Mlp(width, hidden, activation));
-  layer_norm2 = register_module(
-      "layer_norm2",
-      torch::nn::LayerNorm(torch::nn::LayerNormOptions({width}).eps(layer_norm_eps)));
-  dropout = register_module("dropout", torch::nn::Dropout(p));
-}
-
-torch::Tensor TransformerLayerImpl::forward(const torch::Tensor& x, const torch::Tensor& bias) {
-  torch::Tensor h = x + dropout(self_attn(layer_norm1(x), bias));
-  return h + dropout(mlp(layer_norm2(h)));
-}
-
-TransformerStackImpl::TransformerStackImpl(int64_t n, int64_t width, int64_t heads, int64_t hidden,
-                                           Activation activation, double layer_norm_eps,
-                                           double dropout) {
-  layers = register_module("layers", torch::nn::ModuleList());
-  for (int64_t i = 0; i < n; ++i)
-    layers->push_back(TransformerLayer(width, heads, hidden, activation, layer_norm_eps, dropout));
-}
-
-torch::Tensor TransformerStackImpl::forward(torch::Tensor x, const torch::Tensor& bias) {
-  for (size_t i = 0; i < layers->size(); ++i)
-    x = layers[i]->as<TransformerLayerImpl>()->forward(x, bias);
-  return x;
-}
-
 ClipEmbeddingsImpl::ClipEmbeddingsImpl(int64_t vocab_size, int64_t context_length, int64_t width) {
   token_embedding = register_module("token_embedding", torch::nn::Embedding(vocab_size, width));
   position_embedding =
@@ -98,9 +31,14 @@ ClipEmbeddingsImpl::ClipEmbeddingsImpl(int64_t vocab_size, int64_t context_lengt
 ClipTextModelImpl::ClipTextModelImpl(const ClipTextConfig& config) : config_(config) {
   embeddings = register_module(
       "embeddings", ClipEmbeddings(config.vocab_size, config.context_length, config.width));
-  encoder = register_module(
-      "encoder", TransformerStack(config.layers, config.width, config.heads, config.intermediate,
-                                  config.activation, config.layer_norm_eps, 0.0));
+  layers::LayerOptions layer;
+  layer.dim = config.width;
+  layer.heads = config.heads;
+  layer.ff = config.intermediate;
+  layer.activation = config.activation;
+  layer.layer_norm_eps = config.layer_norm_eps;
+  layer.names = layers::kClipNames;
+  encoder = register_module("encoder", layers::EncoderStack(config.layers, layer, /*final_norm=*/false));
   final_layer_norm = register_module(
       "final_layer_norm",
       torch::nn::LayerNorm(torch::nn::LayerNormOptions({config.width}).eps(config.layer_norm_eps)));
@@ -116,7 +54,7 @@ torch::Tensor ClipTextModelImpl::Hidden(const torch::Tensor& ids) {
       embeddings->position_embedding(torch::arange(l, torch::dtype(torch::kLong).device(dev)));
   const torch::Tensor causal =
       torch::full({l, l}, -std::numeric_limits<float>::infinity(), x.options()).triu(1);
-  return final_layer_norm(encoder(x, causal));
+  return final_layer_norm(encoder->ForwardWithBias(x, causal));
 }
 
 torch::Tensor ClipTextModelImpl::Pooled(const torch::Tensor& ids, const torch::Tensor& eot_index) {

@@ -1,5 +1,6 @@
-// Transformer pieces of the text encoders, named like Hugging Face's CLIP
-// text model so that its safetensors load by parameter name:
+// Hugging Face's CLIP text model on the shared transformer layers
+// (model/layers/transformer.h with kClipNames), named as Hugging Face names
+// it so that its safetensors load by parameter name:
 //   embeddings.{token_embedding,position_embedding}.weight
 //   encoder.layers.{i}.self_attn.{q,k,v,out}_proj.{weight,bias}
 //   encoder.layers.{i}.layer_norm{1,2}.{weight,bias}, .mlp.fc{1,2}.{weight,bias}
@@ -17,63 +18,11 @@
 #include <torch/torch.h>
 
 #include "absl/status/statusor.h"
+#include "model/layers/transformer.h"
 
 namespace motionedit::text {
 
-enum class Activation { kQuickGelu, kGelu };  // quick_gelu = x * sigmoid(1.702 x)
-
-// Multi-head self-attention. `bias` is added to the attention logits and must
-// broadcast to [B, heads, L, L] (-inf where attention is not allowed); may be
-// undefined.
-class SelfAttentionImpl : public torch::nn::Module {
- public:
-  SelfAttentionImpl(int64_t width, int64_t heads);
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& bias);
-
-  torch::nn::Linear q_proj{nullptr}, k_proj{nullptr}, v_proj{nullptr}, out_proj{nullptr};
-
- private:
-  int64_t heads_;
-};
-TORCH_MODULE(SelfAttention);
-
-class MlpImpl : public torch::nn::Module {
- public:
-  MlpImpl(int64_t width, int64_t hidden, Activation activation);
-  torch::Tensor forward(const torch::Tensor& x);
-
-  torch::nn::Linear fc1{nullptr}, fc2{nullptr};
-
- private:
-  Activation activation_;
-};
-TORCH_MODULE(Mlp);
-
-// One pre-LN layer; `dropout` applies to both residual branches (training only).
-class TransformerLayerImpl : public torch::nn::Module {
- public:
-  TransformerLayerImpl(int64_t width, int64_t heads, int64_t hidden, Activation activation,
-                       double layer_norm_eps, double dropout);
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& bias);
-
-  torch::nn::LayerNorm layer_norm1{nullptr}, layer_norm2{nullptr};
-  SelfAttention self_attn{nullptr};
-  Mlp mlp{nullptr};
-  torch::nn::Dropout dropout{nullptr};
-};
-TORCH_MODULE(TransformerLayer);
-
-// `layers` transformer layers under the submodule name "layers".
-class TransformerStackImpl : public torch::nn::Module {
- public:
-  TransformerStackImpl(int64_t layers, int64_t width, int64_t heads, int64_t hidden,
-                       Activation activation, double layer_norm_eps, double dropout);
-  torch::Tensor forward(torch::Tensor x, const torch::Tensor& bias);
-  int64_t size() const { return static_cast<int64_t>(layers->size()); }
-
-  torch::nn::ModuleList layers{nullptr};
-};
-TORCH_MODULE(TransformerStack);
+using layers::Activation;
 
 // Sizes of a CLIP text transformer (inferred from the weights' shapes).
 struct ClipTextConfig {
@@ -111,7 +60,7 @@ class ClipTextModelImpl : public torch::nn::Module {
   const std::string& content_hash() const { return content_hash_; }
 
   ClipEmbeddings embeddings{nullptr};
-  TransformerStack encoder{nullptr};
+  layers::EncoderStack encoder{nullptr};  // layers::kClipNames, no final norm
   torch::nn::LayerNorm final_layer_norm{nullptr};
 
  private:

@@ -233,7 +233,7 @@ void BenchConfig(const std::string& preset, int frames, const torch::Device& dev
   model->eval();
   torch::NoGradGuard no_grad;
   std::printf("\n== config %s: %s, D=%d, heads=%d, encoder %d+%d layers, DiT %d layers, %d+%d frames ==\n",
-              preset.c_str(), c.architecture.c_str(), c.d_model, c.heads, c.time_layers, c.joint_layers, c.dit_layers,
+              preset.c_str(), nn::ArchitectureName(c.architecture), c.d_model, c.heads, c.time_layers, c.joint_layers, c.dit_layers,
               frames, frames);
   auto opts = torch::TensorOptions().device(device);
   // Condition encoder cost (once per request: m and tm rows together).

@@ -1,5 +1,13 @@
 #include "model/train/loss_plot.h"
 
+#ifdef MOTIONEDIT_NO_CAIRO  // MOTIONEDIT_MODEL_ONLY without Cairo (scripts/gpu_check)
+namespace motionedit::train {
+absl::Status PlotCurves(const std::string&, const std::vector<CurveSeries>&, const PlotOptions&) {
+  return absl::UnimplementedError("this build has no Cairo (MOTIONEDIT_MODEL_ONLY): no loss plot");
+}
+}  // namespace motionedit::train
+#else
+
 #include <cairo.h>
 
 #include <algorithm>
@@ -100,3 +108,4 @@ absl::Status PlotCurves(const std::string& png_path, const std::vector<CurveSeri
 }
 
 }  // namespace motionedit::train
+#endif  // MOTIONEDIT_NO_CAIRO

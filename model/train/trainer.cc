@@ -110,7 +110,7 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   auto mode = softdtw::ParseTargetMode(config.model.sdtw_mode);
   if (!mode.ok()) return mode.status();
   t->mode_ = *mode;
-  const bool joint = config.model.architecture == "fusion" && config.model.joint_head;
+  const bool joint = config.model.architecture == nn::Architecture::kFusion && config.model.joint_head;
   if (joint && config.model.joint_target != "l2") {
     if (!t->dataset_->has_softdtw())
       return absl::FailedPreconditionError(absl::StrFormat(
@@ -120,12 +120,10 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
     if (!ts.ok()) return ts.status();
     t->target_stats_ = std::make_unique<data::TargetStats>(*ts);
   }
-  if (config.model.similarity_head && config.model.architecture != "tmed" && !t->dataset_->has_labels())
+  if (config.model.similarity_head && config.model.architecture != nn::Architecture::kTmed && !t->dataset_->has_labels())
     return absl::FailedPreconditionError(
         absl::StrFormat("dataset %s has no frame labels (needed by the similarity head)", config.dataset));
-  auto pred = diffusion::ParsePrediction(config.model.prediction);
-  if (!pred.ok()) return pred.status();
-  t->prediction_ = *pred;
+  t->prediction_ = config.model.prediction;
   diffusion::ScheduleOptions so;
   so.num_timesteps = config.model.timesteps;
   auto sched = diffusion::Schedule::Create(so);
