@@ -480,6 +480,44 @@ TEST_F(ServerTest, FullQueueIsResourceExhausted) {
   EXPECT_EQ(exhausted + ok, 5);
 }
 
+// --max_streams bounds the calls of one client connection (HTTP/2
+// MAX_CONCURRENT_STREAMS): with 1, a second call on the connection of a
+// running edit waits for a stream and never reaches the server, while a call
+// on another connection runs at once.
+TEST_F(ServerTest, MaxStreamsBoundsTheCallsOfOneConnection) {
+  StartServer({"--max_streams=1", "--max_active=4"});
+  auto shared = Stub(server_);
+  // The long edit holds the connection's one stream.
+  std::promise<void> started;
+  std::atomic<bool> long_done{false};
+  std::thread long_edit([&] {
+    bool told = false;
+    v1::EditRequest r = Request("holder", "ddpm", 300);
+    *r.mutable_source() = SourceMotion(128);
+    EditOutcome o = RunEdit(*shared, r, 120, "", [&](const v1::EditEvent& ev) {
+      if (ev.has_progress() && !told) started.set_value(), told = true;
+    });
+    long_done = true;
+    if (!told) started.set_value();
+    EXPECT_TRUE(o.status.ok()) << o.status.error_message();
+  });
+  started.get_future().wait();
+  ASSERT_FALSE(long_done);
+  const EditOutcome waiting = RunEdit(*shared, Request("same-connection"), 0.5);
+  const bool still_running = !long_done;
+  const EditOutcome other = RunEdit(*Stub(server_), Request("other-connection"), 30);
+  long_edit.join();
+  // The long edit outlived the waiting call, so its stream was never free.
+  ASSERT_TRUE(still_running) << "the long edit ended before the check";
+  EXPECT_EQ(waiting.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_TRUE(waiting.events.empty());
+  EXPECT_TRUE(other.status.ok()) << other.status.error_message();
+  EXPECT_TRUE(server_.WaitForLog("\"request_id\":\"other-connection\"")) << server_.log();
+  EXPECT_TRUE(server_.WaitForLog("\"request_id\":\"holder\"")) << server_.log();
+  // The waiting call never reached the server: no request-log line.
+  EXPECT_EQ(server_.log().find("same-connection"), std::string::npos) << server_.log();
+}
+
 TEST_F(ServerTest, CancelAndDeadlineFreeTheSlot) {
   StartServer({"--max_active=1"});
   EditOutcome late = RunEdit(*stub_, Request("slow", "ddpm", 300), 0.3);
