@@ -85,7 +85,6 @@ absl::StatusOr<std::vector<int>> ParseFrames(const std::string& list) {
   return out;
 }
 
-
 // The joints the model says it changed, largest first: scores above a tenth of
 // the largest (and above zero).
 std::vector<std::pair<std::string, float>> ChangedJoints(const v1::EditResult& r) {
