@@ -1,6 +1,6 @@
 // The TMED baseline's condition: the projected text as one token, then the
 // source frames through a linear frame embedding, all as DiT condition tokens.
-// No auxiliary heads unless the config asks for a similarity head.
+// No auxiliary heads.
 #include "model/nn/condition_encoder.h"
 #include "model/nn/encoders.h"
 
@@ -12,7 +12,9 @@ class TmedCondition : public ConditionEncoder {
   TmedCondition(const ModelConfig& config, const Registrar& add) {
     source_proj_ =
         Register(add, "source_proj", FrameEmbedding(config.d_model, config.relative_time, config.max_frames));
-    if (config.similarity_head) sim_head_ = Register(add, "similarity_head", torch::nn::Linear(config.d_model, 3));
+    // A config may ask for the head (its checkpoint then holds it), but TMED's
+    // condition never feeds it: registered, not kept.
+    if (config.similarity_head) Register(add, "similarity_head", torch::nn::Linear(config.d_model, 3));
   }
 
   EncodedSource Encode(const torch::Tensor& source, const torch::Tensor& source_mask,
@@ -26,7 +28,6 @@ class TmedCondition : public ConditionEncoder {
 
  private:
   FrameEmbedding source_proj_{nullptr};
-  torch::nn::Linear sim_head_{nullptr};  // registered as before; tmed never fed it
 };
 
 }  // namespace
