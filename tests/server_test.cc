@@ -518,6 +518,39 @@ TEST_F(ServerTest, MaxStreamsBoundsTheCallsOfOneConnection) {
   EXPECT_EQ(server_.log().find("same-connection"), std::string::npos) << server_.log();
 }
 
+// --grpc_memory sizes gRPC's ResourceQuota (its buffers across connections).
+// A message far above the quota is not taken in: the call fails before the
+// service sees it (no request-log line), while without the quota the same
+// message reaches the validator (INVALID_ARGUMENT, logged). Small edits run
+// before and after: the quota protects the replica, it does not wedge it.
+TEST_F(ServerTest, GrpcMemoryQuotaRefusesAMessageBeyondIt) {
+  // 50,000 frames of poses + trans: about 15 MB on the wire.
+  v1::EditRequest big = Request("big");
+  *big.mutable_source() = SourceMotion(40);
+  v1::Motion* m = big.mutable_source();
+  m->set_num_frames(50000);
+  m->mutable_poses()->Resize(50000 * 72, 0.1f);
+  m->mutable_trans()->Resize(50000 * 3, 0.1f);
+  ASSERT_GT(big.ByteSizeLong(), size_t{14} << 20);
+  {
+    testing::ServerProcess open;
+    ASSERT_TRUE(open.Start({"--model=" + Model(), "--max_frames=128"})) << open.log();
+    const EditOutcome o = RunEdit(*Stub(open), big, 60);
+    EXPECT_EQ(o.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << o.status.error_message();
+    EXPECT_THAT(o.status.error_message(), HasSubstr("at most 128"));
+  }
+  StartServer({"--grpc_memory=1048576"});
+  EXPECT_TRUE(RunEdit(*stub_, Request("before")).status.ok());
+  const EditOutcome o = RunEdit(*Stub(server_), big, 60);
+  // gRPC resets the stream (ENHANCE_YOUR_CALM): RESOURCE_EXHAUSTED at the client.
+  EXPECT_EQ(o.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << o.status.error_message();
+  EXPECT_TRUE(o.events.empty());
+  const EditOutcome after = RunEdit(*Stub(server_), Request("after"));
+  EXPECT_TRUE(after.status.ok()) << after.status.error_message();
+  EXPECT_TRUE(server_.WaitForLog("\"request_id\":\"after\"")) << server_.log();
+  EXPECT_EQ(server_.log().find("\"request_id\":\"big\""), std::string::npos) << server_.log();
+}
+
 TEST_F(ServerTest, CancelAndDeadlineFreeTheSlot) {
   StartServer({"--max_active=1"});
   EditOutcome late = RunEdit(*stub_, Request("slow", "ddpm", 300), 0.3);
