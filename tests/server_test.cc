@@ -22,6 +22,7 @@
 #include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "model/data/synth.h"
 #include "model/motion/features.h"
+#include "model/motion/motion.h"
 #include "motionedit/v1/motionedit.grpc.pb.h"
 #include "nlohmann/json.hpp"
 #include "tests/server_test_process.h"
@@ -524,13 +525,13 @@ TEST_F(ServerTest, MaxStreamsBoundsTheCallsOfOneConnection) {
 // message reaches the validator (INVALID_ARGUMENT, logged). Small edits run
 // before and after: the quota protects the replica, it does not wedge it.
 TEST_F(ServerTest, GrpcMemoryQuotaRefusesAMessageBeyondIt) {
-  // 50,000 frames of poses + trans: about 15 MB on the wire.
+  // 60,000 frames of poses + trans (the source's layout): about 16 MB on the wire.
+  constexpr int kFrames = 60000;
   v1::EditRequest big = Request("big");
-  *big.mutable_source() = SourceMotion(40);
   v1::Motion* m = big.mutable_source();
-  m->set_num_frames(50000);
-  m->mutable_poses()->Resize(50000 * 72, 0.1f);
-  m->mutable_trans()->Resize(50000 * 3, 0.1f);
+  m->set_num_frames(kFrames);
+  m->mutable_poses()->Resize(kFrames * motion::kPoseDims, 0.1f);
+  m->mutable_trans()->Resize(kFrames * 3, 0.1f);
   ASSERT_GT(big.ByteSizeLong(), size_t{14} << 20);
   {
     testing::ServerProcess open;
