@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 
 #include <atomic>
+#include <chrono>
 #include <fstream>
 #include <functional>
 #include <future>
@@ -554,8 +555,17 @@ TEST_F(ServerTest, GrpcMemoryQuotaRefusesAMessageBeyondIt) {
 
 TEST_F(ServerTest, CancelAndDeadlineFreeTheSlot) {
   StartServer({"--max_active=1"});
-  EditOutcome late = RunEdit(*stub_, Request("slow", "ddpm", 300), 0.3);
-  EXPECT_EQ(late.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  // The deadline is a quarter of what the same edit takes on this machine
+  // (a fixed 0.3 s once outlasted 300 steps on 40 frames on CI's machine).
+  v1::EditRequest slow = Request("slow", "ddpm", 300);
+  *slow.mutable_source() = SourceMotion(128);
+  const auto begin = std::chrono::steady_clock::now();
+  slow.set_request_id("slow-whole");
+  ASSERT_TRUE(RunEdit(*stub_, slow, 120).status.ok());
+  slow.set_request_id("slow");
+  const double whole_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  EditOutcome late = RunEdit(*stub_, slow, whole_s / 4);
+  EXPECT_EQ(late.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << "the whole edit took " << whole_s << " s";
   {
     grpc::ClientContext ctx;
     auto reader = stub_->Edit(&ctx, Request("cancelled", "ddpm", 300));
