@@ -225,6 +225,34 @@ TEST(TrainConfigTest, RootWeightRoundTripsAndMustBePositive) {
   EXPECT_DOUBLE_EQ(round->root_weight, 8.0);
 }
 
+TEST(TrainConfigTest, EditWeightRoundTripsAndNeedsTheRetimedSource) {
+  auto d = ParseTrainConfig("{}");
+  ASSERT_TRUE(d.ok()) << d.status();
+  EXPECT_DOUBLE_EQ(d->edit_weight, 1.0) << "off by default";
+  for (const char* bad : {R"({"edit_weight": 0})", R"({"edit_threshold": -1})",
+                          R"({"edit_weight": 4, "model": {"preset": "tiny", "retime_source": false}})"}) {
+    auto c = ParseTrainConfig(bad);
+    ASSERT_FALSE(c.ok()) << bad;
+    EXPECT_NE(std::string(c.status().message()).find("edit_"), std::string::npos) << c.status();
+  }
+  auto c = ParseTrainConfig(
+      R"({"edit_weight": 4, "edit_threshold": 0.5, "model": {"preset": "tiny", "retime_source": true}})");
+  ASSERT_TRUE(c.ok()) << c.status();
+  auto round = ParseTrainConfig(TrainConfigToJson(*c));
+  ASSERT_TRUE(round.ok()) << round.status();
+  EXPECT_DOUBLE_EQ(round->edit_weight, 4.0);
+  EXPECT_DOUBLE_EQ(round->edit_threshold, 0.5);
+}
+
+TEST(LossesTest, EditElementWeightCountsTheChangedElements) {
+  torch::Tensor change = torch::tensor({0.0f, 0.1f, -0.3f, 2.0f, -0.25f}).view({1, 1, 5});
+  const torch::Tensor w = EditElementWeight(change, 5.0, 0.25);
+  EXPECT_TRUE(torch::equal(w, torch::tensor({1.0f, 1.0f, 5.0f, 5.0f, 1.0f}).view({1, 1, 5}))) << w;
+  // Per-element weights in MaskedMse: pred 0, target 1 everywhere.
+  const torch::Tensor mask = torch::ones({1, 1}, torch::kBool);
+  EXPECT_NEAR(MaskedMse(torch::zeros({1, 1, 5}), torch::ones({1, 1, 5}), mask, w).item<double>(), 13.0 / 5.0, 1e-6);
+}
+
 TEST(LossesTest, ConditionDropoutRates) {
   at::Generator gen = diffusion::MakeGenerator(42);
   const int64_t n = 200000;
@@ -334,6 +362,36 @@ TEST(TrainerTest, SourceResidualLearnsTheDifference) {
       EXPECT_LT(expect, 0.9 * plain);  // the difference is smaller than the target
     }
   }
+}
+
+// edit_weight: a fresh residual model predicts 0, so L_diff is the weighted
+// mean square of target − source, the changed elements counting edit_weight
+// times.
+TEST(TrainerTest, EditWeightWeighsWhatTheEditChanges) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-editw", &frames);
+  const std::string root = testing::MakeTempDir("train-editw-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.model.prediction = diffusion::Prediction::kX0;
+  c.model.retime_source = true;
+  c.model.source_residual = true;
+  c.edit_weight = 5.0;
+  c.edit_threshold = 0.25;
+  auto t = MakeTrainer(c, root + "/w5");
+  ASSERT_TRUE(t);
+  auto b = t->NextBatch();
+  ASSERT_TRUE(b.ok()) << b.status();
+  auto l = t->ComputeLoss(*b, 5);
+  ASSERT_TRUE(l.ok()) << l.status();
+  const torch::Tensor m = b->target_mask.unsqueeze(-1).to(torch::kFloat);
+  const torch::Tensor var = (b->target - b->source) * m;
+  const torch::Tensor changed = (var.abs() > 0.25).to(torch::kFloat) * m;
+  const double share = changed.sum().item<double>() / (m.sum().item<double>() * var.size(-1));
+  EXPECT_GT(share, 0.001) << "the tiny data's edits change something";
+  EXPECT_LT(share, 0.9) << "and keep something";
+  const double plain = MaskedMse(torch::zeros_like(var), var, b->target_mask).item<double>();
+  const double in_edit = ((var.pow(2) * changed).sum() / (m.sum() * var.size(-1))).item<double>();
+  EXPECT_NEAR(l->diffusion.item<double>(), plain + 4.0 * in_edit, 1e-5 * std::max(1.0, plain + 4.0 * in_edit));
 }
 
 TEST(TrainerTest, LossTermsFollowTheHeads) {

@@ -8,12 +8,20 @@
 namespace motionedit::train {
 
 torch::Tensor MaskedMse(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask,
-                        const torch::Tensor& channel_weight) {
+                        const torch::Tensor& weight) {
   const torch::Tensor m = mask.to(pred.scalar_type()).unsqueeze(-1);  // [B, N, 1]
   torch::Tensor se = (pred - target).pow(2) * m;
-  if (channel_weight.defined()) se = se * channel_weight.to(se.device(), se.scalar_type()).view({1, 1, -1});
+  if (weight.defined()) {
+    const torch::Tensor w = weight.to(se.device(), se.scalar_type());
+    se = se * (w.dim() == 1 ? w.view({1, 1, -1}) : w);
+  }
   const torch::Tensor denom = (m.sum() * pred.size(-1)).clamp_min(1.0);
   return se.sum() / denom;
+}
+
+torch::Tensor EditElementWeight(const torch::Tensor& change, double weight, double threshold) {
+  const torch::Tensor changed = change.detach().abs() > threshold;
+  return 1.0 + (weight - 1.0) * changed.to(change.scalar_type());
 }
 
 torch::Tensor SimilarityLoss(const torch::Tensor& logits, const torch::Tensor& labels, const torch::Tensor& keep) {

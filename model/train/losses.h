@@ -16,10 +16,16 @@ namespace motionedit::train {
 
 // MSE of pred vs target over the valid frames only: pred/target [B, N, D],
 // mask [B, N] bool (true = real frame). Mean over valid frames x D. With
-// channel_weight [D] (defined), channel c's squared errors are multiplied by
-// channel_weight[c] before the sum; the denominator stays valid frames x D.
+// weight (defined) of shape [D] (per channel) or [B, N, D] (per element),
+// the squared errors are multiplied by it before the sum; the denominator
+// stays valid frames x D.
 torch::Tensor MaskedMse(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask,
-                        const torch::Tensor& channel_weight = {});
+                        const torch::Tensor& weight = {});
+
+// The per-element weight [B, N, D] of the edit weight (TrainConfig's
+// edit_weight): 1, or `weight` where |change| > threshold. change [B, N, D]
+// is target − source on the target's frames (0 on padding).
+torch::Tensor EditElementWeight(const torch::Tensor& change, double weight, double threshold);
 
 // Cross-entropy of logits [B, Ns, C] vs labels [B, Ns] int64 (-1 = ignore),
 // counting only rows with keep[b] (undefined = all rows). 0 (with a graph to

@@ -94,6 +94,8 @@ const std::vector<Field>& Fields() {
       Value("word_dropout", &C::word_dropout),
       Value("family_repeat", &C::family_repeat),
       Value("root_weight", &C::root_weight),
+      Value("edit_weight", &C::edit_weight),
+      Value("edit_threshold", &C::edit_threshold),
   };
   return *kFields;
 }
@@ -123,6 +125,10 @@ absl::Status Validate(const TrainConfig& c) {
   if (c.lr_final < 0 || c.lr_final >= c.lr) return bad("lr_final must be in [0, lr)");
   if (c.word_dropout < 0 || c.word_dropout >= 1) return bad("word_dropout must be in [0, 1)");
   if (!(c.root_weight > 0)) return bad("root_weight must be > 0");
+  if (!(c.edit_weight > 0)) return bad("edit_weight must be > 0");
+  if (!(c.edit_threshold > 0)) return bad("edit_threshold must be > 0");
+  if (c.edit_weight != 1.0 && !c.model.retime_source)
+    return bad("edit_weight needs model.retime_source (the source on the target's frames, to see what the edit changes)");
   for (const auto& [family, repeat] : c.family_repeat)
     if (repeat < 1) return bad(absl::StrFormat("family_repeat['%s'] must be >= 1", family));
   if (c.checkpoint_every < 1 || c.log_every < 1) return bad("checkpoint_every and log_every must be >= 1");

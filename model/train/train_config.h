@@ -63,6 +63,15 @@ struct TrainConfig {
   // paper; docs/training.md): their squared errors count this many times,
   // every other channel once, over the same denominator. 1 = the plain MSE.
   double root_weight = 1.0;
+  // Edit weight (not in the paper; docs/training.md): L_diff's squared
+  // errors on the elements (frame x channel) where the target differs from
+  // the source on the target's time axis by more than `edit_threshold`
+  // (standardised units) count `edit_weight` times, on top of root_weight,
+  // over the same denominator. It gives the few elements an edit changes the
+  // weight that the many it keeps would otherwise outvote. 1 = off; anything
+  // else needs model.retime_source (the source on the target's frames).
+  double edit_weight = 1.0;
+  double edit_threshold = 0.25;
 };
 
 // The learning rate of optimizer step `step` (1-based) under `config`.

@@ -338,7 +338,16 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
   const torch::Tensor xt = schedule_->QSample(x0, t, eps);
   const torch::Tensor pred = model_->Denoise(xt, tmask, t, cond);
   LossTerms out;
-  out.diffusion = MaskedMse(pred, diffusion::TrainingTarget(prediction_, x0, eps), tmask, diffusion_weight_);
+  torch::Tensor weight = diffusion_weight_;
+  if (config_.edit_weight != 1.0) {
+    if (src.size(1) != target.size(1))
+      return absl::InternalError(absl::StrFormat("edit_weight: source has %d frames and target %d after retiming",
+                                                 src.size(1), target.size(1)));
+    const torch::Tensor change = (target - src) * tmask.unsqueeze(-1).to(target.dtype());
+    weight = EditElementWeight(change, config_.edit_weight, config_.edit_threshold);
+    if (diffusion_weight_.defined()) weight = weight * diffusion_weight_.view({1, 1, -1});
+  }
+  out.diffusion = MaskedMse(pred, diffusion::TrainingTarget(prediction_, x0, eps), tmask, weight);
   out.total = out.diffusion;
   // The auxiliary heads learn from rows that see both conditions: a row
   // without its source or its instruction cannot say what the edit changes.
