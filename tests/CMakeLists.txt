@@ -73,6 +73,9 @@ add_test(NAME DeployChecks COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy_check
 add_test(NAME DeployKustomize COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/deploy_checks.sh kustomize)
 set_tests_properties(DeployChecks DeployKustomize PROPERTIES TIMEOUT 120)
 set_tests_properties(DeployKustomize PROPERTIES SKIP_RETURN_CODE 77)
+# The bundled model's recipe (scripts/make_model) is one consistent chain.
+add_test(NAME MakeModelRecipe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_model_check.sh)
+set_tests_properties(MakeModelRecipe PROPERTIES TIMEOUT 60)
 
 # The Python client (client/python) against a real server with the bundled model.
 if(TARGET motionedit_python AND TARGET motionedit-server)

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# scripts/make_model --dry-run: the recipe it prints is consistent — every
+# config it trains reads the dataset the recipe makes, each fine-tune starts
+# from the checkpoint of the run before it, and the tables measure the last
+# checkpoint (or the bundle with --tables-only).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+out=$(scripts/make_model --dry-run)
+fail() { echo "make_model_check: $*" >&2; echo "$out" >&2; exit 1; }
+data=$(grep -o -- 'data synth .* --out [^ ]*' <<<"$out" | awk '{print $NF}')
+[[ $data == runs/mix-s21 ]] || fail "data synth writes '$data', not runs/mix-s21"
+mapfile -t configs < <(grep -o -- 'train --config [^ ]*' <<<"$out" | awk '{print $3}')
+(( ${#configs[@]} >= 1 )) || fail "no training command"
+prev=""
+for c in "${configs[@]}"; do
+  [[ -f $c ]] || fail "$c does not exist"
+  name=$(basename "$c" .json)
+  grep -q -- "--config $c --out runs/$name" <<<"$out" || fail "$c is not trained into runs/$name"
+  ds=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["dataset"])' "$c")
+  [[ $ds == ../../$data ]] || fail "$c reads $ds, not ../../$data"
+  init=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1])).get("init_from", ""))' "$c")
+  if [[ -z $prev ]]; then
+    [[ -z $init ]] || fail "$c, the first of the chain, starts from $init (it must start from scratch)"
+  else
+    [[ $init == ../../runs/$prev/checkpoint ]] || fail "$c starts from '$init', not runs/$prev's checkpoint"
+  fi
+  prev=$name
+done
+grep -q -- "eval --model runs/$prev/checkpoint --dataset $data --split test --limit 1024 --sampling dpmpp2m-20" <<<"$out" ||
+  fail "the eval does not measure runs/$prev/checkpoint on 1,024 test triplets"
+grep -q -- "probe --model runs/$prev/checkpoint --sampling dpmpp2m-20 --seeds 1" <<<"$out" || fail "no probe of the last checkpoint"
+tables=$(scripts/make_model --dry-run --tables-only)
+grep -q -- "train --config" <<<"$tables" && fail "--tables-only trains"
+grep -q -- "probe --model assets/models/default" <<<"$tables" || fail "--tables-only does not measure the bundle"
+echo "make_model_check: the recipe of ${#configs[@]} stage(s) is consistent"
