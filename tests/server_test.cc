@@ -489,13 +489,19 @@ TEST_F(ServerTest, FullQueueIsResourceExhausted) {
 TEST_F(ServerTest, MaxStreamsBoundsTheCallsOfOneConnection) {
   StartServer({"--max_streams=1", "--max_active=4"});
   auto shared = Stub(server_);
+  v1::EditRequest r = Request("holder-timing", "ddpm", 300);
+  *r.mutable_source() = SourceMotion(128);
+  // The waiting call's deadline is a quarter of what the long edit takes on
+  // this machine, so the long edit outlives it on a fast machine too.
+  const auto begin = std::chrono::steady_clock::now();
+  ASSERT_TRUE(RunEdit(*Stub(server_), r, 120).status.ok());
+  const double whole_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  r.set_request_id("holder");
   // The long edit holds the connection's one stream.
   std::promise<void> started;
   std::atomic<bool> long_done{false};
   std::thread long_edit([&] {
     bool told = false;
-    v1::EditRequest r = Request("holder", "ddpm", 300);
-    *r.mutable_source() = SourceMotion(128);
     EditOutcome o = RunEdit(*shared, r, 120, "", [&](const v1::EditEvent& ev) {
       if (ev.has_progress() && !told) started.set_value(), told = true;
     });
@@ -505,7 +511,7 @@ TEST_F(ServerTest, MaxStreamsBoundsTheCallsOfOneConnection) {
   });
   started.get_future().wait();
   ASSERT_FALSE(long_done);
-  const EditOutcome waiting = RunEdit(*shared, Request("same-connection"), 0.5);
+  const EditOutcome waiting = RunEdit(*shared, Request("same-connection"), whole_s / 4);
   const bool still_running = !long_done;
   const EditOutcome other = RunEdit(*Stub(server_), Request("other-connection"), 30);
   long_edit.join();

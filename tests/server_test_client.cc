@@ -3,6 +3,7 @@
 // one-line errors, cancellation and retry on UNAVAILABLE.
 #include <sys/stat.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -269,11 +270,13 @@ TEST_F(ClientTest, LibraryCallbacksAsyncCancelAndRetry) {
   ASSERT_EQ(running.get_future().wait_for(std::chrono::seconds(60)), std::future_status::ready);  // it runs
   pending->Cancel();
   EXPECT_EQ(pending->Wait().status().code(), absl::StatusCode::kCancelled);
-  // A deadline.
+  // A deadline: a quarter of what the same edit takes on this machine.
+  const auto begin = std::chrono::steady_clock::now();
+  ASSERT_TRUE((*c)->Edit(WalkRequest(walk_, "ddpm", 300)).ok());
   client::CallOptions call;
-  call.timeout_s = 0.2;
+  call.timeout_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count() / 4;
   EXPECT_EQ((*c)->Edit(WalkRequest(walk_, "ddpm", 300), {}, call).status().code(),
-            absl::StatusCode::kDeadlineExceeded);
+            absl::StatusCode::kDeadlineExceeded) << "deadline " << call.timeout_s << " s";
   // Retry on UNAVAILABLE: a server that comes up while the client backs off.
   testing::ServerProcess late;
   client::ClientOptions lo;
