@@ -10,16 +10,19 @@
 
 #include "gmock/gmock.h"
 #include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_split.h"
 #include "gtest/gtest.h"
 #include "model/data/actions.h"
 #include "model/data/dataset.h"
 #include "model/data/edits.h"
 #include "model/data/ground_truth.h"
+#include "model/data/ops/posed.h"
 #include "model/data/retime_source.h"
 #include "model/data/source_distance.h"
 #include "model/data/stats.h"
 #include "model/data/synth.h"
+#include "model/motion/features.h"
 #include "model/motion/kinematics.h"
 #include "tests/test_util.h"
 
@@ -227,6 +230,40 @@ TEST(EditTest, ArmEditsMoveTheNamedArm) {
     const char* wrist2 = down.source.raise_side == Side::kLeft ? "left_wrist" : "right_wrist";
     EXPECT_LT(MaxOver(Fk(t2), wrist2, 2), MaxOver(Fk(s2), wrist2, 2) - 0.05) << ActionName(action);
   }
+}
+
+// --min_arm_rise: the generator's arm edits that move the wrist less are drawn
+// again; every other triplet is the one drawn without the rule.
+TEST(SynthTest, MinArmRiseRedrawsArmEditsThatBarelyMoveTheWrist) {
+  SynthOptions plain;
+  plain.compute_softdtw = false;
+  SynthOptions strict = plain;
+  strict.min_arm_rise = 0.15;
+  const auto& families = AllEditFamilies();
+  const auto rise = [](const Triplet& t, bool raise) {
+    const motion::Skeleton& sk = motion::Skeleton::Default();
+    const ops::PosedMotion s(*motion::DecodeFeatures(t.source), sk), g(*motion::DecodeFeatures(t.target), sk);
+    const int side = absl::StrContains(absl::AsciiStrToLower(t.info.instruction), "left") ? 0 : 1;
+    return raise ? ops::WristRise(s, g, side) : ops::WristRise(g, s, side);
+  };
+  int arm = 0, small_before = 0;
+  for (int i = 0; i < 190; ++i) {
+    const std::string family = families[GeneratorFamily(i)].name;
+    auto a = GenerateTriplet(plain, i), b = GenerateTriplet(strict, i);
+    ASSERT_TRUE(a.ok() && b.ok()) << i;
+    if (family != "raise_arm" && family != "lower_arm") {
+      EXPECT_EQ(a->target.data, b->target.data) << i << " " << family;
+      continue;
+    }
+    ++arm;
+    const bool raise = family == "raise_arm";
+    if (rise(*a, raise) < 0.15) ++small_before;
+    EXPECT_GE(rise(*b, raise), 0.15) << i << " " << family << ": " << b->info.instruction;
+    EXPECT_EQ(b->info.family, family);
+  }
+  EXPECT_EQ(arm, 20);
+  std::printf("%d of %d generator arm edits move the wrist less than 0.15 m without the rule\n", small_before, arm);
+  EXPECT_GT(small_before, 0) << "without the rule some arm edits move the wrist less than 0.15 m";
 }
 
 TEST(EditTest, OtherSideSwapsTheWavingHand) {

@@ -8,6 +8,7 @@
 #include "absl/strings/str_format.h"
 #include "model/data/edits.h"
 #include "model/data/ground_truth.h"
+#include "model/data/ops/posed.h"
 
 namespace motionedit::data {
 namespace {
@@ -15,6 +16,17 @@ namespace {
 int Threads(int requested) {
   if (requested > 0) return requested;
   return std::max(1u, std::thread::hardware_concurrency());
+}
+
+// Whether a generator arm edit moves its wrist at least min_rise metres
+// (always true for other families, and with min_rise 0).
+bool ArmEditLargeEnough(const std::string& family, const EditInstance& edit, const motion::Motion& source,
+                        const motion::Motion& target, const motion::Skeleton& skeleton, double min_rise) {
+  const bool raise = family == "raise_arm";
+  if (min_rise <= 0 || (!raise && family != "lower_arm")) return true;
+  const int side = edit.target.raise_side == Side::kLeft ? 0 : 1;
+  const ops::PosedMotion s(source, skeleton), t(target, skeleton);
+  return (raise ? ops::WristRise(s, t, side) : ops::WristRise(t, s, side)) >= min_rise;
 }
 
 }  // namespace
@@ -50,10 +62,13 @@ absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) 
     if (!source.ok()) return source.status();
     target = Synthesize(edit.target, style, skeleton, options.fps);
     if (!target.ok()) return target.status();
-    if (source->num_frames <= options.max_frames && target->num_frames <= options.max_frames) break;
+    const bool fits = source->num_frames <= options.max_frames && target->num_frames <= options.max_frames;
+    if (fits && ArmEditLargeEnough(families[family].name, edit, *source, *target, skeleton, options.min_arm_rise))
+      break;
     if (attempt == 50)
-      return absl::InternalError(absl::StrFormat("sample %d: no motion of at most %d frames in 50 draws", index,
-                                                 options.max_frames));
+      return absl::InternalError(absl::StrFormat(
+          "sample %d: no motion of at most %d frames (and, for an arm edit, a wrist moving >= %.2f m) in 50 draws",
+          index, options.max_frames, options.min_arm_rise));
   }
 
   auto made = MakeLabelledTriplet(*source, *target, families[family].timing, skeleton);

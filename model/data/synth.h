@@ -45,6 +45,12 @@ struct SynthOptions {
   // same_length_tempo), and a generator sample of a tempo family (whose
   // target has another length) is replaced by an operator's edit.
   bool same_length_tempo = false;
+  // The least an arm edit of the generator (raise_arm, lower_arm) must move
+  // its wrist, metres (the 75th percentile of its height above the pelvis,
+  // ops::WristRise): a draw that moves it less is drawn again. The operators
+  // ask 0.15 m of their own; 0 (the default) keeps the generator's edits as
+  // they were, some of which move the wrist only a few centimetres.
+  double min_arm_rise = 0.0;
   // Training phrasings added to the table's (edits.h ReadExtraPhrasings);
   // null: the table's alone, every instruction as before. Not owned.
   const ExtraPhrasings* extra_phrasings = nullptr;

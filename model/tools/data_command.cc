@@ -38,6 +38,9 @@ ABSL_FLAG(double, generator_share, 0.0,
 ABSL_FLAG(bool, same_length_tempo, false,
           "data synth --sources: faster/slower edits keep the source's length (more or less of the clip in the same "
           "frames), and the generator's tempo samples are replaced by operator edits");
+ABSL_FLAG(double, min_arm_rise, 0.0,
+          "data synth: the least a generator arm edit (raise_arm, lower_arm) moves its wrist, metres (75th "
+          "percentile of its height above the pelvis); a draw that moves it less is drawn again. 0 = as drawn");
 ABSL_FLAG(std::string, phrasings, "",
           "data synth: a JSON file of training phrasings to add to the table's, family -> [template] "
           "(e.g. assets/data/phrasings_blind_s19.json; docs/dataset.md)");
@@ -53,7 +56,7 @@ ABSL_FLAG(bool, progress, true, "show a progress bar on long work");
 namespace motionedit::tools {
 
 const char kDataUsage[] =
-    "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--phrasings FILE] [--gamma G] [--threads T]\n"
+    "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--min_arm_rise M] [--phrasings FILE] [--gamma G] [--threads T]\n"
     "      generate the synthetic edit dataset\n"
     "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]] [--same_length_tempo]\n"
     "      make edit triplets from any folder of motions with the edit operators\n"
@@ -89,6 +92,9 @@ int Synth() {
   opt.pose_variety = absl::GetFlag(FLAGS_pose_variety);
   opt.gait_variety = absl::GetFlag(FLAGS_gait_variety);
   opt.variety_share = absl::GetFlag(FLAGS_variety_share);
+  opt.min_arm_rise = absl::GetFlag(FLAGS_min_arm_rise);
+  if (!(opt.min_arm_rise >= 0 && opt.min_arm_rise <= 1))
+    return Usage("--min_arm_rise must be in [0, 1] metres");
   opt.num_threads = absl::GetFlag(FLAGS_threads);
   data::ExtraPhrasings extra;
   const std::string phrasings = absl::GetFlag(FLAGS_phrasings);
@@ -140,6 +146,7 @@ int Synth() {
   meta.pose_variety = opt.pose_variety;
   meta.gait_variety = opt.gait_variety;
   meta.variety_share = opt.variety_share;
+  meta.min_arm_rise = opt.min_arm_rise;
   meta.softdtw_gamma = opt.softdtw_gamma;
   meta.extra_phrasings = phrasings;
   if (absl::Status s = data::WriteDataset(out, *triplets, meta); !s.ok()) return Fail(s);

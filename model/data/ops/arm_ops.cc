@@ -15,13 +15,6 @@ using motion::Vec3;
 constexpr double kDeg = M_PI / 180.0;
 constexpr double kMaxElevation = 172 * kDeg;
 
-// The wrist's height above the pelvis, per frame.
-std::vector<double> WristHeights(const PosedMotion& m, int side) {
-  std::vector<double> h(m.num_frames());
-  for (int f = 0; f < m.num_frames(); ++f) h[f] = m.P(f, Wrist(side)).z - m.P(f, kPelvis).z;
-  return h;
-}
-
 // Rotates the upper arm at every frame by `delta[f]` radians of elevation
 // (positive = up), in the arm's own vertical plane; near the vertical, where
 // that plane is undefined, towards the side and a little forward.
@@ -103,7 +96,7 @@ absl::StatusOr<OperatorResult> RaiseOrLowerArm(const OpContext& c, bool raise, R
   // A user calls it done when the wrist moves a good deal (0.2 m at the
   // 75th percentile of its height in the probes): the operator's edits must too.
   const PosedMotion s(r.source, c.skeleton), t(r.target, c.skeleton);
-  const double rise = Quantile(WristHeights(raise ? t : s, side), 0.75) - Quantile(WristHeights(raise ? s : t, side), 0.75);
+  const double rise = raise ? WristRise(s, t, side) : WristRise(t, s, side);
   if (rise < 0.15) return NotApplicable(family, absl::StrFormat("the wrist would move only %.2f m", rise));
   return r;
 }

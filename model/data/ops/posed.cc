@@ -122,4 +122,14 @@ double Quantile(std::vector<double> v, double q) {
   return v[lo] + (v[hi] - v[lo]) * (pos - lo);
 }
 
+std::vector<double> WristHeights(const PosedMotion& m, int side) {
+  std::vector<double> h(m.num_frames());
+  for (int f = 0; f < m.num_frames(); ++f) h[f] = m.P(f, Wrist(side)).z - m.P(f, kPelvis).z;
+  return h;
+}
+
+double WristRise(const PosedMotion& from, const PosedMotion& to, int side) {
+  return Quantile(WristHeights(to, side), 0.75) - Quantile(WristHeights(from, side), 0.75);
+}
+
 }  // namespace motionedit::data::ops

@@ -86,6 +86,12 @@ double MeanGroundSpeed(const motion::Motion& m);
 double ArmSpread(const PosedMotion& m);
 // The q-quantile (0..1) of values, linearly interpolated; 0 when empty.
 double Quantile(std::vector<double> values, double q);
+// The wrist's height above the pelvis, per frame (side 0 = left).
+std::vector<double> WristHeights(const PosedMotion& m, int side);
+// How far the wrist of `side` rises from `from` to `to`: the difference of
+// the 75th percentiles of its height above the pelvis (what the probes judge
+// an arm raise by), metres; negative when it falls.
+double WristRise(const PosedMotion& from, const PosedMotion& to, int side);
 
 }  // namespace motionedit::data::ops
 
