@@ -345,7 +345,11 @@ TEST(EngineTest, GuidanceRunsOnlyTheBranchesItWeighs) {
 // generator), with and without re-anchoring: the anchored edit is the other
 // one passed through AnchorToFloor at the source's floor, its planted feet
 // stand on that floor, and its decoded motion follows the anchored features.
-// A root lock turns it off.
+// A root lock turns it off. The walk's edit is a stride change, which moves
+// the root and keeps the feet planted on 71 of 120 frames (the source: 70):
+// the bundled r2's tempo edits slide the feet (21 of 120 planted for "walk
+// faster", docs/model-card.md "Limitations"), which leaves too few planted
+// frames to check the anchoring on.
 TEST(EngineSamplesTest, EditsStandOnTheSourcesFloor) {
   const std::string root = std::string(MOTIONEDIT_SOURCE_DIR) + "/assets";
   for (const char* file : {"squat.npz", "walk.npz"}) {
@@ -357,7 +361,7 @@ TEST(EngineSamplesTest, EditsStandOnTheSourcesFloor) {
     r.id = file;
     r.source = *motion::EncodeFeatures(*at30, motion::Skeleton::Default());
     r.placement = motion::PlacementOf(*at30);
-    r.instruction = std::string(file) == "squat.npz" ? "squat deeper" : "walk faster";
+    r.instruction = std::string(file) == "squat.npz" ? "squat deeper" : "take bigger steps";
     r.sampler = "dpmpp2m";
     r.steps = 10;
     auto floor = motion::FloorHeight(r.source);

@@ -266,10 +266,11 @@ namespace {
 
 // The bundled model on the probe set, one seed per case, as `probe --seeds 1`
 // runs it. Issue 26's target is 0.8 of the cases (0.9 for a bundle); this
-// floor sits just under what the bundled stage-8 model reaches (4 of 70; docs/model-card.md
-// "Probes"), so the test catches a bundle or a pipeline that does worse. Raise
-// it with every bundle that does better.
-constexpr double kBundledProbeFloor = 0.025;
+// floor sits just under what the bundled model, r2, reaches (18 of 70;
+// docs/model-card.md "Probes"): at least 16, so a case or two may flip with
+// another machine's floating-point order, while a bundle or a pipeline that
+// does worse is caught. Raise it with every bundle that does better.
+constexpr double kBundledProbeFloor = 0.22;
 
 TEST(ProbeBundledTest, TheBundledModelHoldsItsProbeFloor) {
   ProbeOptions o;
