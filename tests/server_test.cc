@@ -98,6 +98,17 @@ std::unique_ptr<v1::MotionEditor::Stub> Stub(const testing::ServerProcess& s) {
 // own thread and returns once its first denoising step has been reported, so
 // that it is surely in flight (not queued, not done). `on_event` sees every
 // event on the edit's thread. Used from the test's thread only.
+// How long `r` takes run alone to the end on this machine, in seconds (as
+// request id r's + "-timing"); -1 if it fails. Tests that need an edit to
+// outlast a deadline set the deadline to a fraction of it, so that a faster
+// machine does not finish the edit in time.
+double SecondsToFinish(v1::MotionEditor::Stub& stub, v1::EditRequest r) {
+  r.set_request_id(r.request_id() + "-timing");
+  const auto begin = std::chrono::steady_clock::now();
+  if (!RunEdit(stub, r, 120).status.ok()) return -1;
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+}
+
 class InFlightEdit {
  public:
   InFlightEdit(const testing::ServerProcess& server, int frames) : InFlightEdit(server, InFlightRequest(frames)) {}
@@ -489,14 +500,12 @@ TEST_F(ServerTest, FullQueueIsResourceExhausted) {
 TEST_F(ServerTest, MaxStreamsBoundsTheCallsOfOneConnection) {
   StartServer({"--max_streams=1", "--max_active=4"});
   auto shared = Stub(server_);
-  v1::EditRequest r = Request("holder-timing", "ddpm", 300);
+  v1::EditRequest r = Request("holder", "ddpm", 300);
   *r.mutable_source() = SourceMotion(128);
   // The waiting call's deadline is a quarter of what the long edit takes on
   // this machine, so the long edit outlives it on a fast machine too.
-  const auto begin = std::chrono::steady_clock::now();
-  ASSERT_TRUE(RunEdit(*Stub(server_), r, 120).status.ok());
-  const double whole_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
-  r.set_request_id("holder");
+  const double whole_s = SecondsToFinish(*Stub(server_), r);
+  ASSERT_GT(whole_s, 0);
   // The long edit holds the connection's one stream.
   std::promise<void> started;
   std::atomic<bool> long_done{false};
@@ -565,11 +574,8 @@ TEST_F(ServerTest, CancelAndDeadlineFreeTheSlot) {
   // (a fixed 0.3 s once outlasted 300 steps on 40 frames on CI's machine).
   v1::EditRequest slow = Request("slow", "ddpm", 300);
   *slow.mutable_source() = SourceMotion(128);
-  const auto begin = std::chrono::steady_clock::now();
-  slow.set_request_id("slow-whole");
-  ASSERT_TRUE(RunEdit(*stub_, slow, 120).status.ok());
-  slow.set_request_id("slow");
-  const double whole_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  const double whole_s = SecondsToFinish(*stub_, slow);
+  ASSERT_GT(whole_s, 0);
   EditOutcome late = RunEdit(*stub_, slow, whole_s / 4);
   EXPECT_EQ(late.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << "the whole edit took " << whole_s << " s";
   {
