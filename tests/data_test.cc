@@ -688,6 +688,33 @@ TEST(DataToolTest, SynthInspectStatsFromTheCommandLine) {
   EXPECT_THAT(out, HasSubstr("8 triplets"));
   EXPECT_TRUE(std::filesystem::exists(dir + "/stats.safetensors"));
 
+  // The source distance's distribution over a split, against those statistics.
+  ASSERT_EQ(testing::RunCommand(tool + " data distance " + dir + "/a --split all --stats " + dir + "/stats.safetensors", &out), 0)
+      << out;
+  EXPECT_THAT(out, HasSubstr("all split: 8 sources"));
+  {
+    std::istringstream lines(out);
+    std::string line;
+    int rows = 0;
+    while (std::getline(lines, line)) {
+      std::istringstream row(line);
+      std::string name;
+      double p50, p90, p99, max;
+      if (!(row >> name >> p50 >> p90 >> p99 >> max)) continue;
+      ++rows;
+      EXPECT_LE(p50, p90) << line;
+      EXPECT_LE(p90, p99) << line;
+      EXPECT_LE(p99, max) << line;
+      EXPECT_GT(p50, 0) << line;
+    }
+    EXPECT_EQ(rows, kNumJointGroups + 1) << out;  // every group and the worst
+  }
+  EXPECT_THAT(out, HasSubstr("above the warning threshold 3.0: "));
+  EXPECT_EQ(testing::RunCommand(tool + " data distance " + dir + "/a", &out), 2);
+  EXPECT_THAT(out, HasSubstr("needs --stats"));
+  EXPECT_EQ(testing::RunCommand(tool + " data distance " + dir + "/a --split nosuch --stats " + dir + "/stats.safetensors", &out), 1);
+  EXPECT_THAT(out, HasSubstr("no 'nosuch' samples"));
+
   EXPECT_EQ(testing::RunCommand(tool + " data inspect " + dir + "/a --index 99", &out), 1);
   EXPECT_THAT(out, HasSubstr("out of range"));
   EXPECT_EQ(testing::RunCommand(tool + " data synth", &out), 2);

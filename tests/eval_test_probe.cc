@@ -234,6 +234,13 @@ TEST(ProbeRunTest, JudgesEverySeedAndChecksTheContrasts) {
   EXPECT_THAT(md, HasSubstr("| walk.npz | raise your left arm higher | raise_arm left | training |"));
   EXPECT_THAT(md, HasSubstr("cases pass"));
   EXPECT_THAT(md, HasSubstr("new wordings"));
+  // The source distance the server would report, with the cases' passes.
+  int ok = 0;
+  for (const ProbeResult& p : *r) ok += p.ok();
+  const data::SourceDistance& d = (*r)[0].source_distance;
+  EXPECT_GT(d.overall, 0);
+  EXPECT_THAT(md, HasSubstr(absl::StrFormat("walk.npz %.2f (%s", d.group[d.worst()], data::JointGroupNames()[d.worst()])));
+  EXPECT_THAT(md, HasSubstr(absl::StrFormat("%d of 4 pass)", ok)));
   o.seeds = 0;
   EXPECT_FALSE(RunProbes(model, probes, o).ok());
 }

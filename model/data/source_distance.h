@@ -22,9 +22,9 @@ inline constexpr int kNumJointGroups = 6;
 const std::array<const char*, kNumJointGroups>& JointGroupNames();
 
 // Above this distance of the worst group `motionedit edit` warns that the
-// edit may not follow the instruction: every one of 300 generated test
-// sources lies below it under the stage-8 statistics (p99 2.7; the
-// calibration is in docs/evaluation.md).
+// edit may not follow the instruction: under the bundled model's statistics
+// 99.7 % of its data's test sources lie below it (p99 2.31; measured with
+// `motionedit-train data distance`, docs/evaluation.md).
 inline constexpr double kSourceDistanceWarn = 3.0;
 
 struct SourceDistance {

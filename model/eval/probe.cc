@@ -103,6 +103,7 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
     motion::Features features;
     motion::Placement placement;
     data::FeatureDeviation deviation;
+    data::SourceDistance distance;
   };
   std::map<std::string, Sample> samples;
   std::vector<ProbeResult> results;
@@ -117,11 +118,13 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
       if (!f.ok()) return f.status();
       const motion::Placement placement = motion::PlacementOf(*resampled);
       const data::FeatureDeviation deviation = data::LargestDeviation(stats, *f);
-      samples.emplace(c.file, Sample{*std::move(resampled), *std::move(f), placement, deviation});
+      const data::SourceDistance distance = data::ComputeSourceDistance(stats, *f);
+      samples.emplace(c.file, Sample{*std::move(resampled), *std::move(f), placement, deviation, distance});
     }
     ProbeResult r;
     r.probe = c;
     r.source_deviation = samples.at(c.file).deviation;
+    r.source_distance = samples.at(c.file).distance;
     results.push_back(r);
   }
   // One slot per (case, seed), all denoised together.
@@ -231,6 +234,24 @@ std::string ProbesToMarkdown(const std::vector<ProbeResult>& results, const std:
   }
   if (!deviations.empty())
     absl::StrAppendFormat(&md, "Farthest source feature from the training data, |x − mean| / std: %s.\n", deviations);
+  // Per source: its distance (the server's EditResult.source_distance) and its cases' passes.
+  std::string distances;
+  std::map<std::string, std::pair<int, int>> passes;  // file -> (passed, cases)
+  for (const ProbeResult& r : results) {
+    passes[r.probe.file].first += r.ok();
+    ++passes[r.probe.file].second;
+  }
+  seen.clear();
+  for (const ProbeResult& r : results) {
+    if (!seen.insert(r.probe.file).second) continue;
+    const int w = r.source_distance.worst();
+    const auto [passed, cases] = passes.at(r.probe.file);
+    absl::StrAppendFormat(&distances, "%s%s %.2f (%s%s; %d of %d pass)", distances.empty() ? "" : "; ", r.probe.file,
+                          r.source_distance.group[w], data::JointGroupNames()[w],
+                          r.source_distance.group[w] > data::kSourceDistanceWarn ? ", warned" : "", passed, cases);
+  }
+  absl::StrAppendFormat(&md, "Source distance, worst joint group (warned above %.1f): %s.\n", data::kSourceDistanceWarn,
+                        distances);
   return md;
 }
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "model/data/source_distance.h"
 #include "model/data/stats.h"
 #include "model/engine/engine.h"
 #include "model/eval/evaluate.h"
@@ -59,6 +60,8 @@ struct ProbeResult {
   std::vector<std::string> contrast_passed;
   // How far the source lies outside the model's training features.
   data::FeatureDeviation source_deviation;
+  // The server's source distance (RMS z per joint group) of the same source.
+  data::SourceDistance source_distance;
   bool own_ok() const { return 2 * passed > static_cast<int>(seeds.size()); }
   bool ok() const { return own_ok() && contrast_passed.empty(); }
 };

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <iostream>
+#include <algorithm>
 #include <map>
 #include <mutex>
 
@@ -9,6 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "model/data/dataset.h"
 #include "model/data/ground_truth.h"
+#include "model/data/source_distance.h"
 #include "model/data/source_maker.h"
 #include "model/data/sources.h"
 #include "model/data/stats.h"
@@ -50,7 +52,9 @@ ABSL_FLAG(int, threads, 0, "worker threads (0 = all cores)");
 ABSL_FLAG(int, index, 0, "data inspect: sample index");
 ABSL_FLAG(bool, json, false, "data inspect: print JSON");
 ABSL_FLAG(std::string, mode, "raw", "data inspect: Soft-DTW target mode (raw, divergence, debiased)");
-ABSL_FLAG(std::string, split, "", "split: data stats: for the normalisation statistics (default train, all = every split); eval: the evaluated one (default test)");
+ABSL_FLAG(std::string, split, "", "split: data stats: for the normalisation statistics (default train, all = every split); data distance and eval: the measured one (default test)");
+ABSL_FLAG(std::string, stats, "",
+          "data distance: the normalisation statistics to measure against (a checkpoint's stats.safetensors)");
 ABSL_FLAG(bool, progress, true, "show a progress bar on long work");
 
 namespace motionedit::tools {
@@ -67,7 +71,9 @@ const char kDataUsage[] =
     "  data stats DIR [--split train] [--out stats.safetensors]\n"
     "      summarise a dataset; write feature normalisation statistics\n"
     "  data targets DIR [--gamma G]\n"
-    "      (re)compute labels and Soft-DTW targets of a dataset (e.g. converted MotionFix)\n";
+    "      (re)compute labels and Soft-DTW targets of a dataset (e.g. converted MotionFix)\n"
+    "  data distance DIR --stats FILE [--split test|train|all]\n"
+    "      how far a split's sources lie from a model's statistics (the source distance's quantiles per joint group)\n";
 
 namespace {
 
@@ -259,6 +265,51 @@ int Stats(const std::vector<std::string>& args) {
   return 0;
 }
 
+// The p-quantile (0..1) of `v` by the nearest rank; v is sorted in place.
+double NearestRank(std::vector<double>& v, double p) {
+  std::sort(v.begin(), v.end());
+  const size_t k = static_cast<size_t>(std::ceil(p * v.size()));
+  return v[std::clamp<size_t>(k, 1, v.size()) - 1];
+}
+
+// How far a split's sources lie from the statistics (the server's source
+// distance): the distribution the warning threshold is set on.
+int Distance(const std::vector<std::string>& args) {
+  if (args.size() != 2) return Usage("data distance needs one dataset directory");
+  const std::string stats_path = absl::GetFlag(FLAGS_stats);
+  if (stats_path.empty()) return Usage("data distance needs --stats FILE (a checkpoint's stats.safetensors)");
+  auto stats = data::ReadFeatureStats(stats_path);
+  if (!stats.ok()) return Fail(stats.status());
+  auto ds = data::Dataset::Load(args[1]);
+  if (!ds.ok()) return Fail(ds.status());
+  const std::string split = absl::GetFlag(FLAGS_split).empty() ? "test" : absl::GetFlag(FLAGS_split);
+  std::array<std::vector<double>, data::kNumJointGroups> groups;
+  std::vector<double> worst;
+  std::map<std::string, int> worst_group;
+  int above = 0;
+  for (size_t i = 0; i < ds->size(); ++i) {
+    if (split != "all" && ds->samples()[i].split != split) continue;
+    const data::SourceDistance d = data::ComputeSourceDistance(*stats, ds->Get(i).source);
+    for (int g = 0; g < data::kNumJointGroups; ++g) groups[g].push_back(d.group[g]);
+    worst.push_back(d.group[d.worst()]);
+    ++worst_group[data::JointGroupNames()[d.worst()]];
+    above += worst.back() > data::kSourceDistanceWarn;
+  }
+  if (worst.empty()) return Fail(absl::NotFoundError(absl::StrFormat("%s has no '%s' samples", args[1], split)));
+  std::printf("%s, %s split: %zu sources against %s\n", args[1].c_str(), split.c_str(), worst.size(), stats_path.c_str());
+  std::printf("%-10s %7s %7s %7s %7s\n", "group", "p50", "p90", "p99", "max");
+  auto row = [](const char* name, std::vector<double> v) {
+    std::printf("%-10s %7.2f %7.2f %7.2f %7.2f\n", name, NearestRank(v, 0.5), NearestRank(v, 0.9), NearestRank(v, 0.99),
+                NearestRank(v, 1.0));
+  };
+  for (int g = 0; g < data::kNumJointGroups; ++g) row(data::JointGroupNames()[g], groups[g]);
+  row("worst", worst);
+  std::printf("worst group:");
+  for (const auto& [k, v] : worst_group) std::printf(" %s %d", k.c_str(), v);
+  std::printf("\nabove the warning threshold %.1f: %d of %zu\n", data::kSourceDistanceWarn, above, worst.size());
+  return 0;
+}
+
 int Targets(const std::vector<std::string>& args) {
   if (args.size() != 2) return Usage("data targets needs one dataset directory");
   auto ds = data::Dataset::Load(args[1]);
@@ -306,13 +357,14 @@ int Sources() {
 }
 
 int RunDataCommand(const std::vector<std::string>& args) {
-  if (args.empty()) return Usage("data needs a verb: synth, sources, inspect, stats or targets");
+  if (args.empty()) return Usage("data needs a verb: synth, sources, inspect, stats, targets or distance");
   const std::string& verb = args[0];
   if (verb == "synth") return args.size() == 1 ? Synth() : Usage("data synth takes no positional arguments");
   if (verb == "sources") return args.size() == 1 ? Sources() : Usage("data sources takes no positional arguments");
   if (verb == "inspect") return Inspect(args);
   if (verb == "stats") return Stats(args);
   if (verb == "targets") return Targets(args);
+  if (verb == "distance") return Distance(args);
   return Usage("unknown data verb '" + verb + "'");
 }
 

@@ -1,4 +1,4 @@
-// `motionedit-train data ...`: synth, inspect, stats, targets. Each returns the
+// `motionedit-train data ...`: synth, sources, inspect, stats, targets, distance. Each returns the
 // process exit code (0 ok, 1 failure, 2 usage) and prints errors as one line.
 #ifndef MOTIONEDIT_MODEL_TOOLS_DATA_COMMAND_H_
 #define MOTIONEDIT_MODEL_TOOLS_DATA_COMMAND_H_
