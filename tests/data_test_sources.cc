@@ -10,6 +10,7 @@
 #include "model/data/actions.h"
 #include "model/data/dataset.h"
 #include "model/data/edits.h"
+#include "model/data/free_gesture.h"
 #include "model/data/source_maker.h"
 #include "model/data/sources.h"
 #include "model/motion/features.h"
@@ -211,6 +212,59 @@ TEST(SourceMakerTest, ClipsAreValidVariedAndDeterministic) {
   auto c = MakeSourceClip(7, 0, 30, 300), d = MakeSourceClip(8, 0, 30, 300);
   ASSERT_TRUE(c.ok() && d.ok());
   EXPECT_NE(c->motion.poses, d->motion.poses);
+}
+
+// Free arms: the gestured arm leaves the action, within the anatomical
+// ranges and smoothly; every other joint, the path and every clip that does
+// not draw a gesture stay exactly as without them.
+TEST(SourceMakerTest, FreeArmsGestureWithinTheRangesAndLeaveTheRestAsIs) {
+  constexpr int kLeftArm[] = {13, 16, 18, 20}, kRightArm[] = {14, 17, 19, 21};
+  int free = 0, kept = 0;
+  for (int i = 0; i < 30; ++i) {
+    auto plain = MakeSourceClip(7, i, 30, 300);
+    auto all = MakeSourceClip(7, i, 30, 300, 1.0);
+    auto half = MakeSourceClip(7, i, 30, 300, 0.5);
+    ASSERT_TRUE(plain.ok() && all.ok() && half.ok());
+    EXPECT_EQ(plain->name.find("free_arms"), std::string::npos);
+    ASSERT_NE(all->name.find("+free_arms"), std::string::npos) << all->name;
+    EXPECT_TRUE(motion::ValidateMotion(all->motion).ok());
+    if (half->name.find("free_arms") == std::string::npos) {
+      EXPECT_EQ(half->motion.poses, plain->motion.poses) << half->name;
+      ++kept;
+    }
+    const motion::Motion &a = all->motion, &p = plain->motion;
+    ASSERT_EQ(a.num_frames, p.num_frames);
+    int moved_arms = 0;
+    bool gestured[2] = {false, false};
+    for (int side = 0; side < 2; ++side) {
+      const int* arm = side == 0 ? kLeftArm : kRightArm;
+      for (int f = 0; f < a.num_frames; ++f)
+        for (int k = 0; k < 4; ++k) gestured[side] |= (a.Rotation(f, arm[k]) - p.Rotation(f, arm[k])).Norm() > 1e-6;
+      moved_arms += gestured[side];
+    }
+    EXPECT_GE(moved_arms, 1) << all->name;
+    for (int f = 0; f < a.num_frames; ++f) {
+      EXPECT_LT((a.Translation(f) - p.Translation(f)).Norm(), 1e-9);
+      for (int j = 0; j < motion::kNumJoints; ++j) {
+        const bool arm = (j >= 13 && j != 15);
+        if (!arm) EXPECT_LT((a.Rotation(f, j) - p.Rotation(f, j)).Norm(), 1e-9) << "joint " << j;
+      }
+      for (int side = 0; side < 2; ++side) {
+        if (!gestured[side]) continue;
+        EXPECT_LE(a.Rotation(f, side == 0 ? 18 : 19).Norm(), kFreeMaxElbow + 0.02) << all->name;
+        if (f == 0) continue;
+        const int shoulder = side == 0 ? 16 : 17;
+        const motion::Quat q0 = motion::AxisAngleToQuat(a.Rotation(f - 1, shoulder));
+        const motion::Quat q1 = motion::AxisAngleToQuat(a.Rotation(f, shoulder));
+        const double dot = std::abs(q0.w * q1.w + q0.x * q1.x + q0.y * q1.y + q0.z * q1.z);
+        EXPECT_LT(2 * std::acos(std::min(1.0, dot)), 0.4) << all->name << " frame " << f;  // < 12 rad/s
+      }
+    }
+    free += moved_arms;
+  }
+  EXPECT_GE(kept, 5);
+  EXPECT_GE(free, 35);  // both arms in about a third of the clips
+  EXPECT_FALSE(MakeSourceClip(7, 0, 30, 300, 1.5).ok());
 }
 
 TEST(SourceMakerTest, DataSourcesWritesClipsThatSynthReads) {

@@ -10,6 +10,7 @@ add_library(motionedit_data STATIC
   source_distance.cc
   retime_source.cc
   sources.cc
+  free_gesture.cc
   source_maker.cc
   ops/posed.cc
   ops/foot_lock.cc

@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_format.h"
 #include "model/data/actions.h"
+#include "model/data/free_gesture.h"
 #include "model/data/ops/posed.h"
 #include "model/data/rng.h"
 #include "model/motion/motion_file.h"
@@ -67,7 +68,10 @@ Style VariedStyle(Rng& rng) {
 
 }  // namespace
 
-absl::StatusOr<MadeSource> MakeSourceClip(uint64_t seed, int index, double fps, int max_frames) {
+absl::StatusOr<MadeSource> MakeSourceClip(uint64_t seed, int index, double fps, int max_frames,
+                                          double free_arms) {
+  if (!(free_arms >= 0 && free_arms <= 1))
+    return absl::InvalidArgumentError(absl::StrFormat("the free-arms share must be in [0, 1], got %g", free_arms));
   Rng rng = Rng::For(seed, /*stream=*/20, static_cast<uint64_t>(index));
   const motion::Skeleton& skeleton = motion::Skeleton::Default();
   const Action action = rng.Pick(AllActions());
@@ -98,6 +102,16 @@ absl::StatusOr<MadeSource> MakeSourceClip(uint64_t seed, int index, double fps, 
       for (int j : kUpperBody) m->SetRotation(f, j, fitted->Rotation(f, j));
     out.name += std::string("+") + ActionName(upper);
   }
+  // Free gestures: one arm or both, drawn from a stream of their own.
+  if (free_arms > 0) {
+    Rng g = Rng::For(seed, /*stream=*/21, static_cast<uint64_t>(index));
+    if (g.Chance(free_arms)) {
+      const int which = g.Int(3);  // left, right, both
+      if (which != 1) AddFreeArmGesture(*m, Side::kLeft, g);
+      if (which != 0) AddFreeArmGesture(*m, Side::kRight, g);
+      out.name += "+free_arms";
+    }
+  }
   // Resting angles away from zero, as a real body carries its neck, collars and spine.
   const Vec3 neck = RandomRotation(rng, 12), head = RandomRotation(rng, 10), lc = RandomRotation(rng, 10),
              rc = RandomRotation(rng, 10), s1 = RandomRotation(rng, 4), s2 = RandomRotation(rng, 4),
@@ -125,14 +139,14 @@ absl::StatusOr<MadeSource> MakeSourceClip(uint64_t seed, int index, double fps, 
 }
 
 absl::Status WriteSourceClips(const std::string& dir, uint64_t seed, int count, double fps, int max_frames,
-                              int num_threads) {
+                              int num_threads, double free_arms) {
   if (count <= 0) return absl::InvalidArgumentError(absl::StrFormat("--clips must be > 0, got %d", count));
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return absl::InternalError(absl::StrFormat("cannot create %s: %s", dir, ec.message()));
   std::vector<absl::Status> errors(count);
   softdtw::internal::ParallelFor(count, num_threads, [&](int i, int) {
-    auto clip = MakeSourceClip(seed, i, fps, max_frames);
+    auto clip = MakeSourceClip(seed, i, fps, max_frames, free_arms);
     if (!clip.ok()) {
       errors[i] = clip.status();
       return;
