@@ -26,6 +26,7 @@ namespace motionedit::eval {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using I = ProbeIntent;
 
 const std::string kProbes = std::string(MOTIONEDIT_SOURCE_DIR) + "/assets/probes";
@@ -176,6 +177,29 @@ TEST(ProbeCasesTest, BadCaseFilesNameTheProblem) {
 }
 
 // A small probe folder: a walk with contrasting cases.
+// The diagnostic wording: a training phrasing of the intent's own family,
+// with the case's side, for every intent.
+TEST(ProbeCasesTest, EveryIntentHasATrainingWordingWithItsSide) {
+  for (const char* name : {"raise_arm", "lower_arm", "wave_higher", "faster", "slower", "bigger_steps", "smaller_steps",
+                           "turn_left", "turn_right", "squat_deeper", "squat_shallower", "lean_forward",
+                           "keep_arms_still"}) {
+    auto intent = ParseProbeIntent(name);
+    ASSERT_TRUE(intent.ok()) << name;
+    if (IntentHasSide(*intent)) {
+      const std::string left = TrainingWordingOf(*intent, 0), right = TrainingWordingOf(*intent, 1);
+      EXPECT_TRUE(IsTrainingWording(left)) << name << ": " << left;
+      EXPECT_NE(left.find("left"), std::string::npos) << left;
+      EXPECT_NE(right.find("right"), std::string::npos) << right;
+      EXPECT_EQ(left.find("right"), std::string::npos) << left;
+    } else {
+      const std::string w = TrainingWordingOf(*intent, -1);
+      EXPECT_TRUE(IsTrainingWording(w)) << name << ": '" << w << "'";
+    }
+  }
+  EXPECT_EQ(TrainingWordingOf(ProbeIntent::kWaveHigher, 1), TrainingWordingOf(ProbeIntent::kRaiseArm, 1));
+  EXPECT_EQ(TrainingWordingOf(ProbeIntent::kFaster, -1), "faster");
+}
+
 std::string WriteProbeFolder(const std::string& root) {
   const std::string dir = root + "/probes";
   std::filesystem::create_directories(dir);
@@ -259,6 +283,12 @@ TEST(ProbeRunTest, CommandPrintsTheTableAndExitsByTheShareThatPasses) {
   const int rc = testing::RunCommand(base, &out);
   EXPECT_EQ(rc == 0, out.find("| no |") == std::string::npos) << out;
   EXPECT_EQ(testing::RunCommand(base + " --min_success 2", &out), 2) << out;
+  // The diagnostic: every case in its intent's training wording.
+  EXPECT_EQ(testing::RunCommand(base + " --min_success 0 --training_wording", &out), 0) << out;
+  EXPECT_THAT(out, HasSubstr("(--training_wording)"));
+  EXPECT_THAT(out, HasSubstr("| walk.npz | faster | faster | training |"));
+  EXPECT_THAT(out, HasSubstr("| walk.npz | raise your right arm higher | raise_arm right | training |"));
+  EXPECT_THAT(out, Not(HasSubstr("speed it up")));
   EXPECT_EQ(testing::RunCommand(tool + " probe --probes " + probes, &out), 2) << out;
   EXPECT_THAT(out, HasSubstr("--model is required"));
   EXPECT_EQ(testing::RunCommand(tool + " probe --model " + root + "/missing --probes " + probes, &out), 1) << out;

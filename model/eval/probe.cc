@@ -49,6 +49,15 @@ bool IsTrainingWording(const std::string& instruction) {
   return kWordings->count(Normalise(instruction)) > 0;
 }
 
+std::string TrainingWordingOf(ProbeIntent intent, int side) {
+  const std::string family = intent == ProbeIntent::kWaveHigher ? "raise_arm" : ProbeIntentName(intent);
+  const absl::StatusOr<int> f = data::EditFamilyIndex(family);
+  // Every intent but wave_higher is named after its family (tested).
+  if (!f.ok()) return "";
+  // TrainingWordings lists each phrasing for the left arm, hand, leg, foot, then the right.
+  return data::TrainingWordings(*f)[side == 1 ? 4 : 0];
+}
+
 absl::StatusOr<std::vector<ProbeCase>> LoadProbeCases(const std::string& dir) {
   const std::string path = dir + "/cases.json";
   std::ifstream in(path);
@@ -92,6 +101,11 @@ absl::StatusOr<std::vector<ProbeResult>> RunProbes(const std::string& model_dir,
   if (options.seeds < 1) return absl::InvalidArgumentError("probe: seeds must be >= 1");
   auto cases = LoadProbeCases(probe_dir);
   if (!cases.ok()) return cases.status();
+  if (options.training_wording)
+    for (ProbeCase& c : *cases) {
+      c.instruction = TrainingWordingOf(c.intent, c.side);
+      c.novel_wording = false;
+    }
   auto ck = nn::LoadCheckpoint(model_dir);
   if (!ck.ok()) return ck.status();
   const data::FeatureStats stats = ck->stats;

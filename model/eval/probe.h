@@ -39,6 +39,10 @@ struct ProbeCase {
 // limb.
 bool IsTrainingWording(const std::string& instruction);
 
+// The first training phrasing of the edit family an intent asks for (wave
+// higher: raise_arm), filled with `side` (0 left, 1 right, -1 none).
+std::string TrainingWordingOf(ProbeIntent intent, int side);
+
 // Reads DIR/cases.json: {"cases": [{"file", "instruction", "intent",
 // "side": "left"|"right"|""}, ...]}. Errors name the entry and the field.
 absl::StatusOr<std::vector<ProbeCase>> LoadProbeCases(const std::string& dir);
@@ -47,6 +51,10 @@ struct ProbeOptions {
   Sampling sampling;        // dpmpp2m-20 with the model's guidance by default
   int seeds = 3;            // edits per case (seeds 1..seeds)
   engine::EngineOptions engine;
+  // A diagnostic: every case is worded with its intent's first training
+  // phrasing (TrainingWordingOf) instead of its own, so that what fails with
+  // a wording the model knows is the edit, not the text.
+  bool training_wording = false;
   // Non-empty: write every edit there as FILE-STEM/INSTRUCTION-seedK.npz
   // (spaces in the instruction made '_'; motion_dump.h).
   std::string motions_dir;

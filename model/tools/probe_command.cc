@@ -20,13 +20,16 @@ ABSL_DECLARE_FLAG(std::string, motions);   // eval_command.cc
 
 ABSL_FLAG(std::string, probes, "assets/probes", "probe: the probe folder with cases.json and its motions");
 ABSL_FLAG(int, seeds, 3, "probe: edits per case");
+ABSL_FLAG(bool, training_wording, false,
+          "probe: word every case with its intent's first training phrasing instead of its own (a diagnostic: "
+          "what fails then is the edit, not the wording)");
 ABSL_FLAG(double, min_success, 1.0, "probe: exit 3 when fewer than this share of the cases pass (0..1)");
 
 namespace motionedit::tools {
 
 const char kProbeUsage[] =
     "  probe --model DIR [--probes assets/probes] [--sampling dpmpp2m-20] [--seeds 3] [--out FILE.md]\n"
-    "        [--min_success 1] [--motions DIR] [--anchor_to_floor=false]\n"
+    "        [--min_success 1] [--motions DIR] [--anchor_to_floor=false] [--training_wording]\n"
     "      edit the probe motions and judge each edit as a user would (docs/evaluation.md)\n"
     "      (exit 0 when at least --min_success of the cases pass, 3 otherwise)\n";
 
@@ -52,11 +55,13 @@ int RunProbeCommand(const std::vector<std::string>& args) {
   options.engine.threads = absl::GetFlag(FLAGS_threads);
   options.engine.anchor_to_floor = absl::GetFlag(FLAGS_anchor_to_floor);
   options.motions_dir = absl::GetFlag(FLAGS_motions);
+  options.training_wording = absl::GetFlag(FLAGS_training_wording);
   auto results = eval::RunProbes(model, probes, options);
   if (!results.ok()) return fail(1, std::string(results.status().message()));
   auto config = nn::LoadModelConfig(model + "/config.json");
-  const std::string md =
-      eval::ProbesToMarkdown(*results, config.ok() ? config->name : model, options.sampling.Name());
+  std::string md = eval::ProbesToMarkdown(*results, config.ok() ? config->name : model, options.sampling.Name());
+  if (options.training_wording)
+    md = "Every case worded with its intent's first training phrasing (--training_wording), not its own.\n\n" + md;
   std::printf("%s", md.c_str());
   if (const std::string out = absl::GetFlag(FLAGS_out); !out.empty()) {
     std::ofstream f(out);
