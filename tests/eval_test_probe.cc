@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "gmock/gmock.h"
@@ -320,6 +321,46 @@ TEST(ProbeBundledTest, TheBundledModelHoldsItsProbeFloor) {
   const double share = ProbeSuccess(*r);
   std::printf("bundled model: %.1f %% of %zu probe cases pass\n", 100 * share, r->size());
   EXPECT_GE(share, kBundledProbeFloor) << ProbesToMarkdown(*r, "default", "dpmpp2m-20");
+}
+
+}  // namespace
+}  // namespace motionedit::eval
+
+namespace motionedit::eval {
+namespace {
+
+// `text similarity`: the cosine matrix of a model's pooled text vectors.
+TEST(TextToolTest, SimilarityPrintsTheCosineMatrix) {
+  const std::string root = testing::MakeTempDir("text-sim");
+  const std::string model = testing::WriteTinyCheckpoint(root + "/ck", 128);
+  const std::string tool = testing::BinaryPath("motionedit-train");
+  std::string out;
+  ASSERT_EQ(testing::RunCommand(tool + " text similarity --model " + model +
+                                    " 'raise your left arm' 'walk faster' 'raise your left arm'",
+                                &out),
+            0)
+      << out;
+  std::istringstream lines(out);
+  std::vector<std::vector<double>> m;
+  for (std::string line; std::getline(lines, line);) {
+    const size_t at = line.find_first_of("0123456789-", 41);  // the numbers follow the 40-wide text column
+    if (line.size() < 43 || at == std::string::npos) continue;
+    std::istringstream row(line.substr(at));
+    std::vector<double> v;
+    for (double x; row >> x;) v.push_back(x);
+    m.push_back(v);
+  }
+  ASSERT_EQ(m.size(), 3u) << out;
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_EQ(m[i].size(), 3u) << out;
+    EXPECT_NEAR(m[i][i], 1.0, 1e-3);
+    for (int j = 0; j < 3; ++j) EXPECT_NEAR(m[i][j], m[j][i], 1e-3);
+  }
+  EXPECT_NEAR(m[0][2], 1.0, 1e-3);  // the same instruction twice
+  EXPECT_LT(m[0][1], 0.999);
+  EXPECT_EQ(testing::RunCommand(tool + " text similarity --model " + model + " 'only one'", &out), 2);
+  EXPECT_THAT(out, HasSubstr("two or more instructions"));
+  EXPECT_EQ(testing::RunCommand(tool + " text similarity --model " + root + "/missing a b", &out), 1);
 }
 
 }  // namespace

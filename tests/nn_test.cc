@@ -67,6 +67,13 @@ TEST(ConfigTest, PresetsValidateAndRoundTrip) {
   EXPECT_TRUE(retimed->retime_source);
   EXPECT_FALSE(PresetConfig("small")->retime_source);
   EXPECT_TRUE(ParseModelConfig(ModelConfigToJson(*retimed))->retime_source);
+  // The text-joints weight: absent (0) unless set, kept when set, never negative.
+  EXPECT_EQ(ModelConfigToJson(*PresetConfig("small")).find("lambda_text_joints"), std::string::npos);
+  auto tj = ParseModelConfig(R"({"preset":"small","lambda_text_joints":0.2})");
+  ASSERT_TRUE(tj.ok()) << tj.status();
+  EXPECT_DOUBLE_EQ(ParseModelConfig(ModelConfigToJson(*tj))->lambda_text_joints, 0.2);
+  EXPECT_THAT(std::string(ParseModelConfig(R"({"preset":"small","lambda_text_joints":-1})").status().message()),
+              HasSubstr("lambda_text_joints must be >= 0"));
   auto paper = *PresetConfig("paper");
   EXPECT_EQ(paper.d_model, 512);
   EXPECT_EQ(paper.time_layers, 4);

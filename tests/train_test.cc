@@ -310,6 +310,22 @@ TEST(LossesTest, TrajectoryLossGrowsWithDriftNotWithJitter) {
   EXPECT_EQ(TrajectoryLoss(bias, target, torch::zeros({1, 5}, torch::kBool)).item<double>(), 0.0);
 }
 
+TEST(LossesTest, TextJointLossIsTheCrossEntropyOfTheKeptRows) {
+  const torch::Tensor changed = torch::tensor({1.0f, 0.0f, 1.0f, 0.0f, 0.0f, 1.0f}).view({2, 3});
+  // Logits of 0 say 1/2 everywhere: ln 2 whatever the labels.
+  EXPECT_NEAR(TextJointLoss(torch::zeros({2, 3}), changed, {}).item<double>(), std::log(2.0), 1e-6);
+  // Confident and right: near 0; confident and wrong: large.
+  const torch::Tensor right = (changed * 2 - 1) * 20;
+  EXPECT_LT(TextJointLoss(right, changed, {}).item<double>(), 1e-6);
+  EXPECT_GT(TextJointLoss(-right, changed, {}).item<double>(), 10.0);
+  // A row left out counts nothing, however wrong it is.
+  torch::Tensor mixed = right.clone();
+  mixed[1] = -right[1];
+  const torch::Tensor first = torch::tensor({true, false});
+  EXPECT_LT(TextJointLoss(mixed, changed, first).item<double>(), 1e-6);
+  EXPECT_EQ(TextJointLoss(mixed, changed, torch::zeros({2}, torch::kBool)).item<double>(), 0.0);
+}
+
 // Rows without their instruction teach the auxiliary heads nothing: with
 // every row's text dropped (and no source dropped) both terms are zero, as
 // they are with every source dropped.
@@ -719,6 +735,82 @@ TEST(TrainerTest, InitFromAddsRelativeTimeToACheckpointWithoutIt) {
   back.init_from = root + "/b/checkpoint";
   const std::string refused = RefusalOf(back, root + "/c");
   EXPECT_NE(refused.find("tensors"), std::string::npos) << refused;
+}
+
+// lambda_text_joints: a head on the pooled text vector alone learns the
+// changed joints, its gradient reaches the text encoder, rows without their
+// instruction count nothing, and a checkpoint without the head is a valid
+// start (its tensors are new).
+TEST(TrainerTest, TextJointsHeadReadsTheInstructionAlone) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-text-joints", &frames);
+  const std::string root = testing::MakeTempDir("train-text-joints-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.steps = 2;
+  const auto plain = TrainedTensors(c, root);
+  ASSERT_FALSE(plain.empty());
+  EXPECT_EQ(plain.count("text_joints.weight"), 0u);
+
+  TrainConfig tj = c;
+  tj.model.lambda_text_joints = 0.5;
+  tj.drop_text = tj.drop_source = tj.drop_both = 0;
+  auto t = MakeTrainer(tj, root + "/loss");
+  ASSERT_TRUE(t);
+  auto b = t->NextBatch();
+  ASSERT_TRUE(b.ok()) << b.status();
+  auto l = t->ComputeLoss(*b, 1);
+  ASSERT_TRUE(l.ok()) << l.status();
+  ASSERT_TRUE(Finite(l->text_joints));
+  EXPECT_GT(l->text_joints.item<double>(), 0.0);
+  const double rest = l->diffusion.item<double>() + tj.model.lambda_sim * l->similarity.item<double>() +
+                      tj.model.lambda_aux * l->aux.item<double>();
+  EXPECT_NEAR(l->total.item<double>() - rest, 0.5 * l->text_joints.item<double>(), 1e-5);
+  l->text_joints.backward();
+  for (const char* name : {"text_joints.weight", "text_encoder.table.weight"}) {
+    bool found = false;
+    for (const auto& p : t->model()->named_parameters(/*recurse=*/true)) {
+      if (p.key() != name) continue;
+      found = true;
+      ASSERT_TRUE(p.value().grad().defined()) << name;
+      EXPECT_GT(p.value().grad().abs().max().item<double>(), 0.0) << name;
+    }
+    EXPECT_TRUE(found) << name;
+  }
+  TrainConfig dropped = tj;
+  dropped.drop_text = 1.0;
+  auto td = MakeTrainer(dropped, root + "/dropped");
+  ASSERT_TRUE(td);
+  auto bd = td->NextBatch();
+  ASSERT_TRUE(bd.ok());
+  auto ld = td->ComputeLoss(*bd, 1);
+  ASSERT_TRUE(ld.ok());
+  EXPECT_EQ(ld->text_joints.item<double>(), 0.0);
+
+  tj.init_from = root + "/a/checkpoint";
+  auto from = MakeTrainer(tj, root + "/b");
+  ASSERT_TRUE(from);
+  int added = 0;
+  for (const auto& [name, tensor] : nn::CheckpointTensors(from->model())) {
+    if (name.rfind("text_joints.", 0) == 0) {
+      ++added;
+      continue;
+    }
+    ASSERT_TRUE(plain.count(name)) << name;
+    EXPECT_TRUE(torch::equal(tensor, plain.at(name))) << name;
+  }
+  EXPECT_EQ(added, 2);
+  ASSERT_TRUE(from->Run().ok());
+  auto saved = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
+  ASSERT_TRUE(saved.ok()) << saved.status();
+  EXPECT_DOUBLE_EQ(saved->model->config().lambda_text_joints, 0.5) << "the saved config keeps the weight";
+  EXPECT_EQ(saved->model->TextJointLogits(torch::zeros({3, 16})).sizes(), (std::vector<int64_t>{3, 22}));
+  std::ifstream log(root + "/b/train_log.jsonl");
+  std::string first;
+  std::getline(log, first);
+  EXPECT_NE(first.find("\"text_joints\""), std::string::npos) << first;
+  // The other way round drops a trained head: refused.
+  c.init_from = root + "/b/checkpoint";
+  EXPECT_NE(RefusalOf(c, root + "/c").find("tensors"), std::string::npos);
 }
 
 // A source_residual model started from a plain checkpoint keeps every tensor

@@ -71,6 +71,9 @@ EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::Te
                                 torch::nn::LayerNorm(torch::nn::LayerNormOptions({d}).elementwise_affine(false).eps(1e-6)));
   final_ada_ = register_module("final_ada", torch::nn::Linear(d, 2 * d));
   out_ = register_module("out", torch::nn::Linear(d, motion::kFeatureDims));
+  // Last, so that a model with it lists every other tensor in the same order.
+  if (config.lambda_text_joints > 0)
+    text_joints_ = register_module("text_joints", torch::nn::Linear(text_encoder_->output_dim(), motion::kNumJoints));
   torch::NoGradGuard no_grad;
   for (auto* lin : {&final_ada_, &out_}) {
     (*lin)->weight.zero_();
@@ -80,6 +83,10 @@ EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::Te
 
 absl::StatusOr<torch::Tensor> EditModelImpl::EncodeText(const std::vector<std::string>& texts) {
   return text_encoder_->Encode(texts, null_text_.device());
+}
+
+torch::Tensor EditModelImpl::TextJointLogits(const torch::Tensor& text) {
+  return text_joints_ ? text_joints_(text) : torch::Tensor();
 }
 
 Condition EditModelImpl::EncodeCondition(const torch::Tensor& source, const torch::Tensor& source_mask,

@@ -52,6 +52,10 @@ class EditModelImpl : public torch::nn::Module {
 
   // Pooled text vectors [B, text_dim] of the instructions.
   absl::StatusOr<torch::Tensor> EncodeText(const std::vector<std::string>& texts);
+  // With lambda_text_joints > 0: logits [B, 22] of the joints an instruction
+  // changes, from its pooled text vector [B, text_dim] alone (a training
+  // signal; the sampler never uses it). Undefined without the head.
+  torch::Tensor TextJointLogits(const torch::Tensor& text);
 
   // source [B, Ns, 207] normalised features, source_mask [B, Ns];
   // text [B, text_dim] from EncodeText; drop_text / drop_source [B] bool
@@ -76,7 +80,7 @@ class EditModelImpl : public torch::nn::Module {
   ModelConfig config_;
   std::shared_ptr<text::TextEncoderImpl> text_encoder_;
   torch::Tensor null_text_, null_source_, sep_, cond_type_, target_type_;
-  torch::nn::Linear text_proj_{nullptr}, sep_text_{nullptr};
+  torch::nn::Linear text_proj_{nullptr}, sep_text_{nullptr}, text_joints_{nullptr};
   std::unique_ptr<ConditionEncoder> condition_;  // per architecture (condition_encoder.h)
   FrameEmbedding target_embed_{nullptr};
   TimestepEmbedding t_embed_{nullptr};

@@ -96,6 +96,7 @@ absl::Status ValidateModelConfig(const ModelConfig& c) {
   if (c.d_model <= 0 || c.heads <= 0 || c.d_model % c.heads != 0)
     return bad(absl::StrFormat("d_model %d must be a positive multiple of heads %d", c.d_model, c.heads));
   if (c.ff_mult <= 0) return bad("ff_mult must be > 0");
+  if (!(c.lambda_text_joints >= 0)) return bad(absl::StrFormat("lambda_text_joints must be >= 0, got %g", c.lambda_text_joints));
   if (c.dropout < 0 || c.dropout >= 1) return bad("dropout must be in [0, 1)");
   if (c.time_layers < 0 || c.joint_layers < 0 || c.cond_layers < 0 || c.dit_layers <= 0 || c.fusion_layers <= 0)
     return bad("layer counts must be >= 0 (dit_layers and fusion_layers >= 1)");
@@ -124,6 +125,8 @@ std::string ModelConfigToJson(const ModelConfig& c) {
             {"similarity_on", c.similarity_on}, {"joint_head", c.joint_head}, {"joint_target", c.joint_target},
             {"sdtw_mode", c.sdtw_mode}, {"lambda_sim", c.lambda_sim}, {"lambda_aux", c.lambda_aux},
             {"lambda_traj", c.lambda_traj}, {"guidance_text", c.guidance_text}, {"guidance_motion", c.guidance_motion}};
+  // Absent means 0, so the configs of models without the head stay as they were.
+  if (c.lambda_text_joints > 0) j["lambda_text_joints"] = c.lambda_text_joints;
   return j.dump(2);
 }
 
@@ -141,7 +144,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
         "preset", "name", "architecture", "d_model", "heads", "ff_mult", "dropout", "time_layers", "joint_layers",
         "cond_layers", "fusion_layers", "dit_layers", "max_frames", "relative_time", "target_on_source_time", "retime_source", "separator_text", "source_residual", "text", "prediction", "timesteps",
         "similarity_head", "similarity_on", "joint_head", "joint_target", "sdtw_mode", "lambda_sim", "lambda_aux",
-        "lambda_traj", "guidance_text", "guidance_motion"};
+        "lambda_traj", "lambda_text_joints", "guidance_text", "guidance_motion"};
     for (const auto& [key, value] : j.items())
       if (std::find(kKnown.begin(), kKnown.end(), key) == kKnown.end())
         return absl::InvalidArgumentError(absl::StrFormat("model config: unknown key '%s'", key));
@@ -192,6 +195,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
     c.lambda_sim = j.value("lambda_sim", c.lambda_sim);
     c.lambda_aux = j.value("lambda_aux", c.lambda_aux);
     c.lambda_traj = j.value("lambda_traj", c.lambda_traj);
+    c.lambda_text_joints = j.value("lambda_text_joints", c.lambda_text_joints);
     c.guidance_text = j.value("guidance_text", c.guidance_text);
     c.guidance_motion = j.value("guidance_motion", c.guidance_motion);
   } catch (const json::exception& e) {

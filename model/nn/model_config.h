@@ -91,6 +91,11 @@ struct ModelConfig {
   // Not in the paper: weight of the root-trajectory loss (docs/training.md);
   // 0 = off, the paper's objective.
   double lambda_traj = 0.0;
+  // Not in the paper: weight of the text-joints loss (docs/training.md) — a
+  // linear head on the pooled text vector alone predicts the edit's changed
+  // joints, so the text encoder must say which body part and which side an
+  // instruction names. 0 = no head (the paper's model).
+  double lambda_text_joints = 0.0;
   // Guidance defaults.
   double guidance_text = 2.0;
   double guidance_motion = 2.0;

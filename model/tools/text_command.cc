@@ -6,10 +6,13 @@
 
 #include "absl/flags/declare.h"
 #include "absl/flags/flag.h"
+#include "absl/strings/str_format.h"
 #include "model/data/edits.h"
+#include "model/nn/checkpoint.h"
 #include "model/text/word_vectors.h"
 
 ABSL_DECLARE_FLAG(std::string, out);
+ABSL_DECLARE_FLAG(std::string, model);  // eval_command.cc
 
 ABSL_FLAG(std::string, table, "", "text vocab: the full word table (default: the fetched one)");
 ABSL_FLAG(int, words, 20000, "text vocab: how many of the most frequent words to keep");
@@ -18,7 +21,9 @@ namespace motionedit::tools {
 
 const char kTextUsage[] =
     "  text vocab --out FILE [--table PATH] [--words N]\n"
-    "      the N most frequent words of the word table plus every word of the edit phrasings\n";
+    "      the N most frequent words of the word table plus every word of the edit phrasings\n"
+    "  text similarity --model DIR TEXT TEXT [TEXT...]\n"
+    "      cosine similarity of the model's pooled text vectors of the instructions (a diagnostic)\n";
 
 namespace {
 
@@ -27,11 +32,37 @@ int Fail(const std::string& message) {
   return 1;
 }
 
+// How alike a model's text encoder makes instructions: the cosine similarity
+// of their pooled vectors (what EncodeCondition projects), row by row.
+int Similarity(const std::vector<std::string>& texts) {
+  const std::string model = absl::GetFlag(FLAGS_model);
+  if (model.empty() || texts.size() < 2) {
+    std::fprintf(stderr, "motionedit-train text: error: text similarity needs --model DIR and two or more instructions\n");
+    return 2;
+  }
+  auto ck = nn::LoadCheckpoint(model);
+  if (!ck.ok()) return Fail(std::string(ck.status().message()));
+  torch::NoGradGuard no_grad;
+  auto v = ck->model->EncodeText(texts);
+  if (!v.ok()) return Fail(std::string(v.status().message()));
+  const torch::Tensor u = torch::nn::functional::normalize(
+      v->to(torch::kFloat64), torch::nn::functional::NormalizeFuncOptions().dim(1));
+  const torch::Tensor sim = torch::matmul(u, u.t()).contiguous();
+  const auto a = sim.accessor<double, 2>();
+  for (size_t i = 0; i < texts.size(); ++i) {
+    std::printf("%2zu %-40s", i + 1, texts[i].substr(0, 40).c_str());
+    for (size_t j = 0; j < texts.size(); ++j) std::printf(" %6.3f", a[i][j]);
+    std::printf("\n");
+  }
+  return 0;
+}
+
 }  // namespace
 
 int RunTextCommand(const std::vector<std::string>& args) {
+  if (!args.empty() && args[0] == "similarity") return Similarity({args.begin() + 1, args.end()});
   if (args.size() != 1 || args[0] != "vocab") {
-    std::fprintf(stderr, "motionedit-train text: error: expected `text vocab`\n%s", kTextUsage);
+    std::fprintf(stderr, "motionedit-train text: error: expected `text vocab` or `text similarity`\n%s", kTextUsage);
     return 2;
   }
   const std::string out = absl::GetFlag(FLAGS_out);

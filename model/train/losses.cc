@@ -49,6 +49,17 @@ torch::Tensor JointRegressionLoss(const torch::Tensor& pred, const torch::Tensor
   return (per_row * w).sum() / count;
 }
 
+torch::Tensor TextJointLoss(const torch::Tensor& logits, const torch::Tensor& changed, const torch::Tensor& keep) {
+  const torch::Tensor y = changed.to(logits.device(), logits.scalar_type());
+  torch::Tensor w = torch::ones({logits.size(0)}, logits.options());
+  if (keep.defined()) w = keep.to(logits.device(), logits.scalar_type());
+  const torch::Tensor count = w.sum();
+  if (count.item<double>() == 0.0) return logits.sum() * 0.0;
+  const torch::Tensor per_row =
+      torch::binary_cross_entropy_with_logits(logits, y, {}, {}, at::Reduction::None).mean(1);  // [B]
+  return (per_row * w).sum() / count;
+}
+
 torch::Tensor TrajectoryLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask) {
   const torch::Tensor m = mask.to(pred.device(), pred.scalar_type()).unsqueeze(-1);  // [B, N, 1]
   const torch::Tensor y = target.to(pred.device(), pred.scalar_type());

@@ -32,6 +32,12 @@ torch::Tensor EditElementWeight(const torch::Tensor& change, double weight, doub
 // the logits) when nothing is counted.
 torch::Tensor SimilarityLoss(const torch::Tensor& logits, const torch::Tensor& labels, const torch::Tensor& keep);
 
+// The text-joints loss (ModelConfig::lambda_text_joints): binary
+// cross-entropy of logits [B, 22] against the changed joints [B, 22] (0/1),
+// mean over the kept rows (keep [B] bool, undefined = all) and the joints; 0
+// (with a graph to the logits) when none is kept.
+torch::Tensor TextJointLoss(const torch::Tensor& logits, const torch::Tensor& changed, const torch::Tensor& keep);
+
 // Eq. 8: mean over the kept rows and the 126 channels of (pred - target)^2.
 // pred/target [B, 126]; keep [B] bool (undefined = all). 0 when none kept.
 torch::Tensor JointRegressionLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& keep);

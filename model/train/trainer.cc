@@ -47,6 +47,7 @@ nlohmann::ordered_json LogToJsonObject(const StepLog& l) {
   if (l.similarity >= 0) j["similarity"] = l.similarity;
   if (l.aux >= 0) j["aux"] = l.aux;
   if (l.trajectory >= 0) j["trajectory"] = l.trajectory;
+  if (l.text_joints >= 0) j["text_joints"] = l.text_joints;
   j["lr"] = l.lr;
   j["samples_per_s"] = l.samples_per_s;
   j["elapsed_s"] = l.elapsed_s;
@@ -62,6 +63,7 @@ StepLog LogFromJson(const json& j) {
   l.similarity = j.value("similarity", -1.0);
   l.aux = j.value("aux", -1.0);
   l.trajectory = j.value("trajectory", -1.0);
+  l.text_joints = j.value("text_joints", -1.0);
   l.lr = j.value("lr", 0.0);
   l.samples_per_s = j.value("samples_per_s", 0.0);
   l.elapsed_s = j.value("elapsed_s", 0.0);
@@ -123,6 +125,9 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   if (config.model.similarity_head && config.model.architecture != nn::Architecture::kTmed && !t->dataset_->has_labels())
     return absl::FailedPreconditionError(
         absl::StrFormat("dataset %s has no frame labels (needed by the similarity head)", config.dataset));
+  if (config.model.lambda_text_joints > 0 && !t->dataset_->has_labels())
+    return absl::FailedPreconditionError(
+        absl::StrFormat("dataset %s has no changed-joint labels (needed by lambda_text_joints)", config.dataset));
   t->prediction_ = config.model.prediction;
   diffusion::ScheduleOptions so;
   so.num_timesteps = config.model.timesteps;
@@ -201,10 +206,16 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
   // The relative-time projections start at zero (a no-op): a checkpoint
   // without them is a valid start for a model with them.
   std::vector<std::string> added;
+  // Likewise the text-joints head: the sampler never reads it.
   for (const auto& [name, tensor] : to) {
     auto it = from.find(name);
     if (it == from.end() && config_.model.relative_time && !ck->model->config().relative_time &&
         absl::StrContains(name, ".rel_time.")) {
+      added.push_back(name);
+      continue;
+    }
+    if (it == from.end() && config_.model.lambda_text_joints > 0 && !(ck->model->config().lambda_text_joints > 0) &&
+        absl::StartsWith(name, "text_joints.")) {
       added.push_back(name);
       continue;
     }
@@ -235,7 +246,8 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
     std::cerr << "init_from " << dir << ": a plain checkpoint for a source_residual model; the output layer starts at zero\n";
   if (!added.empty())
     std::cerr << "init_from " << dir << ": " << added.size()
-              << " relative-time tensors are new and start at zero (" << absl::StrJoin(added, ", ") << ")\n";
+              << " tensors are new (relative-time projections start at zero, the text-joints head as drawn): "
+              << absl::StrJoin(added, ", ") << "\n";
   return absl::OkStatus();
 }
 
@@ -368,6 +380,11 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
     out.aux = JointRegressionLoss(cond.joint_change, joint_target, keep);
     out.total = out.total + config_.model.lambda_aux * out.aux;
   }
+  if (config_.model.lambda_text_joints > 0) {
+    // From the instruction alone, so only rows that keep it count.
+    out.text_joints = TextJointLoss(model_->TextJointLogits(*text), batch.changed_joints.to(device_), ~drop_text);
+    out.total = out.total + config_.model.lambda_text_joints * out.text_joints;
+  }
   if (config_.model.lambda_traj > 0) {
     torch::Tensor x0_hat =
         prediction_ == diffusion::Prediction::kX0 ? pred : diffusion::X0FromEpsilon(*schedule_, xt, t, pred);
@@ -422,6 +439,7 @@ absl::StatusOr<StepLog> Trainer::Step() {
   if (loss->similarity.defined()) l.similarity = loss->similarity.item<double>();
   if (loss->aux.defined()) l.aux = loss->aux.item<double>();
   if (loss->trajectory.defined()) l.trajectory = loss->trajectory.item<double>();
+  if (loss->text_joints.defined()) l.text_joints = loss->text_joints.item<double>();
   l.lr = lr;
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   l.elapsed_s = elapsed_before_ + run_s;
@@ -467,19 +485,21 @@ absl::Status Trainer::Run() {
 absl::Status Trainer::PlotHistory() const {
   // OUT/loss.png: every logged loss term against the step.
   CurveSeries total{"total", {}}, diffusion{"diffusion", {}}, similarity{"similarity", {}}, aux{"aux", {}},
-      trajectory{"trajectory", {}};
+      trajectory{"trajectory", {}}, text_joints{"text joints", {}};
   for (const StepLog& l : history_) {
     total.points.push_back({double(l.step), l.loss});
     diffusion.points.push_back({double(l.step), l.diffusion});
     if (l.similarity >= 0) similarity.points.push_back({double(l.step), l.similarity});
     if (l.aux >= 0) aux.points.push_back({double(l.step), l.aux});
     if (l.trajectory >= 0) trajectory.points.push_back({double(l.step), l.trajectory});
+    if (l.text_joints >= 0) text_joints.points.push_back({double(l.step), l.text_joints});
   }
   if (total.points.empty()) return absl::OkStatus();
   std::vector<CurveSeries> series = {total, diffusion};
   if (!similarity.points.empty()) series.push_back(similarity);
   if (!aux.points.empty()) series.push_back(aux);
   if (!trajectory.points.empty()) series.push_back(trajectory);
+  if (!text_joints.points.empty()) series.push_back(text_joints);
   PlotOptions po;
   po.title = "training loss (" + config_.model.name + ")";
   return PlotCurves((fs::path(options_.out_dir) / "loss.png").string(), series, po);
