@@ -358,6 +358,15 @@ TEST(TextToolTest, SimilarityPrintsTheCosineMatrix) {
   }
   EXPECT_NEAR(m[0][2], 1.0, 1e-3);  // the same instruction twice
   EXPECT_LT(m[0][1], 0.999);
+  EXPECT_THAT(out, Not(HasSubstr("text-joints head")));
+  // A model with the text-joints head also says which joints it reads.
+  const std::string headed = testing::WriteTinyCheckpoint(root + "/headed", 128, 3, 0.1);
+  ASSERT_EQ(testing::RunCommand(tool + " text similarity --model " + headed + " 'raise your left arm' 'walk faster'", &out), 0)
+      << out;
+  const size_t head = out.find("text-joints head, joints above 0.5:\n");
+  ASSERT_NE(head, std::string::npos) << out;
+  EXPECT_NE(out.find("\n 1 ", head), std::string::npos) << out;
+  EXPECT_NE(out.find("\n 2 ", head), std::string::npos) << out;
   EXPECT_EQ(testing::RunCommand(tool + " text similarity --model " + model + " 'only one'", &out), 2);
   EXPECT_THAT(out, HasSubstr("two or more instructions"));
   EXPECT_EQ(testing::RunCommand(tool + " text similarity --model " + root + "/missing a b", &out), 1);

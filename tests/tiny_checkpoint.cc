@@ -13,7 +13,7 @@
 
 namespace motionedit::testing {
 
-std::string WriteTinyCheckpoint(const std::string& dir, int max_frames, unsigned seed) {
+std::string WriteTinyCheckpoint(const std::string& dir, int max_frames, unsigned seed, double lambda_text_joints) {
   std::vector<std::string> words = {"raise", "your", "left", "right", "arm", "higher", "walk", "faster", "slower",
                                     "do", "it", "turn", "squat", "deeper", "kick", "steps"};
   std::vector<float> vecs(words.size() * 8);
@@ -22,6 +22,7 @@ std::string WriteTinyCheckpoint(const std::string& dir, int max_frames, unsigned
   EXPECT_TRUE(table.ok());
   nn::ModelConfig c = *nn::PresetConfig("tiny");
   c.max_frames = max_frames;
+  c.lambda_text_joints = lambda_text_joints;
   auto enc = text::MakeLearnedTextEncoder(c.text, *table);
   EXPECT_TRUE(enc.ok()) << enc.status();
   torch::manual_seed(seed);

@@ -9,7 +9,8 @@
 namespace motionedit::testing {
 
 // Writes the checkpoint to `dir` and returns `dir`. max_frames: the model's.
-std::string WriteTinyCheckpoint(const std::string& dir, int max_frames, unsigned seed = 3);
+std::string WriteTinyCheckpoint(const std::string& dir, int max_frames, unsigned seed = 3,
+                                double lambda_text_joints = 0.0);
 
 }  // namespace motionedit::testing
 

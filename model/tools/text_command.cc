@@ -8,6 +8,7 @@
 #include "absl/flags/flag.h"
 #include "absl/strings/str_format.h"
 #include "model/data/edits.h"
+#include "model/motion/skeleton.h"
 #include "model/nn/checkpoint.h"
 #include "model/text/word_vectors.h"
 
@@ -53,6 +54,19 @@ int Similarity(const std::vector<std::string>& texts) {
     std::printf("%2zu %-40s", i + 1, texts[i].substr(0, 40).c_str());
     for (size_t j = 0; j < texts.size(); ++j) std::printf(" %6.3f", a[i][j]);
     std::printf("\n");
+  }
+  // With the text-joints head: the joints it reads in each instruction.
+  const torch::Tensor logits = ck->model->TextJointLogits(*v);
+  if (logits.defined()) {
+    const torch::Tensor p = torch::sigmoid(logits).to(torch::kFloat64).contiguous();
+    const auto pa = p.accessor<double, 2>();
+    std::printf("text-joints head, joints above 0.5:\n");
+    for (size_t i = 0; i < texts.size(); ++i) {
+      std::string named;
+      for (int j = 0; j < motion::kNumJoints; ++j)
+        if (pa[i][j] > 0.5) named += absl::StrFormat(" %s %.2f", motion::kJointNames[j], pa[i][j]);
+      std::printf("%2zu%s\n", i + 1, named.empty() ? " none" : named.c_str());
+    }
   }
   return 0;
 }
