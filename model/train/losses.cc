@@ -39,25 +39,27 @@ torch::Tensor SimilarityLoss(const torch::Tensor& logits, const torch::Tensor& l
       lg, lb, torch::nn::functional::CrossEntropyFuncOptions().ignore_index(-1).reduction(torch::kMean));
 }
 
+namespace {
+
+// The mean of per_row [B] over the rows with keep[b] (undefined = all); 0,
+// with a graph to per_row, when none is kept.
+torch::Tensor KeptRowMean(const torch::Tensor& per_row, const torch::Tensor& keep) {
+  const torch::Tensor w = keep.defined() ? keep.to(per_row.device(), per_row.scalar_type()) : torch::ones_like(per_row);
+  const torch::Tensor count = w.sum();
+  if (count.item<double>() == 0.0) return per_row.sum() * 0.0;
+  return (per_row * w).sum() / count;
+}
+
+}  // namespace
+
 torch::Tensor JointRegressionLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& keep) {
   const torch::Tensor y = target.to(pred.device(), pred.scalar_type());
-  torch::Tensor w = torch::ones({pred.size(0)}, pred.options());
-  if (keep.defined()) w = keep.to(pred.device(), pred.scalar_type());
-  const torch::Tensor count = w.sum();
-  if (count.item<double>() == 0.0) return pred.sum() * 0.0;
-  const torch::Tensor per_row = (pred - y).pow(2).mean(1);  // [B]
-  return (per_row * w).sum() / count;
+  return KeptRowMean((pred - y).pow(2).mean(1), keep);
 }
 
 torch::Tensor TextJointLoss(const torch::Tensor& logits, const torch::Tensor& changed, const torch::Tensor& keep) {
   const torch::Tensor y = changed.to(logits.device(), logits.scalar_type());
-  torch::Tensor w = torch::ones({logits.size(0)}, logits.options());
-  if (keep.defined()) w = keep.to(logits.device(), logits.scalar_type());
-  const torch::Tensor count = w.sum();
-  if (count.item<double>() == 0.0) return logits.sum() * 0.0;
-  const torch::Tensor per_row =
-      torch::binary_cross_entropy_with_logits(logits, y, {}, {}, at::Reduction::None).mean(1);  // [B]
-  return (per_row * w).sum() / count;
+  return KeptRowMean(torch::binary_cross_entropy_with_logits(logits, y, {}, {}, at::Reduction::None).mean(1), keep);
 }
 
 torch::Tensor TrajectoryLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask) {
