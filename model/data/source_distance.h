@@ -23,7 +23,7 @@ const std::array<const char*, kNumJointGroups>& JointGroupNames();
 
 // Above this distance of the worst group `motionedit edit` warns that the
 // edit may not follow the instruction: under the bundled model's statistics
-// 99.7 % of its data's test sources lie below it (p99 2.31; measured with
+// 99.7 % of its data's test sources lie below it (p99 2.30; measured with
 // `motionedit-train data distance`, docs/evaluation.md).
 inline constexpr double kSourceDistanceWarn = 3.0;
 

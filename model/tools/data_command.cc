@@ -2,7 +2,6 @@
 
 #include <cstdio>
 #include <iostream>
-#include <algorithm>
 #include <map>
 #include <mutex>
 
@@ -10,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "model/data/dataset.h"
 #include "model/data/ground_truth.h"
+#include "model/data/ops/posed.h"
 #include "model/data/source_distance.h"
 #include "model/data/source_maker.h"
 #include "model/data/sources.h"
@@ -268,13 +268,6 @@ int Stats(const std::vector<std::string>& args) {
   return 0;
 }
 
-// The p-quantile (0..1) of `v` by the nearest rank; v is sorted in place.
-double NearestRank(std::vector<double>& v, double p) {
-  std::sort(v.begin(), v.end());
-  const size_t k = static_cast<size_t>(std::ceil(p * v.size()));
-  return v[std::clamp<size_t>(k, 1, v.size()) - 1];
-}
-
 // How far a split's sources lie from the statistics (the server's source
 // distance): the distribution the warning threshold is set on.
 int Distance(const std::vector<std::string>& args) {
@@ -301,9 +294,9 @@ int Distance(const std::vector<std::string>& args) {
   if (worst.empty()) return Fail(absl::NotFoundError(absl::StrFormat("%s has no '%s' samples", args[1], split)));
   std::printf("%s, %s split: %zu sources against %s\n", args[1].c_str(), split.c_str(), worst.size(), stats_path.c_str());
   std::printf("%-10s %7s %7s %7s %7s\n", "group", "p50", "p90", "p99", "max");
-  auto row = [](const char* name, std::vector<double> v) {
-    std::printf("%-10s %7.2f %7.2f %7.2f %7.2f\n", name, NearestRank(v, 0.5), NearestRank(v, 0.9), NearestRank(v, 0.99),
-                NearestRank(v, 1.0));
+  auto row = [](const char* name, const std::vector<double>& v) {
+    std::printf("%-10s %7.2f %7.2f %7.2f %7.2f\n", name, data::ops::Quantile(v, 0.5), data::ops::Quantile(v, 0.9),
+                data::ops::Quantile(v, 0.99), data::ops::Quantile(v, 1.0));
   };
   for (int g = 0; g < data::kNumJointGroups; ++g) row(data::JointGroupNames()[g], groups[g]);
   row("worst", worst);
