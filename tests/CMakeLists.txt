@@ -76,6 +76,9 @@ set_tests_properties(DeployKustomize PROPERTIES SKIP_RETURN_CODE 77)
 # The bundled model's recipe (scripts/make_model) is one consistent chain.
 add_test(NAME MakeModelRecipe COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/make_model_check.sh)
 set_tests_properties(MakeModelRecipe PROPERTIES TIMEOUT 60)
+# The side-swap test's dataset copy (scripts/swap_sides.py).
+add_test(NAME SwapSidesScript COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/swap_sides_check.sh $<TARGET_FILE:motionedit-train>)
+set_tests_properties(SwapSidesScript PROPERTIES TIMEOUT 120)
 
 # The Python client (client/python) against a real server with the bundled model.
 if(TARGET motionedit_python AND TARGET motionedit-server)

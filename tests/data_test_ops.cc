@@ -129,6 +129,51 @@ TEST(EditOperatorTest, RaiseArmLiftsThatWristAndLeavesTheOther) {
   EXPECT_EQ(checked, 6);
 }
 
+// Side pairs: one source, each arm's edit, the other arm untouched.
+TEST(EditOperatorTest, SidePairsEditEachArmFromOneSource) {
+  const Motion stand = Generate(Action::kStand, 3);
+  for (const std::string family : {"raise_arm", "lower_arm"}) {
+    for (uint64_t seed = 1; seed <= 4; ++seed) {
+      OperatorInput in;
+      in.clip = &stand;
+      Rng rng(seed);
+      auto pair = ops::ApplySidePair(family, in, rng);
+      ASSERT_TRUE(pair.ok()) << family << " seed " << seed << ": " << pair.status();
+      const auto& [left, right] = *pair;
+      EXPECT_EQ(left.side, 0);
+      EXPECT_EQ(right.side, 1);
+      EXPECT_EQ(left.source.poses, right.source.poses) << family << ": the two sides share one source";
+      EXPECT_EQ(left.source.trans, right.source.trans);
+      for (const ops::OperatorResult* r : {&left, &right}) {
+        const int wrist = r->side == 0 ? 20 : 21, other = r->side == 0 ? 21 : 20;
+        const double rise = Q75(WristHeights(r->target, wrist)) - Q75(WristHeights(r->source, wrist));
+        if (family == "raise_arm") {
+          EXPECT_GE(rise, 0.15) << family << " side " << r->side << " seed " << seed;
+        } else {
+          EXPECT_LE(rise, -0.15) << family << " side " << r->side << " seed " << seed;
+        }
+        const auto a = WristHeights(r->source, other), b = WristHeights(r->target, other);
+        for (size_t f = 0; f < a.size(); ++f) ASSERT_NEAR(a[f], b[f], 1e-6) << family << " moved the other arm";
+      }
+      if (family == "lower_arm") {
+        // The standing clip's arms hang: the source has both raised.
+        for (int wrist : {20, 21})
+          EXPECT_GE(Q75(WristHeights(left.source, wrist)) - Q75(WristHeights(stand, wrist)), 0.15) << wrist;
+      }
+    }
+  }
+  OperatorInput in;
+  in.clip = &stand;
+  Rng rng(1);
+  auto turn = ops::ApplySidePair("turn_left", in, rng);
+  EXPECT_EQ(turn.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(turn.status().message().find("turn_left"), std::string::npos) << turn.status();
+  in.start = stand.num_frames - 4;
+  auto bad = ops::ApplySidePair("raise_arm", in, rng);
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("window"), std::string::npos) << bad.status();
+}
+
 TEST(EditOperatorTest, TempoChangesDurationOrDistance) {
   const Motion walk = Generate(Action::kWalk, 5, [](ActionParams& p) { p.cycles = 10; });
   const int window = std::min(120, walk.num_frames / 2);

@@ -1,6 +1,7 @@
 // Triplets from a folder of motions (model/data/sources.h, `data synth
 // --sources`): AMASS .npz at 60 and 120 fps with SMPL-H columns, a features
 // .npy and a BVH, plus files that are not motions.
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -160,6 +161,66 @@ TEST(SourcesTest, SameLengthTempoKeepsEveryTempoEditsLength) {
   EXPECT_GE(tempo, 4);
 }
 
+// side_pairs: each arm edit is followed by its other side's, from the same
+// source and worded alike but for the side; every other triplet is as made
+// without the option.
+TEST(SourcesTest, SidePairsFollowTheirTripletAndLeaveTheRestAsIs) {
+  auto folder = LoadSourceFolder(MakeFolder(), 30);
+  ASSERT_TRUE(folder.ok()) << folder.status();
+  SynthOptions opt;
+  opt.pairs = 76;
+  opt.seed = 5;
+  opt.num_threads = 2;
+  opt.compute_softdtw = false;
+  auto plain = GenerateSourceTriplets(folder->clips, opt);
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  opt.side_pairs = 1.0;
+  auto paired = GenerateSourceTriplets(folder->clips, opt);
+  ASSERT_TRUE(paired.ok()) << paired.status();
+  std::map<std::string, const Triplet*> plain_by_id;
+  for (const Triplet& t : *plain) plain_by_id[t.info.id] = &t;
+  auto swap_sides = [](std::string s) {
+    for (auto [from, to] : {std::pair{"left", "\x01"}, {"right", "left"}, {"\x01", "right"}})
+      for (size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + std::strlen(to)))
+        s.replace(at, std::strlen(from), to);
+    return s;
+  };
+  int pairs = 0, kept = 0;
+  for (size_t i = 0; i < paired->size(); ++i) {
+    const Triplet& t = (*paired)[i];
+    const bool arm = t.info.family == "raise_arm" || t.info.family == "lower_arm";
+    if (t.info.id.size() > 5 && t.info.id.substr(t.info.id.size() - 5) == "-pair") {
+      ASSERT_GT(i, 0u);
+      const Triplet& first = (*paired)[i - 1];
+      EXPECT_EQ(t.info.id, first.info.id + "-pair");
+      EXPECT_EQ(t.info.family, first.info.family);
+      EXPECT_EQ(t.info.split, first.info.split);
+      EXPECT_EQ(t.info.phrasing, first.info.phrasing);
+      EXPECT_EQ(t.info.held_out_phrasing, first.info.held_out_phrasing);
+      EXPECT_EQ(t.source.data, first.source.data) << t.info.id << ": one source for both sides";
+      EXPECT_NE(t.target.data, first.target.data);
+      EXPECT_NE(t.info.instruction, first.info.instruction);
+      EXPECT_EQ(swap_sides(t.info.instruction), first.info.instruction) << "only the side differs";
+      ++pairs;
+      continue;
+    }
+    ASSERT_EQ(plain_by_id.count(t.info.id), 1u) << t.info.id;
+    const Triplet& before = *plain_by_id[t.info.id];
+    // An arm family whose pair applies nowhere moves on to the next family.
+    if (arm || before.info.family == "raise_arm" || before.info.family == "lower_arm") continue;
+    EXPECT_EQ(t.info.instruction, before.info.instruction) << t.info.id;
+    EXPECT_EQ(t.target.data, before.target.data) << t.info.id;
+    ++kept;
+  }
+  EXPECT_GE(pairs, 4) << "a standing clip allows both arms' raise";
+  EXPECT_EQ(paired->size(), plain->size() + pairs);
+  EXPECT_GT(kept, 50);
+  opt.side_pairs = 1.5;
+  auto bad = GenerateSourceTriplets(folder->clips, opt);
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("--side_pairs"), std::string::npos) << bad.status();
+}
+
 TEST(SourcesTest, DataSynthSourcesWritesADataset) {
   const std::string dir = MakeFolder();
   const std::string out = testing::MakeTempDir("sources-out") + "/ds";
@@ -183,6 +244,21 @@ TEST(SourcesTest, DataSynthSourcesWritesADataset) {
             2)
       << log;
   EXPECT_NE(log.find("--pose_variety"), std::string::npos) << log;
+  ASSERT_EQ(testing::RunCommand(testing::BinaryPath("motionedit-train") + " data synth --out " + out +
+                                    "3 --pairs 4 --side_pairs 0.5",
+                                &log),
+            2)
+      << log;
+  EXPECT_NE(log.find("--side_pairs"), std::string::npos) << log;
+  ASSERT_EQ(testing::RunCommand(testing::BinaryPath("motionedit-train") + " data synth --sources " + dir + " --out " +
+                                    out + "4 --pairs 19 --seed 2 --side_pairs 1 --progress=false",
+                                &log),
+            0)
+      << log;
+  auto ds4 = Dataset::Load(out + "4");
+  ASSERT_TRUE(ds4.ok()) << ds4.status();
+  EXPECT_EQ(ds4->meta().side_pairs, 1.0);
+  EXPECT_GT(ds4->size(), 19u) << "the arm edits' other sides are added";
 }
 
 }  // namespace

@@ -118,7 +118,8 @@ absl::Status WriteDataset(const std::string& dir, const std::vector<Triplet>& tr
       {"fps", meta.fps}, {"feature_dims", motion::kFeatureDims}, {"seed", meta.seed},
       {"pose_variety", meta.pose_variety}, {"gait_variety", meta.gait_variety},
       {"variety_share", meta.variety_share}, {"generator_share", meta.generator_share},
-      {"same_length_tempo", meta.same_length_tempo}, {"min_arm_rise", meta.min_arm_rise}, {"sources", meta.sources},
+      {"same_length_tempo", meta.same_length_tempo}, {"min_arm_rise", meta.min_arm_rise},
+      {"side_pairs", meta.side_pairs}, {"sources", meta.sources},
       {"extra_phrasings", meta.extra_phrasings},
       {"labels", labels ? json(meta.labels) : json(nullptr)},
       {"similarity_classes", {"kept", "partial", "changed"}},
@@ -163,6 +164,7 @@ absl::StatusOr<Dataset> Dataset::Load(const std::string& dir) {
     d.meta_.generator_share = m.value("generator_share", 0.0);
     d.meta_.same_length_tempo = m.value("same_length_tempo", false);
     d.meta_.min_arm_rise = m.value("min_arm_rise", 0.0);
+    d.meta_.side_pairs = m.value("side_pairs", 0.0);
     d.meta_.sources = m.value("sources", std::string());
     d.meta_.extra_phrasings = m.value("extra_phrasings", std::string());
     if (m.contains("labels") && m["labels"].is_string()) d.meta_.labels = m["labels"].get<std::string>();

@@ -55,6 +55,7 @@ struct DatasetMeta {
   double generator_share = 0.0;    // share of generator triplets mixed into source triplets (sources)
   bool same_length_tempo = false;  // tempo edits keep the source's length (sources)
   double min_arm_rise = 0.0;       // least wrist move of a generator arm edit, m (SynthOptions)
+  double side_pairs = 0.0;         // share of operator arm edits made for both sides (sources; SynthOptions)
   std::string sources;             // the source folder (sources)
   std::string extra_phrasings;     // the file of added training phrasings ("" = the table's alone)
   std::string labels = "derived";  // how the labels were made

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <filesystem>
 #include <mutex>
+#include <optional>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_format.h"
@@ -90,7 +91,12 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
   std::vector<std::string> splits(clips.size());
   for (size_t c = 0; c < clips.size(); ++c) splits[c] = clips[c].split.empty() ? SplitOf(clips[c].name, options.seed) : clips[c].split;
 
+  if (!(options.side_pairs >= 0 && options.side_pairs <= 1))
+    return absl::InvalidArgumentError(
+        absl::StrFormat("side-pair share (--side_pairs) must be between 0 and 1, got %g", options.side_pairs));
+  const std::vector<std::string>& pair_families = ops::SidePairFamilies();
   std::vector<Triplet> out(options.pairs);
+  std::vector<std::optional<Triplet>> partners(options.pairs);  // triplet i's other side (side pairs)
   std::vector<absl::Status> errors(options.pairs);
   std::atomic<int> done{0};
   std::mutex progress_mu;
@@ -111,6 +117,9 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
       return;
     }
     Rng rng = Rng::For(options.seed, /*stream=*/10, static_cast<uint64_t>(i));
+    // Its own stream: a dataset made without side pairs is drawn as before.
+    const bool paired =
+        options.side_pairs > 0 && Rng::For(options.seed, /*stream=*/12, static_cast<uint64_t>(i)).Chance(options.side_pairs);
     absl::Status last = absl::FailedPreconditionError("no draw");
     bool made = false;
     for (int k = 0; k < num_families && !made; ++k) {
@@ -128,7 +137,51 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
         in.skeleton = &skeleton;
         in.max_frames = options.max_frames;
         in.same_length_tempo = options.same_length_tempo;
-        auto r = ops::ApplyOperator(families[family].name, in, rng);
+        const std::string& name = families[family].name;
+        // Labels a result; the phrasing's draws come from `phrase_rng`.
+        auto label = [&](const ops::OperatorResult& r, Rng phrase_rng, const std::string& id) -> absl::StatusOr<Triplet> {
+          auto t = MakeLabelledTriplet(r.source, r.target, families[family].timing, skeleton);
+          if (!t.ok()) return t.status();
+          SampleInfo& info = t->info;
+          info.id = id;
+          info.split = splits[c];
+          info.family = name;
+          info.action = clips[c].name;
+          info.held_out_phrasing = info.split == "test" && phrase_rng.Chance(kHeldOutShareOfTest);
+          const Side side = r.side == 0 ? Side::kLeft : Side::kRight;
+          info.instruction = PhraseEdit(family, info.held_out_phrasing, side, r.limb, phrase_rng,
+                                        options.extra_phrasings, &info.phrasing);
+          return t;
+        };
+        const std::string id = absl::StrFormat("src-%06d", i);
+        if (paired && std::count(pair_families.begin(), pair_families.end(), name) > 0) {
+          auto pair = ops::ApplySidePair(name, in, rng);
+          if (!pair.ok()) {
+            if (pair.status().code() != absl::StatusCode::kFailedPrecondition) {
+              errors[i] = absl::Status(pair.status().code(),
+                                       absl::StrFormat("%s: %s", clips[c].name, pair.status().message()));
+              return;
+            }
+            last = pair.status();
+            continue;
+          }
+          // The two sides in a drawn order, worded with the same draws (the
+          // same phrasing, held out or not, with the other side's word).
+          const int first = rng.Int(2);
+          const Rng phrase_rng = rng;
+          rng.Next();
+          auto a = label((*pair)[first], phrase_rng, id);
+          auto b = a.ok() ? label((*pair)[1 - first], phrase_rng, id + "-pair") : a;
+          if (!b.ok()) {
+            errors[i] = b.status();
+            return;
+          }
+          out[i] = *std::move(a);
+          partners[i] = *std::move(b);
+          made = true;
+          continue;
+        }
+        auto r = ops::ApplyOperator(name, in, rng);
         if (!r.ok()) {
           if (r.status().code() != absl::StatusCode::kFailedPrecondition) {
             errors[i] = absl::Status(r.status().code(), absl::StrFormat("%s: %s", clips[c].name, r.status().message()));
@@ -137,20 +190,11 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
           last = r.status();
           continue;
         }
-        auto t = MakeLabelledTriplet(r->source, r->target, families[family].timing, skeleton);
+        auto t = label(*r, rng, id);
         if (!t.ok()) {
           errors[i] = t.status();
           return;
         }
-        SampleInfo& info = t->info;
-        info.id = absl::StrFormat("src-%06d", i);
-        info.split = splits[c];
-        info.family = families[family].name;
-        info.action = clips[c].name;
-        info.held_out_phrasing = info.split == "test" && rng.Chance(kHeldOutShareOfTest);
-        const Side side = r->side == 0 ? Side::kLeft : Side::kRight;
-        info.instruction =
-            PhraseEdit(family, info.held_out_phrasing, side, r->limb, rng, options.extra_phrasings, &info.phrasing);
         out[i] = *std::move(t);
         made = true;
       }
@@ -165,6 +209,16 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
   });
   for (int i = 0; i < options.pairs; ++i)
     if (!errors[i].ok()) return absl::Status(errors[i].code(), absl::StrFormat("triplet %d: %s", i, errors[i].message()));
+  // Each partner right after its triplet.
+  if (std::any_of(partners.begin(), partners.end(), [](const auto& p) { return p.has_value(); })) {
+    std::vector<Triplet> all;
+    all.reserve(out.size() * 2);
+    for (int i = 0; i < options.pairs; ++i) {
+      all.push_back(std::move(out[i]));
+      if (partners[i]) all.push_back(*std::move(partners[i]));
+    }
+    out = std::move(all);
+  }
   if (options.compute_softdtw) {
     if (absl::Status s = AddSoftDtwTargets(&out, options.softdtw_gamma, options.num_threads, &options.progress); !s.ok())
       return s;

@@ -42,7 +42,9 @@ absl::StatusOr<SourceFolder> LoadSourceFolder(const std::string& dir, double fps
 // With options.generator_share, that share of the triplets are instead the
 // procedural generator's sample i (GenerateTriplet, with the options'
 // varieties; its own split). Half of the test clips' triplets are worded with
-// held-out phrasings.
+// held-out phrasings. With options.side_pairs, that share of the operator's
+// arm edits come with their other side's edit right after them (more than
+// `pairs` triplets in all).
 absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<SourceClip>& clips,
                                                             const SynthOptions& options);
 

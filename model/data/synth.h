@@ -51,6 +51,13 @@ struct SynthOptions {
   // ask 0.15 m of their own; 0 (the default) keeps the generator's edits as
   // they were, some of which move the wrist only a few centimetres.
   double min_arm_rise = 0.0;
+  // With sources: share of operator arm edits (raise_arm, lower_arm), in
+  // [0, 1], made as side pairs (ops::ApplySidePair): the edit for both arms
+  // from one source window, the second written right after the first as
+  // "<id>-pair", so the dataset has more triplets than `pairs`. Only the
+  // instruction tells the two apart, so a model must read its side word. 0
+  // (the default): every triplet as before.
+  double side_pairs = 0.0;
   // Training phrasings added to the table's (edits.h ReadExtraPhrasings);
   // null: the table's alone, every instruction as before. Not owned.
   const ExtraPhrasings* extra_phrasings = nullptr;

@@ -1,6 +1,7 @@
 // Arm edits as operators: raise or lower one arm, spread both arms wider,
 // hold the arms still, and hand the action over to the other limb.
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "absl/strings/str_format.h"
@@ -99,6 +100,72 @@ absl::StatusOr<OperatorResult> RaiseOrLowerArm(const OpContext& c, bool raise, R
   const double rise = raise ? WristRise(s, t, side) : WristRise(t, s, side);
   if (rise < 0.15) return NotApplicable(family, absl::StrFormat("the wrist would move only %.2f m", rise));
   return r;
+}
+
+absl::StatusOr<std::array<OperatorResult, 2>> RaiseOrLowerArmPair(const OpContext& c, bool raise, Rng& rng) {
+  const char* family = raise ? "raise_arm" : "lower_arm";
+  const PosedMotion src(c.Window(), c.skeleton);
+  const int n = src.num_frames();
+  const std::vector<double> env = DrawEnvelope(n, src.motion.fps, rng);
+  // Each side's raise from the same draws: a copy of the generator per side.
+  const Rng draws = rng;
+  rng.Next();
+  auto raise_side = [&](const PosedMotion& from, int side) {
+    Rng r = draws;
+    return RaiseArm(from, side, env, r, family);
+  };
+  auto copy_arm = [n](const motion::Motion& from, motion::Motion& to, int side) {
+    for (int f = 0; f < n; ++f)
+      for (int j : {Shoulder(side), Elbow(side)}) to.SetRotation(f, j, from.Rotation(f, j));
+  };
+  std::array<OperatorResult, 2> out;
+  if (raise) {
+    for (int side = 0; side < 2; ++side) {
+      auto raised = raise_side(src, side);
+      if (!raised.ok()) return raised.status();
+      out[side].source = src.motion;
+      out[side].target = *std::move(raised);
+    }
+  } else {
+    // The source has both arms up: an arm that hangs in the clip is raised
+    // first (its lowering is that raise undone), one that is up is lowered.
+    bool up[2];
+    motion::Motion both = src.motion;
+    for (int side = 0; side < 2; ++side) {
+      std::vector<double> elev(n);
+      for (int f = 0; f < n; ++f) elev[f] = ArmElevation(src, f, side);
+      up[side] = Quantile(elev, 0.75) > 60 * kDeg;
+      if (up[side]) continue;
+      auto raised = raise_side(src, side);
+      if (!raised.ok()) return raised.status();
+      copy_arm(*raised, both, side);
+    }
+    const PosedMotion source(both, c.skeleton);
+    const double floor = rng.Uniform(8, 25) * kDeg;
+    const double share = rng.Uniform(0.75, 1.0);
+    for (int side = 0; side < 2; ++side) {
+      PosedMotion target = source;
+      if (!up[side]) {
+        copy_arm(src.motion, target.motion, side);
+      } else {
+        std::vector<double> delta(n);
+        for (int f = 0; f < n; ++f) delta[f] = -env[f] * share * std::max(0.0, ArmElevation(source, f, side) - floor);
+        Elevate(target, side, delta);
+      }
+      out[side].source = source.motion;
+      out[side].target = std::move(target.motion);
+    }
+  }
+  for (int side = 0; side < 2; ++side) {
+    out[side].side = side;
+    out[side].limb = "arm";
+    const PosedMotion s(out[side].source, c.skeleton), t(out[side].target, c.skeleton);
+    const double rise = raise ? WristRise(s, t, side) : WristRise(t, s, side);
+    if (rise < 0.15)
+      return NotApplicable(family, absl::StrFormat("the %s wrist would move only %.2f m", side == 0 ? "left" : "right",
+                                                   rise));
+  }
+  return out;
 }
 
 absl::StatusOr<OperatorResult> ArmsWider(const OpContext& c, Rng& rng) {

@@ -47,10 +47,10 @@ const std::vector<std::string>& OperatorFamilies() {
   return *kNames;
 }
 
-absl::StatusOr<OperatorResult> ApplyOperator(const std::string& family, const OperatorInput& in, Rng& rng) {
-  const auto it = Registry().find(family);
-  if (it == Registry().end())
-    return absl::InvalidArgumentError(absl::StrFormat("no edit operator for family '%s'", family));
+namespace {
+
+// The input checked and seen as the operators see it.
+absl::StatusOr<OpContext> ContextOf(const OperatorInput& in) {
   if (in.clip == nullptr) return absl::InvalidArgumentError("edit operator: no clip");
   if (absl::Status s = motion::ValidateMotion(*in.clip); !s.ok()) return s;
   const int frames = in.frames > 0 ? in.frames : in.clip->num_frames - in.start;
@@ -62,16 +62,50 @@ absl::StatusOr<OperatorResult> ApplyOperator(const std::string& family, const Op
     return absl::InvalidArgumentError(
         absl::StrFormat("edit operator: a %d-frame window is longer than max_frames %d", frames, in.max_frames));
   const motion::Skeleton& skeleton = in.skeleton ? *in.skeleton : motion::Skeleton::Default();
-  const OpContext c{*in.clip, in.start, frames, skeleton, in.max_frames, in.same_length_tempo};
-  auto result = it->second(c, rng);
-  if (!result.ok()) return result.status();
-  if (absl::Status s = motion::ValidateMotion(result->target); !s.ok())
+  return OpContext{*in.clip, in.start, frames, skeleton, in.max_frames, in.same_length_tempo};
+}
+
+// What every operator's result must satisfy.
+absl::Status CheckResult(const std::string& family, const OperatorResult& result, const OpContext& c) {
+  if (absl::Status s = motion::ValidateMotion(result.target); !s.ok())
     return absl::InternalError(absl::StrFormat("%s made an invalid target: %s", family, s.message()));
-  if (result->target.num_frames > in.max_frames || result->source.num_frames > in.max_frames)
+  if (result.target.num_frames > c.max_frames || result.source.num_frames > c.max_frames)
     return NotApplicable(family, absl::StrFormat("the edit would need %d frames (max_frames %d)",
-                                                 result->target.num_frames, in.max_frames));
-  if (absl::Status s = CheckPlausible(family, result->source, result->target, skeleton); !s.ok()) return s;
+                                                 result.target.num_frames, c.max_frames));
+  return CheckPlausible(family, result.source, result.target, c.skeleton);
+}
+
+}  // namespace
+
+absl::StatusOr<OperatorResult> ApplyOperator(const std::string& family, const OperatorInput& in, Rng& rng) {
+  const auto it = Registry().find(family);
+  if (it == Registry().end())
+    return absl::InvalidArgumentError(absl::StrFormat("no edit operator for family '%s'", family));
+  auto c = ContextOf(in);
+  if (!c.ok()) return c.status();
+  auto result = it->second(*c, rng);
+  if (!result.ok()) return result.status();
+  if (absl::Status s = CheckResult(family, *result, *c); !s.ok()) return s;
   return result;
+}
+
+const std::vector<std::string>& SidePairFamilies() {
+  static const std::vector<std::string>* const kNames = new std::vector<std::string>{"lower_arm", "raise_arm"};
+  return *kNames;
+}
+
+absl::StatusOr<std::array<OperatorResult, 2>> ApplySidePair(const std::string& family, const OperatorInput& in,
+                                                            Rng& rng) {
+  if (family != "raise_arm" && family != "lower_arm")
+    return absl::InvalidArgumentError(
+        absl::StrFormat("no side pairs for family '%s' (only raise_arm and lower_arm)", family));
+  auto c = ContextOf(in);
+  if (!c.ok()) return c.status();
+  auto pair = RaiseOrLowerArmPair(*c, family == "raise_arm", rng);
+  if (!pair.ok()) return pair.status();
+  for (const OperatorResult& r : *pair)
+    if (absl::Status s = CheckResult(family, r, *c); !s.ok()) return s;
+  return pair;
 }
 
 }  // namespace motionedit::data::ops

@@ -16,6 +16,7 @@
 #ifndef MOTIONEDIT_MODEL_DATA_OPS_EDIT_OPERATOR_H_
 #define MOTIONEDIT_MODEL_DATA_OPS_EDIT_OPERATOR_H_
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,22 @@ const std::vector<std::string>& OperatorFamilies();
 // Applies `family`'s operator. InvalidArgument for a bad input or an unknown
 // family; FailedPrecondition when the edit does not apply to this source.
 absl::StatusOr<OperatorResult> ApplyOperator(const std::string& family, const OperatorInput& input, Rng& rng);
+
+// The families with side pairs: raise_arm and lower_arm.
+const std::vector<std::string>& SidePairFamilies();
+
+// Side pairs: `family`'s edit made for the left arm ([0], side 0) and for the
+// right ([1], side 1) on one source window with the same draws (window in
+// time, amount, elbow), so that the two triplets have the same source and
+// only the instruction's side word tells them apart. A model trained on
+// single edits can take the side from the source (the arm that hangs is the
+// one to raise; the one that is up, to lower); on a pair it cannot. For
+// lower_arm the source has both arms up: an arm that hangs in the window is
+// raised first, and its lowering is that raise undone. FailedPrecondition
+// when either side's edit does not apply; InvalidArgument for a family
+// without side pairs or a bad input.
+absl::StatusOr<std::array<OperatorResult, 2>> ApplySidePair(const std::string& family, const OperatorInput& input,
+                                                            Rng& rng);
 
 }  // namespace motionedit::data::ops
 

@@ -3,6 +3,7 @@
 #ifndef MOTIONEDIT_MODEL_DATA_OPS_OPS_INTERNAL_H_
 #define MOTIONEDIT_MODEL_DATA_OPS_OPS_INTERNAL_H_
 
+#include <array>
 #include <string>
 
 #include "absl/status/statusor.h"
@@ -27,6 +28,8 @@ motion::Motion Frames(const motion::Motion& clip, int from, int count);
 
 // arm_ops.cc
 absl::StatusOr<OperatorResult> RaiseOrLowerArm(const OpContext& c, bool raise, Rng& rng);
+// Both sides' edits from one window and the same draws (ApplySidePair).
+absl::StatusOr<std::array<OperatorResult, 2>> RaiseOrLowerArmPair(const OpContext& c, bool raise, Rng& rng);
 absl::StatusOr<OperatorResult> ArmsWider(const OpContext& c, Rng& rng);
 absl::StatusOr<OperatorResult> KeepArmsStill(const OpContext& c, Rng& rng);
 absl::StatusOr<OperatorResult> OtherSide(const OpContext& c, Rng& rng);
