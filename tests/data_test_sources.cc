@@ -89,14 +89,20 @@ TEST(SourcesTest, LoadsEveryFormatAtTheDatasetRateAndSkipsWhatIsNotAMotion) {
   EXPECT_NE(none.status().message().find("no usable motion"), std::string::npos);
 }
 
+// Options for triplets from the test folder, without Soft-DTW targets.
+SynthOptions FolderOptions(int pairs, uint64_t seed) {
+  SynthOptions opt;
+  opt.pairs = pairs;
+  opt.seed = seed;
+  opt.num_threads = 2;
+  opt.compute_softdtw = false;
+  return opt;
+}
+
 TEST(SourcesTest, TripletsCoverTheFamiliesWithSplitsPerClip) {
   auto folder = LoadSourceFolder(MakeFolder(), 30);
   ASSERT_TRUE(folder.ok()) << folder.status();
-  SynthOptions opt;
-  opt.pairs = 57;  // three per family
-  opt.seed = 3;
-  opt.num_threads = 2;
-  opt.compute_softdtw = false;
+  SynthOptions opt = FolderOptions(57, 3);  // three per family
   auto triplets = GenerateSourceTriplets(folder->clips, opt);
   ASSERT_TRUE(triplets.ok()) << triplets.status();
   ASSERT_EQ(triplets->size(), 57u);
@@ -136,11 +142,7 @@ TEST(SourcesTest, TripletsCoverTheFamiliesWithSplitsPerClip) {
 TEST(SourcesTest, SameLengthTempoKeepsEveryTempoEditsLength) {
   auto folder = LoadSourceFolder(MakeFolder(), 30);
   ASSERT_TRUE(folder.ok()) << folder.status();
-  SynthOptions opt;
-  opt.pairs = 76;
-  opt.seed = 4;
-  opt.num_threads = 2;
-  opt.compute_softdtw = false;
+  SynthOptions opt = FolderOptions(76, 4);
   opt.generator_share = 0.5;
   int tempo = 0, retimed_before = 0;
   for (bool same : {false, true}) {
@@ -167,11 +169,7 @@ TEST(SourcesTest, SameLengthTempoKeepsEveryTempoEditsLength) {
 TEST(SourcesTest, SidePairsFollowTheirTripletAndLeaveTheRestAsIs) {
   auto folder = LoadSourceFolder(MakeFolder(), 30);
   ASSERT_TRUE(folder.ok()) << folder.status();
-  SynthOptions opt;
-  opt.pairs = 76;
-  opt.seed = 5;
-  opt.num_threads = 2;
-  opt.compute_softdtw = false;
+  SynthOptions opt = FolderOptions(76, 5);
   auto plain = GenerateSourceTriplets(folder->clips, opt);
   ASSERT_TRUE(plain.ok()) << plain.status();
   opt.side_pairs = 1.0;
