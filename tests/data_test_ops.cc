@@ -174,6 +174,20 @@ TEST(EditOperatorTest, SidePairsEditEachArmFromOneSource) {
   EXPECT_NE(bad.status().message().find("window"), std::string::npos) << bad.status();
 }
 
+TEST(EditOperatorTest, ContrastFamiliesArePairedBothWays) {
+  int with_opposite = 0;
+  for (const EditFamily& f : AllEditFamilies()) {
+    const std::string other = ops::ContrastFamily(f.name);
+    if (other.empty()) continue;
+    ++with_opposite;
+    EXPECT_TRUE(EditFamilyIndex(other).ok()) << other;
+    EXPECT_EQ(ops::ContrastFamily(other), f.name);
+  }
+  EXPECT_EQ(with_opposite, 12);
+  EXPECT_EQ(ops::ContrastFamily("raise_arm"), "") << "arms have side pairs instead";
+  EXPECT_EQ(ops::ContrastFamily("moonwalk"), "");
+}
+
 TEST(EditOperatorTest, TempoChangesDurationOrDistance) {
   const Motion walk = Generate(Action::kWalk, 5, [](ActionParams& p) { p.cycles = 10; });
   const int window = std::min(120, walk.num_frames / 2);

@@ -12,6 +12,7 @@
 #include "model/data/dataset.h"
 #include "model/data/edits.h"
 #include "model/data/free_gesture.h"
+#include "model/data/ops/edit_operator.h"
 #include "model/data/source_maker.h"
 #include "model/data/sources.h"
 #include "model/motion/features.h"
@@ -217,6 +218,53 @@ TEST(SourcesTest, SidePairsFollowTheirTripletAndLeaveTheRestAsIs) {
   auto bad = GenerateSourceTriplets(folder->clips, opt);
   EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(bad.status().message().find("--side_pairs"), std::string::npos) << bad.status();
+}
+
+// contrast_pairs: an edit with an opposite is followed by that opposite on
+// the same source; edits without one are as made without the option.
+TEST(SourcesTest, ContrastPairsFollowTheirTripletWithTheOppositeEdit) {
+  auto folder = LoadSourceFolder(MakeFolder(), 30);
+  ASSERT_TRUE(folder.ok()) << folder.status();
+  SynthOptions opt = FolderOptions(76, 6);
+  auto plain = GenerateSourceTriplets(folder->clips, opt);
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  opt.contrast_pairs = 1.0;
+  auto paired = GenerateSourceTriplets(folder->clips, opt);
+  ASSERT_TRUE(paired.ok()) << paired.status();
+  std::map<std::string, const Triplet*> plain_by_id;
+  for (const Triplet& t : *plain) plain_by_id[t.info.id] = &t;
+  std::set<std::string> contrasted;
+  int pairs = 0, kept = 0;
+  for (size_t i = 0; i < paired->size(); ++i) {
+    const Triplet& t = (*paired)[i];
+    const std::string suffix = "-contrast";
+    if (t.info.id.size() > suffix.size() && t.info.id.substr(t.info.id.size() - suffix.size()) == suffix) {
+      ASSERT_GT(i, 0u);
+      const Triplet& first = (*paired)[i - 1];
+      EXPECT_EQ(t.info.id, first.info.id + suffix);
+      EXPECT_EQ(t.info.family, ops::ContrastFamily(first.info.family)) << first.info.family;
+      EXPECT_EQ(t.info.split, first.info.split);
+      EXPECT_EQ(t.info.action, first.info.action);
+      EXPECT_EQ(t.source.data, first.source.data) << t.info.id << ": one source for both edits";
+      EXPECT_NE(t.target.data, first.target.data);
+      contrasted.insert(first.info.family);
+      ++pairs;
+      continue;
+    }
+    ASSERT_EQ(plain_by_id.count(t.info.id), 1u) << t.info.id;
+    const Triplet& before = *plain_by_id[t.info.id];
+    if (!ops::ContrastFamily(t.info.family).empty() || !ops::ContrastFamily(before.info.family).empty()) continue;
+    EXPECT_EQ(t.info.instruction, before.info.instruction) << t.info.id;
+    EXPECT_EQ(t.target.data, before.target.data) << t.info.id;
+    ++kept;
+  }
+  EXPECT_EQ(paired->size(), plain->size() + pairs);
+  EXPECT_GE(contrasted.size(), 6u) << "most families with an opposite get their pair";
+  EXPECT_GT(kept, 20);
+  opt.contrast_pairs = -0.5;
+  auto bad = GenerateSourceTriplets(folder->clips, opt);
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("--contrast_pairs"), std::string::npos) << bad.status();
 }
 
 TEST(SourcesTest, DataSynthSourcesWritesADataset) {

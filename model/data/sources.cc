@@ -94,9 +94,12 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
   if (!(options.side_pairs >= 0 && options.side_pairs <= 1))
     return absl::InvalidArgumentError(
         absl::StrFormat("side-pair share (--side_pairs) must be between 0 and 1, got %g", options.side_pairs));
+  if (!(options.contrast_pairs >= 0 && options.contrast_pairs <= 1))
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "contrast-pair share (--contrast_pairs) must be between 0 and 1, got %g", options.contrast_pairs));
   const std::vector<std::string>& pair_families = ops::SidePairFamilies();
   std::vector<Triplet> out(options.pairs);
-  std::vector<std::optional<Triplet>> partners(options.pairs);  // triplet i's other side (side pairs)
+  std::vector<std::optional<Triplet>> partners(options.pairs);  // triplet i's other side or opposite edit
   std::vector<absl::Status> errors(options.pairs);
   std::atomic<int> done{0};
   std::mutex progress_mu;
@@ -120,6 +123,8 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
     // Its own stream: a dataset made without side pairs is drawn as before.
     const bool paired =
         options.side_pairs > 0 && Rng::For(options.seed, /*stream=*/12, static_cast<uint64_t>(i)).Chance(options.side_pairs);
+    const bool contrasted = options.contrast_pairs > 0 &&
+                            Rng::For(options.seed, /*stream=*/13, static_cast<uint64_t>(i)).Chance(options.contrast_pairs);
     absl::Status last = absl::FailedPreconditionError("no draw");
     bool made = false;
     for (int k = 0; k < num_families && !made; ++k) {
@@ -138,18 +143,19 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
         in.max_frames = options.max_frames;
         in.same_length_tempo = options.same_length_tempo;
         const std::string& name = families[family].name;
-        // Labels a result; the phrasing's draws come from `phrase_rng`.
-        auto label = [&](const ops::OperatorResult& r, Rng phrase_rng, const std::string& id) -> absl::StatusOr<Triplet> {
-          auto t = MakeLabelledTriplet(r.source, r.target, families[family].timing, skeleton);
+        // Labels a result of family `fam`; the phrasing's draws come from `phrase_rng`.
+        auto label = [&](const ops::OperatorResult& r, Rng phrase_rng, const std::string& id,
+                         int fam) -> absl::StatusOr<Triplet> {
+          auto t = MakeLabelledTriplet(r.source, r.target, families[fam].timing, skeleton);
           if (!t.ok()) return t.status();
           SampleInfo& info = t->info;
           info.id = id;
           info.split = splits[c];
-          info.family = name;
+          info.family = families[fam].name;
           info.action = clips[c].name;
           info.held_out_phrasing = info.split == "test" && phrase_rng.Chance(kHeldOutShareOfTest);
           const Side side = r.side == 0 ? Side::kLeft : Side::kRight;
-          info.instruction = PhraseEdit(family, info.held_out_phrasing, side, r.limb, phrase_rng,
+          info.instruction = PhraseEdit(fam, info.held_out_phrasing, side, r.limb, phrase_rng,
                                         options.extra_phrasings, &info.phrasing);
           return t;
         };
@@ -170,14 +176,45 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
           const int first = rng.Int(2);
           const Rng phrase_rng = rng;
           rng.Next();
-          auto a = label((*pair)[first], phrase_rng, id);
-          auto b = a.ok() ? label((*pair)[1 - first], phrase_rng, id + "-pair") : a;
+          auto a = label((*pair)[first], phrase_rng, id, family);
+          auto b = a.ok() ? label((*pair)[1 - first], phrase_rng, id + "-pair", family) : a;
           if (!b.ok()) {
             errors[i] = b.status();
             return;
           }
           out[i] = *std::move(a);
           partners[i] = *std::move(b);
+          made = true;
+          continue;
+        }
+        const std::string contrast = contrasted ? ops::ContrastFamily(name) : "";
+        if (!contrast.empty()) {
+          // Both opposite edits of one window, each with its own draws.
+          Rng rng_a = rng, rng_b = Rng(rng.Next());
+          rng.Next();
+          auto a = ops::ApplyOperator(name, in, rng_a);
+          auto b = a.ok() ? ops::ApplyOperator(contrast, in, rng_b) : a;
+          if (!b.ok()) {
+            if (b.status().code() != absl::StatusCode::kFailedPrecondition) {
+              errors[i] = absl::Status(b.status().code(), absl::StrFormat("%s: %s", clips[c].name, b.status().message()));
+              return;
+            }
+            last = b.status();
+            continue;
+          }
+          if (a->source.poses != b->source.poses || a->source.trans != b->source.trans) {
+            last = absl::FailedPreconditionError(absl::StrFormat("%s and %s edit different sources", name, contrast));
+            continue;
+          }
+          const int other = *EditFamilyIndex(contrast);
+          auto ta = label(*a, rng_a, id, family);
+          auto tb = ta.ok() ? label(*b, rng_b, id + "-contrast", other) : ta;
+          if (!tb.ok()) {
+            errors[i] = tb.status();
+            return;
+          }
+          out[i] = *std::move(ta);
+          partners[i] = *std::move(tb);
           made = true;
           continue;
         }
@@ -190,7 +227,7 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
           last = r.status();
           continue;
         }
-        auto t = label(*r, rng, id);
+        auto t = label(*r, rng, id, family);
         if (!t.ok()) {
           errors[i] = t.status();
           return;

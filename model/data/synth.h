@@ -58,6 +58,12 @@ struct SynthOptions {
   // instruction tells the two apart, so a model must read its side word. 0
   // (the default): every triplet as before.
   double side_pairs = 0.0;
+  // With sources: share of operator edits of a family with an opposite
+  // (ops::ContrastFamily: faster / slower, turn_left / turn_right, ...), in
+  // [0, 1], made as contrast pairs: the opposite edit of the same source
+  // window written right after it as "<id>-contrast", so that the source
+  // alone cannot tell which of the two was asked for. 0: as before.
+  double contrast_pairs = 0.0;
   // Training phrasings added to the table's (edits.h ReadExtraPhrasings);
   // null: the table's alone, every instruction as before. Not owned.
   const ExtraPhrasings* extra_phrasings = nullptr;

@@ -89,6 +89,24 @@ absl::StatusOr<OperatorResult> ApplyOperator(const std::string& family, const Op
   return result;
 }
 
+std::string ContrastFamily(const std::string& family) {
+  static const std::map<std::string, std::string>* const kOpposite = [] {
+    auto* m = new std::map<std::string, std::string>;
+    for (const auto& [a, b] : std::vector<std::pair<std::string, std::string>>{{"faster", "slower"},
+                                                                             {"bigger_steps", "smaller_steps"},
+                                                                             {"squat_deeper", "squat_shallower"},
+                                                                             {"lean_forward", "stand_straighter"},
+                                                                             {"earlier", "later"},
+                                                                             {"turn_left", "turn_right"}}) {
+      (*m)[a] = b;
+      (*m)[b] = a;
+    }
+    return m;
+  }();
+  const auto it = kOpposite->find(family);
+  return it == kOpposite->end() ? "" : it->second;
+}
+
 const std::vector<std::string>& SidePairFamilies() {
   static const std::vector<std::string>* const kNames = new std::vector<std::string>{"lower_arm", "raise_arm"};
   return *kNames;

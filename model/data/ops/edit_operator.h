@@ -52,6 +52,12 @@ const std::vector<std::string>& OperatorFamilies();
 // family; FailedPrecondition when the edit does not apply to this source.
 absl::StatusOr<OperatorResult> ApplyOperator(const std::string& family, const OperatorInput& input, Rng& rng);
 
+// The family whose edit is the opposite of `family`'s on the same source:
+// faster / slower, bigger_steps / smaller_steps, squat_deeper /
+// squat_shallower, lean_forward / stand_straighter, earlier / later,
+// turn_left / turn_right (contrast pairs, sources.h); "" for any other.
+std::string ContrastFamily(const std::string& family);
+
 // The families with side pairs: raise_arm and lower_arm.
 const std::vector<std::string>& SidePairFamilies();
 
