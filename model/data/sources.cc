@@ -160,15 +160,29 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
           return t;
         };
         const std::string id = absl::StrFormat("src-%06d", i);
+        // An operator's refusal draws again; any other error ends triplet i.
+        auto fatal = [&](const absl::Status& st) {
+          if (st.code() == absl::StatusCode::kFailedPrecondition) {
+            last = st;
+            return false;
+          }
+          errors[i] = absl::Status(st.code(), absl::StrFormat("%s: %s", clips[c].name, st.message()));
+          return true;
+        };
+        // Keeps triplet i and its partner (a side pair's other side, a
+        // contrast pair's opposite edit).
+        auto keep = [&](absl::StatusOr<Triplet> a, absl::StatusOr<Triplet> b) {
+          if (!a.ok() || !b.ok()) {
+            errors[i] = a.ok() ? b.status() : a.status();
+            return;
+          }
+          out[i] = *std::move(a);
+          partners[i] = *std::move(b);
+        };
         if (paired && std::count(pair_families.begin(), pair_families.end(), name) > 0) {
           auto pair = ops::ApplySidePair(name, in, rng);
           if (!pair.ok()) {
-            if (pair.status().code() != absl::StatusCode::kFailedPrecondition) {
-              errors[i] = absl::Status(pair.status().code(),
-                                       absl::StrFormat("%s: %s", clips[c].name, pair.status().message()));
-              return;
-            }
-            last = pair.status();
+            if (fatal(pair.status())) return;
             continue;
           }
           // The two sides in a drawn order, worded with the same draws (the
@@ -176,15 +190,9 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
           const int first = rng.Int(2);
           const Rng phrase_rng = rng;
           rng.Next();
-          auto a = label((*pair)[first], phrase_rng, id, family);
-          auto b = a.ok() ? label((*pair)[1 - first], phrase_rng, id + "-pair", family) : a;
-          if (!b.ok()) {
-            errors[i] = b.status();
-            return;
-          }
-          out[i] = *std::move(a);
-          partners[i] = *std::move(b);
-          made = true;
+          keep(label((*pair)[first], phrase_rng, id, family), label((*pair)[1 - first], phrase_rng, id + "-pair", family));
+          made = errors[i].ok();
+          if (!made) return;
           continue;
         }
         const std::string contrast = contrasted ? ops::ContrastFamily(name) : "";
@@ -195,36 +203,21 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
           auto a = ops::ApplyOperator(name, in, rng_a);
           auto b = a.ok() ? ops::ApplyOperator(contrast, in, rng_b) : a;
           if (!b.ok()) {
-            if (b.status().code() != absl::StatusCode::kFailedPrecondition) {
-              errors[i] = absl::Status(b.status().code(), absl::StrFormat("%s: %s", clips[c].name, b.status().message()));
-              return;
-            }
-            last = b.status();
+            if (fatal(b.status())) return;
             continue;
           }
           if (a->source.poses != b->source.poses || a->source.trans != b->source.trans) {
             last = absl::FailedPreconditionError(absl::StrFormat("%s and %s edit different sources", name, contrast));
             continue;
           }
-          const int other = *EditFamilyIndex(contrast);
-          auto ta = label(*a, rng_a, id, family);
-          auto tb = ta.ok() ? label(*b, rng_b, id + "-contrast", other) : ta;
-          if (!tb.ok()) {
-            errors[i] = tb.status();
-            return;
-          }
-          out[i] = *std::move(ta);
-          partners[i] = *std::move(tb);
-          made = true;
+          keep(label(*a, rng_a, id, family), label(*b, rng_b, id + "-contrast", *EditFamilyIndex(contrast)));
+          made = errors[i].ok();
+          if (!made) return;
           continue;
         }
         auto r = ops::ApplyOperator(name, in, rng);
         if (!r.ok()) {
-          if (r.status().code() != absl::StatusCode::kFailedPrecondition) {
-            errors[i] = absl::Status(r.status().code(), absl::StrFormat("%s: %s", clips[c].name, r.status().message()));
-            return;
-          }
-          last = r.status();
+          if (fatal(r.status())) return;
           continue;
         }
         auto t = label(*r, rng, id, family);
