@@ -369,7 +369,9 @@ TEST(SourceMakerTest, FreeArmsGestureWithinTheRangesAndLeaveTheRestAsIs) {
       EXPECT_LT((a.Translation(f) - p.Translation(f)).Norm(), 1e-9);
       for (int j = 0; j < motion::kNumJoints; ++j) {
         const bool arm = (j >= 13 && j != 15);
-        if (!arm) EXPECT_LT((a.Rotation(f, j) - p.Rotation(f, j)).Norm(), 1e-9) << "joint " << j;
+        if (!arm) {
+          EXPECT_LT((a.Rotation(f, j) - p.Rotation(f, j)).Norm(), 1e-9) << "joint " << j;
+        }
       }
       for (int side = 0; side < 2; ++side) {
         if (!gestured[side]) continue;

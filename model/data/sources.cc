@@ -97,7 +97,6 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
   if (!(options.contrast_pairs >= 0 && options.contrast_pairs <= 1))
     return absl::InvalidArgumentError(absl::StrFormat(
         "contrast-pair share (--contrast_pairs) must be between 0 and 1, got %g", options.contrast_pairs));
-  const std::vector<std::string>& pair_families = ops::SidePairFamilies();
   std::vector<Triplet> out(options.pairs);
   std::vector<std::optional<Triplet>> partners(options.pairs);  // triplet i's other side or opposite edit
   std::vector<absl::Status> errors(options.pairs);
@@ -179,7 +178,7 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
           out[i] = *std::move(a);
           partners[i] = *std::move(b);
         };
-        if (paired && std::count(pair_families.begin(), pair_families.end(), name) > 0) {
+        if (paired && ops::HasSidePairs(name)) {
           auto pair = ops::ApplySidePair(name, in, rng);
           if (!pair.ok()) {
             if (fatal(pair.status())) return;

@@ -43,8 +43,9 @@ absl::StatusOr<SourceFolder> LoadSourceFolder(const std::string& dir, double fps
 // procedural generator's sample i (GenerateTriplet, with the options'
 // varieties; its own split). Half of the test clips' triplets are worded with
 // held-out phrasings. With options.side_pairs, that share of the operator's
-// arm edits come with their other side's edit right after them (more than
-// `pairs` triplets in all).
+// arm edits come with their other side's edit right after them, and with
+// options.contrast_pairs, that share of the edits with an opposite come with
+// that opposite (more than `pairs` triplets in all).
 absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<SourceClip>& clips,
                                                             const SynthOptions& options);
 

@@ -63,21 +63,43 @@ absl::StatusOr<motion::Motion> RaiseArm(const PosedMotion& src, int side, const 
   return out.motion;
 }
 
+// Whether an arm is up: its elevation's 75th percentile above 60 degrees.
+bool ArmIsUp(const PosedMotion& m, int side) {
+  std::vector<double> elev(m.num_frames());
+  for (int f = 0; f < m.num_frames(); ++f) elev[f] = ArmElevation(m, f, side);
+  return Quantile(elev, 0.75) > 60 * kDeg;
+}
+
+// Lowers an arm towards `floor` radians of elevation by `share` of the way,
+// within the envelope.
+void LowerArm(PosedMotion& m, int side, const std::vector<double>& env, double floor, double share) {
+  std::vector<double> delta(m.num_frames());
+  for (int f = 0; f < m.num_frames(); ++f) delta[f] = -env[f] * share * std::max(0.0, ArmElevation(m, f, side) - floor);
+  Elevate(m, side, delta);
+}
+
+// A user calls an arm edit done when the wrist moves a good deal (0.2 m at
+// the 75th percentile of its height in the probes): the operator's edits
+// must move it 0.15 m. `what` names the wrist in the refusal.
+absl::Status CheckWristMoves(const OperatorResult& r, bool raise, const motion::Skeleton& skeleton,
+                             const char* family, const std::string& what) {
+  const PosedMotion s(r.source, skeleton), t(r.target, skeleton);
+  const double rise = raise ? WristRise(s, t, r.side) : WristRise(t, s, r.side);
+  if (rise < 0.15) return NotApplicable(family, absl::StrFormat("%s would move only %.2f m", what, rise));
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<OperatorResult> RaiseOrLowerArm(const OpContext& c, bool raise, Rng& rng) {
   const char* family = raise ? "raise_arm" : "lower_arm";
   const int side = rng.Int(2);
   const PosedMotion src(c.Window(), c.skeleton);
-  const int n = src.num_frames();
-  std::vector<double> elev(n);
-  for (int f = 0; f < n; ++f) elev[f] = ArmElevation(src, f, side);
-  const std::vector<double> env = DrawEnvelope(n, src.motion.fps, rng);
+  const std::vector<double> env = DrawEnvelope(src.num_frames(), src.motion.fps, rng);
   OperatorResult r;
   r.side = side;
   r.limb = "arm";
-  const bool arm_is_up = Quantile(elev, 0.75) > 60 * kDeg;
-  if (raise || !arm_is_up) {
+  if (raise || !ArmIsUp(src, side)) {
     // A raise; a lowering of an arm that hangs is the raise played backwards
     // (the raised arm is the source, the clip as it is the target).
     auto raised = RaiseArm(src, side, env, rng, family);
@@ -87,18 +109,12 @@ absl::StatusOr<OperatorResult> RaiseOrLowerArm(const OpContext& c, bool raise, R
   } else {
     const double floor = rng.Uniform(8, 25) * kDeg;
     const double share = rng.Uniform(0.75, 1.0);
-    std::vector<double> delta(n);
-    for (int f = 0; f < n; ++f) delta[f] = -env[f] * share * std::max(0.0, elev[f] - floor);
     PosedMotion out = src;
-    Elevate(out, side, delta);
+    LowerArm(out, side, env, floor, share);
     r.source = src.motion;
     r.target = out.motion;
   }
-  // A user calls it done when the wrist moves a good deal (0.2 m at the
-  // 75th percentile of its height in the probes): the operator's edits must too.
-  const PosedMotion s(r.source, c.skeleton), t(r.target, c.skeleton);
-  const double rise = raise ? WristRise(s, t, side) : WristRise(t, s, side);
-  if (rise < 0.15) return NotApplicable(family, absl::StrFormat("the wrist would move only %.2f m", rise));
+  if (absl::Status s = CheckWristMoves(r, raise, c.skeleton, family, "the wrist"); !s.ok()) return s;
   return r;
 }
 
@@ -132,9 +148,7 @@ absl::StatusOr<std::array<OperatorResult, 2>> RaiseOrLowerArmPair(const OpContex
     bool up[2];
     motion::Motion both = src.motion;
     for (int side = 0; side < 2; ++side) {
-      std::vector<double> elev(n);
-      for (int f = 0; f < n; ++f) elev[f] = ArmElevation(src, f, side);
-      up[side] = Quantile(elev, 0.75) > 60 * kDeg;
+      up[side] = ArmIsUp(src, side);
       if (up[side]) continue;
       auto raised = raise_side(src, side);
       if (!raised.ok()) return raised.status();
@@ -148,9 +162,7 @@ absl::StatusOr<std::array<OperatorResult, 2>> RaiseOrLowerArmPair(const OpContex
       if (!up[side]) {
         copy_arm(src.motion, target.motion, side);
       } else {
-        std::vector<double> delta(n);
-        for (int f = 0; f < n; ++f) delta[f] = -env[f] * share * std::max(0.0, ArmElevation(source, f, side) - floor);
-        Elevate(target, side, delta);
+        LowerArm(target, side, env, floor, share);
       }
       out[side].source = source.motion;
       out[side].target = std::move(target.motion);
@@ -159,11 +171,10 @@ absl::StatusOr<std::array<OperatorResult, 2>> RaiseOrLowerArmPair(const OpContex
   for (int side = 0; side < 2; ++side) {
     out[side].side = side;
     out[side].limb = "arm";
-    const PosedMotion s(out[side].source, c.skeleton), t(out[side].target, c.skeleton);
-    const double rise = raise ? WristRise(s, t, side) : WristRise(t, s, side);
-    if (rise < 0.15)
-      return NotApplicable(family, absl::StrFormat("the %s wrist would move only %.2f m", side == 0 ? "left" : "right",
-                                                   rise));
+    if (absl::Status s =
+            CheckWristMoves(out[side], raise, c.skeleton, family, side == 0 ? "the left wrist" : "the right wrist");
+        !s.ok())
+      return s;
   }
   return out;
 }

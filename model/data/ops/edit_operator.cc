@@ -107,14 +107,11 @@ std::string ContrastFamily(const std::string& family) {
   return it == kOpposite->end() ? "" : it->second;
 }
 
-const std::vector<std::string>& SidePairFamilies() {
-  static const std::vector<std::string>* const kNames = new std::vector<std::string>{"lower_arm", "raise_arm"};
-  return *kNames;
-}
+bool HasSidePairs(const std::string& family) { return family == "raise_arm" || family == "lower_arm"; }
 
 absl::StatusOr<std::array<OperatorResult, 2>> ApplySidePair(const std::string& family, const OperatorInput& in,
                                                             Rng& rng) {
-  if (family != "raise_arm" && family != "lower_arm")
+  if (!HasSidePairs(family))
     return absl::InvalidArgumentError(
         absl::StrFormat("no side pairs for family '%s' (only raise_arm and lower_arm)", family));
   auto c = ContextOf(in);

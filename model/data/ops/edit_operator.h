@@ -58,8 +58,8 @@ absl::StatusOr<OperatorResult> ApplyOperator(const std::string& family, const Op
 // turn_left / turn_right (contrast pairs, sources.h); "" for any other.
 std::string ContrastFamily(const std::string& family);
 
-// The families with side pairs: raise_arm and lower_arm.
-const std::vector<std::string>& SidePairFamilies();
+// Whether `family` has side pairs: raise_arm and lower_arm.
+bool HasSidePairs(const std::string& family);
 
 // Side pairs: `family`'s edit made for the left arm ([0], side 0) and for the
 // right ([1], side 1) on one source window with the same draws (window in
