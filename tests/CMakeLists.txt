@@ -79,6 +79,8 @@ set_tests_properties(MakeModelRecipe PROPERTIES TIMEOUT 60)
 # The side-swap test's dataset copy (scripts/swap_sides.py).
 add_test(NAME SwapSidesScript COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/swap_sides_check.sh $<TARGET_FILE:motionedit-train>)
 set_tests_properties(SwapSidesScript PROPERTIES TIMEOUT 120)
+# The side-pair report of an evaluation (scripts/side_pair_report.py).
+add_test(NAME SidePairReportScript COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/side_pair_report_check.sh)
 
 # The Python client (client/python) against a real server with the bundled model.
 if(TARGET motionedit_python AND TARGET motionedit-server)

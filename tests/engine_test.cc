@@ -33,8 +33,9 @@ absl::StatusOr<std::unique_ptr<Engine>> CreateEngine(nn::Checkpoint checkpoint, 
   return Engine::Create(std::move(checkpoint), options);
 }
 
+// word_attention: with the DiT's word attention, its outputs perturbed as the rest.
 nn::Checkpoint TinyCheckpoint(const std::string& arch, uint64_t seed = 3, const std::string& prediction = "epsilon",
-                              int max_frames = 64) {
+                              int max_frames = 64, bool word_attention = false) {
   nn::ModelConfig c = *nn::PresetConfig("tiny");
   c.prediction = *diffusion::ParsePrediction(prediction);
   c.architecture = *nn::ParseArchitecture(arch);
@@ -42,12 +43,15 @@ nn::Checkpoint TinyCheckpoint(const std::string& arch, uint64_t seed = 3, const 
   c.similarity_head = arch != "tmed";
   c.max_frames = max_frames;
   c.timesteps = 50;
+  c.word_attention = word_attention;
   torch::manual_seed(seed);
   auto model = nn::MakeEditModel(c, std::make_shared<testing::FakeTextEncoder>());
   EXPECT_TRUE(model.ok());
   torch::NoGradGuard g;
   for (auto& p : (*model)->named_parameters())
-    if (p.key().find("ada") != std::string::npos || p.key().rfind("out.", 0) == 0) p.value().normal_(0, 0.02);
+    if (p.key().find("ada") != std::string::npos || p.key().rfind("out.", 0) == 0 ||
+        (p.key().rfind("word_attn.", 0) == 0 && p.key().find(".out.") != std::string::npos))
+      p.value().normal_(0, 0.02);
   nn::Checkpoint ck;
   ck.config = c;
   ck.model = *model;
@@ -548,8 +552,8 @@ namespace {
 
 // A busy scenario: requests of different lengths, samplers, guidance and
 // strength, joining at different steps; the results by request id.
-std::map<std::string, EditResult> BusyRun(const EngineOptions& options) {
-  auto created = CreateEngine(TinyCheckpoint("fusion", 3, "x0"), options);
+std::map<std::string, EditResult> BusyRun(const EngineOptions& options, bool word_attention = false) {
+  auto created = CreateEngine(TinyCheckpoint("fusion", 3, "x0", 64, word_attention), options);
   EXPECT_TRUE(created.ok()) << created.status();
   Engine& e = **created;
   EditRequest b = Request(5, "ddpm", 12, 1);
@@ -599,6 +603,21 @@ TEST(ChunkingTest, CpuResultsAreBitIdenticalWhateverTheChunksAndThreads) {
   EXPECT_EQ(one.at("r2").features.data, want.at("r2").features.data);
   EXPECT_FALSE(CreateEngine(TinyCheckpoint("fusion"), {.chunk_rows = -1}).ok());
   EXPECT_FALSE(CreateEngine(TinyCheckpoint("fusion"), {.cpu_workers = -2}).ok());
+}
+
+// A word-attention model serves the same busy scenario, bit for bit whatever
+// the CPU chunks, and its results differ from the model's without the words.
+TEST(ChunkingTest, WordAttentionResultsAreBitIdenticalWhateverTheChunks) {
+  const std::map<std::string, EditResult> want = BusyRun({.chunk_rows = 1, .cpu_workers = 1}, true);
+  ASSERT_EQ(want.size(), 5u);
+  for (auto [rows, workers] : std::vector<std::pair<int, int>>{{0, 0}, {2, 2}, {64, 1}}) {
+    SCOPED_TRACE(absl::StrFormat("chunk_rows %d, cpu_workers %d", rows, workers));
+    const std::map<std::string, EditResult> got = BusyRun({.chunk_rows = rows, .cpu_workers = workers}, true);
+    ASSERT_EQ(got.size(), want.size());
+    for (const auto& [id, r] : want) EXPECT_EQ(got.at(id).features.data, r.features.data) << id;
+  }
+  const std::map<std::string, EditResult> plain = BusyRun({.chunk_rows = 1, .cpu_workers = 1}, false);
+  EXPECT_NE(plain.at("r1").features.data, want.at("r1").features.data);
 }
 
 }  // namespace

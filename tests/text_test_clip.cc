@@ -229,6 +229,14 @@ TEST(ClipTextEncoderTest, PooledOutputIsTheEotState) {
       *enc->Encode({"hello world hello world don't 42", "Hello, World!!"}, torch::kCPU);
   EXPECT_TRUE(torch::allclose(alone[0], batch[1], 1e-5, 1e-6));
   EXPECT_TRUE(torch::allclose(alone[0], a[0], 1e-5, 1e-6));
+
+  // EncodeStates: the states up to each row's EOT, the pooled row among them.
+  absl::StatusOr<TextStates> s = enc->EncodeStates({"hello world hello world don't 42", "Hello, World!!"}, torch::kCPU);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_TRUE(torch::allclose(s->pooled, batch, 1e-6, 1e-7));
+  EXPECT_EQ(s->mask[1].sum().item<int64_t>(), 6);  // start, 4 tokens, end
+  EXPECT_TRUE(torch::allclose(s->words[1][5], a[0], 1e-5, 1e-6));
+  EXPECT_EQ(s->words[1].narrow(0, 6, s->words.size(1) - 6).abs().max().item<float>(), 0.0f);
 }
 
 TEST(ClipTextEncoderTest, CausalMaskHidesLaterTokens) {

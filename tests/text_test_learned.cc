@@ -92,6 +92,28 @@ TEST(LearnedTextEncoderTest, PaddingAndBatchDoNotChangeARow) {
   EXPECT_TRUE(torch::allclose(alone[0], batch[1], 1e-5, 1e-6));
 }
 
+// EncodeStates: the pooled vector is Encode's and the EOT token's state; the
+// states cover the words and EOT of each row, zeros after them.
+TEST(LearnedTextEncoderTest, StatesHoldEveryWordAndTheEotToken) {
+  auto e = Make();
+  ASSERT_TRUE(e);
+  torch::NoGradGuard no_grad;
+  absl::StatusOr<TextStates> s = e->EncodeStates({"raise your left arm", "walk"}, torch::kCPU);
+  ASSERT_TRUE(s.ok()) << s.status();
+  EXPECT_TRUE(torch::allclose(s->pooled, Encode(*e, {"raise your left arm", "walk"}), 1e-6, 1e-7));
+  ASSERT_EQ(s->words.sizes(), (std::vector<int64_t>{2, 5, 32}));
+  EXPECT_EQ(s->mask.sum(1)[0].item<int64_t>(), 5);  // four words + EOT
+  EXPECT_EQ(s->mask.sum(1)[1].item<int64_t>(), 2);
+  EXPECT_TRUE(torch::allclose(s->words[0][4], s->pooled[0]));
+  EXPECT_TRUE(torch::allclose(s->words[1][1], s->pooled[1]));
+  EXPECT_EQ(s->words[1].narrow(0, 2, 3).abs().max().item<float>(), 0.0f);
+  // "left" and "right" keep their own states at their position.
+  absl::StatusOr<TextStates> r = e->EncodeStates({"raise your right arm"}, torch::kCPU);
+  ASSERT_TRUE(r.ok());
+  EXPECT_GT(Distance(r->words[0][2], s->words[0][2]), 0.1f);
+  EXPECT_FALSE(e->EncodeStates({}, torch::kCPU).ok());
+}
+
 TEST(LearnedTextEncoderTest, UnknownWordsMapToUnk) {
   auto e = Make();
   ASSERT_TRUE(e);

@@ -123,7 +123,7 @@ TEST(TrainConfigTest, EveryKeyRoundTripsAndAWrongTypeNamesItsKey) {
       "log_every": 2, "seed": 11, "threads": 2, "device": "cuda", "drop_source": 0.1, "drop_text": 0.2,
       "drop_both": 0.3, "bucket_by_length": true, "init_from": "ck", "warmup_steps": 4,
       "lr_schedule": "cosine", "lr_final": 0.0002, "word_dropout": 0.15,
-      "family_repeat": {"faster": 2, "slower": 3}})", "/base");
+      "family_repeat": {"faster": 2, "slower": 3}, "lr_scale": {"word_attn.": 10}})", "/base");
   ASSERT_TRUE(c.ok()) << c.status();
   auto r = ParseTrainConfig(TrainConfigToJson(*c));
   ASSERT_TRUE(r.ok()) << r.status();
@@ -151,6 +151,7 @@ TEST(TrainConfigTest, EveryKeyRoundTripsAndAWrongTypeNamesItsKey) {
   EXPECT_DOUBLE_EQ(r->lr_final, 0.0002);
   EXPECT_DOUBLE_EQ(r->word_dropout, 0.15);
   EXPECT_EQ(r->family_repeat, (std::map<std::string, int>{{"faster", 2}, {"slower", 3}}));
+  EXPECT_EQ(r->lr_scale, (std::map<std::string, double>{{"word_attn.", 10.0}}));
 
   auto wrong = ParseTrainConfig(R"({"steps": "many"})");
   ASSERT_FALSE(wrong.ok());
@@ -735,6 +736,84 @@ TEST(TrainerTest, InitFromAddsRelativeTimeToACheckpointWithoutIt) {
   back.init_from = root + "/b/checkpoint";
   const std::string refused = RefusalOf(back, root + "/c");
   EXPECT_NE(refused.find("tensors"), std::string::npos) << refused;
+}
+
+// word_attention: a checkpoint without it is a valid start (its new
+// tensors are the only ones not copied, the output projections at zero), and
+// training opens the word attention's outputs.
+TEST(TrainerTest, InitFromAddsWordAttentionToACheckpointWithoutIt) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-init-words", &frames);
+  const std::string root = testing::MakeTempDir("train-init-words-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.steps = 2;
+  const auto want = TrainedTensors(c, root);
+  ASSERT_FALSE(want.empty());
+
+  TrainConfig words = c;
+  words.model.word_attention = true;
+  words.init_from = root + "/a/checkpoint";
+  auto b = MakeTrainer(words, root + "/b");
+  ASSERT_TRUE(b);
+  int added = 0;
+  for (const auto& [name, tensor] : nn::CheckpointTensors(b->model())) {
+    if (name == "null_word" || name.rfind("word_", 0) == 0) {
+      ++added;
+      if (name.find(".attn.out.") != std::string::npos) {
+        EXPECT_EQ(tensor.abs().max().item<float>(), 0.0f) << name << " starts at zero";
+      }
+    } else {
+      ASSERT_TRUE(want.count(name)) << name;
+      EXPECT_TRUE(torch::equal(tensor, want.at(name))) << name;
+    }
+  }
+  EXPECT_EQ(added, 3 + 8 * c.model.dit_layers);
+  ASSERT_TRUE(b->Run().ok());
+  auto cb = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
+  ASSERT_TRUE(cb.ok()) << cb.status();
+  EXPECT_TRUE(cb->model->config().word_attention) << "the saved config keeps the switch";
+  float opened = 0;
+  for (const auto& [name, tensor] : nn::CheckpointTensors(cb->model))
+    if (name.rfind("word_attn.", 0) == 0 && name.find(".attn.out.weight") != std::string::npos)
+      opened = std::max(opened, tensor.abs().max().item<float>());
+  EXPECT_GT(opened, 0.0f) << "training moves the word attention's outputs";
+}
+
+// lr_scale: Adam moves each parameter by about its group's learning rate a
+// step, so the named prefix moves ten times as far as the rest. (A fresh
+// model's zero output layer is the only tensor with a gradient at step 1, so
+// it is the prefix, and two steps let the rest move.) A wrong multiplier is
+// refused by name.
+TEST(TrainerTest, LrScaleGivesANamedPrefixItsOwnRate) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-lr-scale", &frames);
+  const std::string root = testing::MakeTempDir("train-lr-scale-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.weight_decay = 0;
+  c.grad_clip = 0;
+  c.lr_scale = {{"out.", 10.0}};
+  auto t = MakeTrainer(c, root + "/a");
+  ASSERT_TRUE(t);
+  std::map<std::string, torch::Tensor> before;
+  for (const auto& p : t->model()->named_parameters()) before[p.key()] = p.value().detach().clone();
+  ASSERT_TRUE(t->Step().ok());
+  ASSERT_TRUE(t->Step().ok());
+  float scaled = 0, rest = 0;
+  for (const auto& p : t->model()->named_parameters()) {
+    float& max = p.key().rfind("out.", 0) == 0 ? scaled : rest;
+    max = std::max(max, (p.value().detach() - before.at(p.key())).abs().max().item<float>());
+  }
+  EXPECT_GT(scaled, 8 * c.lr);
+  EXPECT_LT(scaled, 20.5 * c.lr);
+  EXPECT_GT(rest, 0.3 * c.lr);
+  EXPECT_LT(rest, 2.05 * c.lr);
+  auto parsed = ParseTrainConfig(R"({"model": "tiny", "lr_scale": {"word_attn.": 10}})");
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  EXPECT_EQ(parsed->lr_scale.at("word_attn."), 10.0);
+  auto refused = ParseTrainConfig(R"({"model": "tiny", "lr_scale": {"blocks.0.": 0}})");
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(std::string(refused.status().message()).find("lr_scale['blocks.0.']"), std::string::npos)
+      << refused.status();
 }
 
 // lambda_text_joints: a head on the pooled text vector alone learns the

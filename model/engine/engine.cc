@@ -149,9 +149,9 @@ absl::StatusOr<int64_t> Engine::AddSlot(const EditRequest& r) {
     slot->source[0].slice(0, 0, data::kTranslationDims) =
         (raw[0].slice(0, 0, data::kTranslationDims) - first_mean_) / first_std_;
   auto& model = checkpoint_.model;
-  absl::StatusOr<torch::Tensor> text;
+  absl::StatusOr<motionedit::text::TextStates> text;
   try {
-    text = model->EncodeText({r.instruction});
+    text = model->EncodeTextStates({r.instruction});
   } catch (const std::exception& e) {
     return absl::InternalError(absl::StrFormat("text encoder failed: %s", e.what()));
   }
@@ -160,7 +160,13 @@ absl::StatusOr<int64_t> Engine::AddSlot(const EditRequest& r) {
   auto src2 = slot->source.unsqueeze(0).expand({2, ns, motion::kFeatureDims});
   auto mask2 = torch::ones({2, ns}, torch::TensorOptions().dtype(torch::kBool).device(device_));
   auto drop_text = torch::tensor({true, false}, torch::TensorOptions().dtype(torch::kBool)).to(device_);
-  slot->cond = model->EncodeCondition(src2, mask2, text->expand({2, -1}), drop_text, {});
+  motionedit::text::TextStates text2;
+  text2.pooled = text->pooled.expand({2, -1});
+  if (text->words.defined()) {
+    text2.words = text->words.expand({2, -1, -1});
+    text2.mask = text->mask.expand({2, -1});
+  }
+  slot->cond = model->EncodeCondition(src2, mask2, text2, drop_text, {});
   if (workers_) {
     // CPU chunks: the m and tm rows, padded once, as the chunks take them every step.
     const nn::Condition padded = PadCondition(slot->cond, PadLength(slot->cond.tokens.size(1)));

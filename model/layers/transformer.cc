@@ -51,6 +51,12 @@ torch::Tensor AttentionImpl::Attend(const torch::Tensor& query, const torch::Ten
   return RowLinear(out_, out.view({b, heads_, lq, hd}).transpose(1, 2).reshape({b, lq, d}), rowwise);
 }
 
+void AttentionImpl::ZeroOutput() {
+  torch::NoGradGuard no_grad;
+  out_->weight.zero_();
+  out_->bias.zero_();
+}
+
 FeedForwardImpl::FeedForwardImpl(int64_t dim, int64_t hidden, double dropout, Activation activation,
                                  const LayerNames& names)
     : activation_(activation) {

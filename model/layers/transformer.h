@@ -77,6 +77,9 @@ class AttentionImpl : public torch::nn::Module {
   torch::Tensor Attend(const torch::Tensor& query, const torch::Tensor& key_value, const torch::Tensor& bias,
                        bool rowwise = false);
   int64_t heads() const { return heads_; }
+  // Zeroes the output projection: the attention then adds nothing (a new
+  // residual branch that starts as the identity).
+  void ZeroOutput();
 
  private:
   int64_t heads_;

@@ -24,14 +24,16 @@ torch::Tensor PadTo(const torch::Tensor& x, int64_t len) {
 
 Condition Condition::Select(const torch::Tensor& index) const {
   auto pick = [&](const torch::Tensor& x) { return x.defined() ? x.index_select(0, index) : x; };
-  return {pick(tokens), pick(mask), pick(text), pick(similarity_logits), pick(joint_change), pick(source_frames)};
+  return {pick(tokens),       pick(mask),          pick(text),  pick(similarity_logits),
+          pick(joint_change), pick(source_frames), pick(words), pick(words_mask)};
 }
 
 Condition Condition::Cat(const std::vector<Condition>& parts) {
-  int64_t lc = 0, ns = 0;
+  int64_t lc = 0, ns = 0, lw = 0;
   for (const auto& p : parts) {
     lc = std::max(lc, p.tokens.size(1));
     if (p.similarity_logits.defined()) ns = std::max(ns, p.similarity_logits.size(1));
+    if (p.words.defined()) lw = std::max(lw, p.words.size(1));
   }
   // One member over all parts (padded along dim 1 to `len` when > 0);
   // undefined unless every part has it.
@@ -45,7 +47,8 @@ Condition Condition::Cat(const std::vector<Condition>& parts) {
   };
   return {cat(&Condition::tokens, lc),        cat(&Condition::mask, lc),
           cat(&Condition::text, 0),           cat(&Condition::similarity_logits, ns),
-          cat(&Condition::joint_change, 0),   cat(&Condition::source_frames, 0)};
+          cat(&Condition::joint_change, 0),   cat(&Condition::source_frames, 0),
+          cat(&Condition::words, lw),         cat(&Condition::words_mask, lw)};
 }
 
 EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::TextEncoderImpl> text_encoder)
@@ -74,6 +77,13 @@ EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::Te
   // Last, so that a model with it lists every other tensor in the same order.
   if (config.lambda_text_joints > 0)
     text_joints_ = register_module("text_joints", torch::nn::Linear(text_encoder_->output_dim(), motion::kNumJoints));
+  // After it, for the same reason.
+  if (config.word_attention) {
+    null_word_ = Param(this, "null_word", d);
+    word_proj_ = register_module("word_proj", torch::nn::Linear(text_encoder_->output_dim(), d));
+    word_attn_ = register_module("word_attn", torch::nn::ModuleList());
+    for (int i = 0; i < config.dit_layers; ++i) word_attn_->push_back(WordAttention(d, config.heads));
+  }
   torch::NoGradGuard no_grad;
   for (auto* lin : {&final_ada_, &out_}) {
     (*lin)->weight.zero_();
@@ -85,6 +95,10 @@ absl::StatusOr<torch::Tensor> EditModelImpl::EncodeText(const std::vector<std::s
   return text_encoder_->Encode(texts, null_text_.device());
 }
 
+absl::StatusOr<text::TextStates> EditModelImpl::EncodeTextStates(const std::vector<std::string>& texts) {
+  return text_encoder_->EncodeStates(texts, null_text_.device());
+}
+
 torch::Tensor EditModelImpl::TextJointLogits(const torch::Tensor& text) {
   return text_joints_ ? text_joints_(text) : torch::Tensor();
 }
@@ -92,6 +106,16 @@ torch::Tensor EditModelImpl::TextJointLogits(const torch::Tensor& text) {
 Condition EditModelImpl::EncodeCondition(const torch::Tensor& source, const torch::Tensor& source_mask,
                                          const torch::Tensor& text, const torch::Tensor& drop_text,
                                          const torch::Tensor& drop_source) {
+  TORCH_CHECK(!config_.word_attention, "a word-attention model needs the instruction's word states (EncodeTextStates)");
+  text::TextStates states;
+  states.pooled = text;
+  return EncodeCondition(source, source_mask, states, drop_text, drop_source);
+}
+
+Condition EditModelImpl::EncodeCondition(const torch::Tensor& source, const torch::Tensor& source_mask,
+                                         const text::TextStates& states, const torch::Tensor& drop_text,
+                                         const torch::Tensor& drop_source) {
+  const torch::Tensor& text = states.pooled;
   const int64_t b = source.size(0);
   torch::Tensor text_vec = text;
   if (drop_text.defined()) text_vec = torch::where(drop_text.view({b, 1}), null_text_.unsqueeze(0), text);
@@ -116,6 +140,18 @@ Condition EditModelImpl::EncodeCondition(const torch::Tensor& source, const torc
   c.tokens = c.tokens + cond_type_;
   c.mask = mask;
   c.text = tp;
+  if (config_.word_attention) {
+    TORCH_CHECK(states.words.defined() && states.mask.defined() && states.words.size(0) == b,
+                "word attention: the text states have no word states for ", b, " rows");
+    // The null word, then the words, padded to one length for every
+    // instruction (so that a batch's padding never depends on its members).
+    const int64_t lw = std::max<int64_t>(config_.text.max_tokens, states.words.size(1));
+    torch::Tensor words_mask = PadTo(states.mask, lw);
+    if (drop_text.defined()) words_mask = words_mask & ~drop_text.view({b, 1});
+    const auto first = torch::ones({b, 1}, words_mask.options());
+    c.words = torch::cat({null_word_.view({1, 1, -1}).expand({b, 1, -1}), word_proj_(PadTo(states.words, lw))}, 1);
+    c.words_mask = torch::cat({first, words_mask}, 1);
+  }
   return c;
 }
 
@@ -125,6 +161,13 @@ Condition EditModelImpl::NullCondition(int64_t batch, int64_t source_frames) {
   c.mask = torch::ones({batch, 1}, torch::TensorOptions().dtype(torch::kBool).device(null_source_.device()));
   c.text = text_proj_(null_text_.unsqueeze(0)).expand({batch, -1}).contiguous();
   c.source_frames = torch::zeros({batch}, null_source_.options());
+  if (config_.word_attention) {  // the null word alone, padded as EncodeCondition pads
+    const int64_t lw = config_.text.max_tokens + 1;
+    c.words = torch::zeros({batch, lw, null_word_.size(0)}, null_word_.options());
+    c.words.select(1, 0).copy_(null_word_.unsqueeze(0).expand({batch, -1}));
+    c.words_mask = torch::zeros({batch, lw}, c.mask.options());
+    c.words_mask.select(1, 0).fill_(true);
+  }
   return c;
 }
 
@@ -146,7 +189,15 @@ torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tens
   auto seq = torch::cat({cond.tokens, sep, target}, 1);
   auto mask = torch::cat({cond.mask, torch::ones({b, 1}, target_mask.options()), target_mask}, 1);
   const torch::Tensor bias = AttentionBias(mask, config_.heads, seq.size(1));
-  for (const auto& block : *blocks_) seq = block->as<DiTBlock>()->forward(seq, c, bias, rowwise);
+  torch::Tensor word_bias;
+  if (word_attn_) {
+    TORCH_CHECK(cond.words.defined(), "word attention: the condition has no word tokens");
+    word_bias = AttentionBias(cond.words_mask, config_.heads, seq.size(1));
+  }
+  for (size_t i = 0; i < blocks_->size(); ++i) {
+    seq = (*blocks_)[i]->as<DiTBlock>()->forward(seq, c, bias, rowwise);
+    if (word_attn_) seq = (*word_attn_)[i]->as<WordAttention>()->forward(seq, cond.words, word_bias, rowwise);
+  }
   auto out = seq.narrow(1, lc + 1, nt);
   auto mod = RowLinear(final_ada_, torch::silu(c), rowwise).unsqueeze(1).chunk(2, -1);
   return RowLinear(out_, final_norm_(out) * (1 + mod[1]) + mod[0], rowwise);

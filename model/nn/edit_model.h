@@ -7,6 +7,9 @@
 // requests at different steps share one forward. Condition dropout for
 // classifier-free guidance uses learned null embeddings: a dropped text is the
 // null text vector; a dropped source is a single learned null-source token.
+// With word_attention every DiT block also reads the instruction's word
+// states (docs/model.md, "Word attention"); a dropped text leaves only the
+// learned null word.
 //
 // Ownership: EditModel (a torch ModuleHolder) shares its Impl; the engine
 // thread owns the instance it runs. Not thread-safe: one forward at a time.
@@ -36,6 +39,11 @@ struct Condition {
   torch::Tensor similarity_logits;  // [B, Ns, 3] or undefined (no head)
   torch::Tensor joint_change;       // [B, 126] standardised Soft-DTW predictions, or undefined
   torch::Tensor source_frames;      // [B] float: the source's valid frames, 0 = no source (dropped, null)
+  // word_attention only (undefined otherwise): the learned null word, then
+  // the instruction's projected word states (none valid when the text is
+  // dropped), padded to the config's text.max_tokens + 1.
+  torch::Tensor words;              // [B, Lw, D]
+  torch::Tensor words_mask;         // [B, Lw] bool, true = valid
 
   // Rows `index` of every tensor (used to slice and to batch conditions).
   Condition Select(const torch::Tensor& index) const;
@@ -52,6 +60,9 @@ class EditModelImpl : public torch::nn::Module {
 
   // Pooled text vectors [B, text_dim] of the instructions.
   absl::StatusOr<torch::Tensor> EncodeText(const std::vector<std::string>& texts);
+  // The pooled vectors and the word states (text_encoder.h) in one forward:
+  // what EncodeCondition needs when config().word_attention is set.
+  absl::StatusOr<text::TextStates> EncodeTextStates(const std::vector<std::string>& texts);
   // With lambda_text_joints > 0: logits [B, 22] of the joints an instruction
   // changes, from its pooled text vector [B, text_dim] alone (a training
   // signal; the sampler never uses it). Undefined without the head.
@@ -60,8 +71,15 @@ class EditModelImpl : public torch::nn::Module {
   // source [B, Ns, 207] normalised features, source_mask [B, Ns];
   // text [B, text_dim] from EncodeText; drop_text / drop_source [B] bool
   // (true = replace by the null condition; undefined = keep all).
+  // With config().word_attention this form fails (TORCH_CHECK): it has no
+  // word states; use the TextStates form.
   Condition EncodeCondition(const torch::Tensor& source, const torch::Tensor& source_mask,
                             const torch::Tensor& text, const torch::Tensor& drop_text = {},
+                            const torch::Tensor& drop_source = {});
+  // text from EncodeTextStates (its rows may be expanded to the batch); the
+  // words are read only with config().word_attention.
+  Condition EncodeCondition(const torch::Tensor& source, const torch::Tensor& source_mask,
+                            const text::TextStates& text, const torch::Tensor& drop_text = {},
                             const torch::Tensor& drop_source = {});
 
   // The fully unconditional condition (no text, no source) for `batch` rows
@@ -79,8 +97,9 @@ class EditModelImpl : public torch::nn::Module {
  private:
   ModelConfig config_;
   std::shared_ptr<text::TextEncoderImpl> text_encoder_;
-  torch::Tensor null_text_, null_source_, sep_, cond_type_, target_type_;
-  torch::nn::Linear text_proj_{nullptr}, sep_text_{nullptr}, text_joints_{nullptr};
+  torch::Tensor null_text_, null_source_, sep_, cond_type_, target_type_, null_word_;
+  torch::nn::Linear text_proj_{nullptr}, sep_text_{nullptr}, text_joints_{nullptr}, word_proj_{nullptr};
+  torch::nn::ModuleList word_attn_{nullptr};  // one WordAttention per DiT block (word_attention)
   std::unique_ptr<ConditionEncoder> condition_;  // per architecture (condition_encoder.h)
   FrameEmbedding target_embed_{nullptr};
   TimestepEmbedding t_embed_{nullptr};

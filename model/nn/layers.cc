@@ -49,6 +49,17 @@ torch::Tensor DiTBlockImpl::forward(const torch::Tensor& x, const torch::Tensor&
   return y + mod[5] * ff_->forward(h2, rowwise);
 }
 
+WordAttentionImpl::WordAttentionImpl(int64_t dim, int64_t heads) {
+  ln_ = register_module("ln", torch::nn::LayerNorm(torch::nn::LayerNormOptions({dim}).elementwise_affine(false).eps(1e-6)));
+  attn_ = register_module("attn", Attention(dim, heads));
+  attn_->ZeroOutput();
+}
+
+torch::Tensor WordAttentionImpl::forward(const torch::Tensor& x, const torch::Tensor& words, const torch::Tensor& bias,
+                                         bool rowwise) {
+  return x + attn_->Attend(ln_(x), words, bias, rowwise);
+}
+
 TimestepEmbeddingImpl::TimestepEmbeddingImpl(int64_t dim) : dim_(dim) {
   fc1_ = register_module("fc1", torch::nn::Linear(dim, dim));
   fc2_ = register_module("fc2", torch::nn::Linear(dim, dim));

@@ -58,6 +58,22 @@ class DiTBlockImpl : public torch::nn::Module {
 };
 TORCH_MODULE(DiTBlock);
 
+// Word attention (docs/model.md): x + Attn(LN(x), words), the instruction's
+// word tokens as keys and values. The attention's output projection starts at
+// zero, so a new block is the identity.
+class WordAttentionImpl : public torch::nn::Module {
+ public:
+  WordAttentionImpl(int64_t dim, int64_t heads);
+  // words [B, Lw, D]; bias: AttentionBias(words mask, heads, x.size(1)).
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& words, const torch::Tensor& bias,
+                        bool rowwise = false);
+
+ private:
+  torch::nn::LayerNorm ln_{nullptr};
+  Attention attn_{nullptr};
+};
+TORCH_MODULE(WordAttention);
+
 // Timestep -> [B, D]: sinusoidal then a 2-layer MLP with SiLU.
 class TimestepEmbeddingImpl : public torch::nn::Module {
  public:

@@ -127,6 +127,7 @@ std::string ModelConfigToJson(const ModelConfig& c) {
             {"lambda_traj", c.lambda_traj}, {"guidance_text", c.guidance_text}, {"guidance_motion", c.guidance_motion}};
   // Absent means 0, so the configs of models without the head stay as they were.
   if (c.lambda_text_joints > 0) j["lambda_text_joints"] = c.lambda_text_joints;
+  if (c.word_attention) j["word_attention"] = true;  // likewise: absent means off
   return j.dump(2);
 }
 
@@ -144,7 +145,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
         "preset", "name", "architecture", "d_model", "heads", "ff_mult", "dropout", "time_layers", "joint_layers",
         "cond_layers", "fusion_layers", "dit_layers", "max_frames", "relative_time", "target_on_source_time", "retime_source", "separator_text", "source_residual", "text", "prediction", "timesteps",
         "similarity_head", "similarity_on", "joint_head", "joint_target", "sdtw_mode", "lambda_sim", "lambda_aux",
-        "lambda_traj", "lambda_text_joints", "guidance_text", "guidance_motion"};
+        "lambda_traj", "lambda_text_joints", "word_attention", "guidance_text", "guidance_motion"};
     for (const auto& [key, value] : j.items())
       if (std::find(kKnown.begin(), kKnown.end(), key) == kKnown.end())
         return absl::InvalidArgumentError(absl::StrFormat("model config: unknown key '%s'", key));
@@ -196,6 +197,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
     c.lambda_aux = j.value("lambda_aux", c.lambda_aux);
     c.lambda_traj = j.value("lambda_traj", c.lambda_traj);
     c.lambda_text_joints = j.value("lambda_text_joints", c.lambda_text_joints);
+    c.word_attention = j.value("word_attention", c.word_attention);
     c.guidance_text = j.value("guidance_text", c.guidance_text);
     c.guidance_motion = j.value("guidance_motion", c.guidance_motion);
   } catch (const json::exception& e) {

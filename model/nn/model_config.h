@@ -96,6 +96,14 @@ struct ModelConfig {
   // joints, so the text encoder must say which body part and which side an
   // instruction names. 0 = no head (the paper's model).
   double lambda_text_joints = 0.0;
+  // Not in the paper (docs/model.md, "Word attention"): after its
+  // self-attention, every DiT block cross-attends to the instruction's word
+  // states (the text encoder's per-token outputs, projected to d_model, plus a
+  // learned null word); the attention's output projection starts at zero, so
+  // a model with it starts as the same function as one without, and a
+  // checkpoint without it is a valid init_from. The paper's condition carries one pooled
+  // text vector, which does not keep "left" apart from "right". false = off.
+  bool word_attention = false;
   // Guidance defaults.
   double guidance_text = 2.0;
   double guidance_motion = 2.0;

@@ -58,7 +58,9 @@ absl::StatusOr<WordBatch> LearnedTextEncoderImpl::Gather(
   return batch;
 }
 
-torch::Tensor LearnedTextEncoderImpl::Forward(const WordBatch& batch) {
+torch::Tensor LearnedTextEncoderImpl::Forward(const WordBatch& batch) { return ForwardStates(batch).pooled; }
+
+TextStates LearnedTextEncoderImpl::ForwardStates(const WordBatch& batch) {
   const torch::Device dev = in_proj_->weight.device();
   const torch::Tensor vectors = batch.vectors.to(dev);
   const torch::Tensor unknown = batch.unknown.to(dev);
@@ -72,11 +74,22 @@ torch::Tensor LearnedTextEncoderImpl::Forward(const WordBatch& batch) {
   x = torch::where(is_eot.unsqueeze(-1), eot_, x) + position_.slice(0, 0, l);
   const torch::Tensor valid = pos <= lengths.unsqueeze(1);  // words and the EOT token
   const torch::Tensor h = encoder_(x, valid);
-  return h.index({torch::arange(b, lengths.options()), lengths});
+  TextStates out;
+  out.pooled = h.index({torch::arange(b, lengths.options()), lengths});
+  out.words = h * valid.unsqueeze(-1).to(h.dtype());
+  out.mask = valid;
+  return out;
 }
 
 absl::StatusOr<torch::Tensor> LearnedTextEncoderImpl::Encode(const std::vector<std::string>& texts,
                                                              const torch::Device& device) {
+  absl::StatusOr<TextStates> states = EncodeStates(texts, device);
+  if (!states.ok()) return states.status();
+  return states->pooled;
+}
+
+absl::StatusOr<TextStates> LearnedTextEncoderImpl::EncodeStates(const std::vector<std::string>& texts,
+                                                                const torch::Device& device) {
   const torch::Device have = in_proj_->weight.device();
   if (!SameDevice(device, have))
     return absl::FailedPreconditionError(absl::StrCat("learned text encoder: parameters are on ",
@@ -85,7 +98,7 @@ absl::StatusOr<torch::Tensor> LearnedTextEncoderImpl::Encode(const std::vector<s
   absl::StatusOr<WordBatch> batch = Gather(texts);
   if (!batch.ok()) return batch.status();
   try {
-    return Forward(*batch);
+    return ForwardStates(*batch);
   } catch (const c10::Error& e) {
     return absl::InternalError(absl::StrCat("learned text encoder: ", e.what_without_backtrace()));
   }

@@ -43,6 +43,8 @@ class LearnedTextEncoderImpl : public TextEncoderImpl {
 
   absl::StatusOr<torch::Tensor> Encode(const std::vector<std::string>& texts,
                                        const torch::Device& device) override;
+  absl::StatusOr<TextStates> EncodeStates(const std::vector<std::string>& texts,
+                                          const torch::Device& device) override;
   int output_dim() const override { return width_; }
   std::string kind() const override { return "learned"; }
   std::string content_hash() const override { return table_->content_hash(); }
@@ -51,6 +53,8 @@ class LearnedTextEncoderImpl : public TextEncoderImpl {
   absl::StatusOr<WordBatch> Gather(const std::vector<std::string>& texts) const;
   // The pooled output of a gathered batch, on the parameters' device.
   torch::Tensor Forward(const WordBatch& batch);
+  // Its pooled output and every token's state (the words, then EOT).
+  TextStates ForwardStates(const WordBatch& batch);
 
   const WordVectorTable& table() const { return *table_; }
   const TextEncoderConfig& config() const { return config_; }

@@ -23,6 +23,13 @@ class ClipTextEncoderImpl : public TextEncoderImpl {
 
   absl::StatusOr<torch::Tensor> Encode(const std::vector<std::string>& texts,
                                        const torch::Device& device) override {
+    absl::StatusOr<TextStates> states = EncodeStates(texts, device);
+    if (!states.ok()) return states.status();
+    return states->pooled;
+  }
+
+  absl::StatusOr<TextStates> EncodeStates(const std::vector<std::string>& texts,
+                                          const torch::Device& device) override {
     if (texts.empty()) return absl::InvalidArgumentError("cannot encode an empty batch of texts");
     std::vector<ClipTokens> tokens;
     int64_t length = 0;
@@ -50,7 +57,13 @@ class ClipTextEncoderImpl : public TextEncoderImpl {
       const torch::Device have = model_->final_layer_norm->weight.device();
       if (have.type() != device.type() || (device.has_index() && have.index() != device.index()))
         model_->to(device);
-      return model_->Pooled(ids.to(device), eot.to(device));
+      const torch::Tensor eot_d = eot.to(device);
+      const torch::Tensor h = model_->Hidden(ids.to(device));
+      TextStates out;
+      out.pooled = h.index({torch::arange(b, eot_d.options()), eot_d});
+      out.mask = torch::arange(length, eot_d.options()).unsqueeze(0) <= eot_d.unsqueeze(1);
+      out.words = h * out.mask.unsqueeze(-1).to(h.dtype());
+      return out;
     } catch (const c10::Error& e) {
       return absl::InternalError(absl::StrCat("clip text encoder: ", e.what_without_backtrace()));
     }

@@ -2,7 +2,8 @@
 // vectors under a small transformer trained jointly with the model; the bundled
 // default) and `clip` (CLIP's text transformer loaded from a Hugging Face
 // directory). Both return one pooled vector per instruction (the EOT token's
-// output); the model projects it to its width D. See docs/text.md.
+// output); the model projects it to its width D. EncodeStates adds every
+// token's state (the edit model's word attention). See docs/text.md.
 //
 // Ownership: created by MakeTextEncoder and owned by the model (it is a
 // registered submodule). Only trainable parts are registered parameters and so
@@ -47,9 +48,21 @@ struct TextEncoderConfig {
   double dropout = 0.1;  // on the residual branches, in train() mode only
 };
 
+// An instruction batch's per-token states beside the pooled vector.
+struct TextStates {
+  torch::Tensor pooled;  // [B, output_dim()], what Encode returns
+  torch::Tensor words;   // [B, L, output_dim()]: every token's final state (learned: the words and
+                         // the EOT token; clip: start, words and end), zeros after a row's last token
+  torch::Tensor mask;    // [B, L] bool, true = a real token
+};
+
 class TextEncoderImpl : public torch::nn::Module {
  public:
   ~TextEncoderImpl() override = default;
+  // The pooled vectors and the token states of one forward (the edit model's
+  // word attention reads the states). Fails as Encode does.
+  virtual absl::StatusOr<TextStates> EncodeStates(const std::vector<std::string>& texts,
+                                                  const torch::Device& device) = 0;
   // [B, output_dim()] float pooled embeddings on `device`. Fails on an empty
   // batch or an instruction that is empty after normalisation.
   virtual absl::StatusOr<torch::Tensor> Encode(const std::vector<std::string>& texts,

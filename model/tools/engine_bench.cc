@@ -90,7 +90,11 @@ std::shared_ptr<text::TextEncoderImpl> SmallVocabText(const nn::ModelConfig& c) 
 double DenoiserFlops(const nn::ModelConfig& c, int64_t rows, int64_t lc, int64_t nt) {
   const double d = c.d_model, l = static_cast<double>(lc + 1 + nt);
   const double ff = static_cast<double>(c.ff_mult) * d;
-  const double per_layer = 2 * (4 * l * d * d + 2 * l * l * d + 2 * l * d * ff) + 2 * 6 * d * d;
+  double per_layer = 2 * (4 * l * d * d + 2 * l * l * d + 2 * l * d * ff) + 2 * 6 * d * d;
+  if (c.word_attention) {  // q and out over the sequence, k and v over the padded words, the scores
+    const double lw = c.text.max_tokens + 1;
+    per_layer += 2 * (2 * l * d * d + 2 * lw * d * d + 2 * l * lw * d);
+  }
   const double io = 2 * (nt * 207 * d) * 2 + 2 * (2 * d * d) /*t-embed*/;
   return rows * (c.dit_layers * per_layer + io);
 }
@@ -232,19 +236,21 @@ void BenchConfig(const std::string& preset, int frames, const torch::Device& dev
   model->to(device);
   model->eval();
   torch::NoGradGuard no_grad;
-  std::printf("\n== config %s: %s, D=%d, heads=%d, encoder %d+%d layers, DiT %d layers, %d+%d frames ==\n",
+  std::printf("\n== config %s: %s, D=%d, heads=%d, encoder %d+%d layers, DiT %d layers%s, %d+%d frames ==\n",
               preset.c_str(), nn::ArchitectureName(c.architecture), c.d_model, c.heads, c.time_layers, c.joint_layers, c.dit_layers,
-              frames, frames);
+              c.word_attention ? " with word attention" : "", frames, frames);
   auto opts = torch::TensorOptions().device(device);
   // Condition encoder cost (once per request: m and tm rows together).
   auto src = torch::randn({2, frames, 207}, opts);
   auto smask = torch::ones({2, frames}, opts.dtype(torch::kBool));
-  auto text = *model->EncodeText({"raise your left arm higher", "raise your left arm higher"});
-  const double t_text = Time(device, 5, [&] { auto t = *model->EncodeText({"raise your left arm higher"}); });
+  // The states form: pooled vectors, and the word states a word-attention config reads.
+  auto text = *model->EncodeTextStates({"raise your left arm higher", "raise your left arm higher"});
+  const double t_text = Time(device, 5, [&] { auto t = *model->EncodeTextStates({"raise your left arm higher"}); });
   const double t_cond = Time(device, 5, [&] { model->EncodeCondition(src, smask, text); });
   std::printf("condition encoder (text + f(S,c), 2 rows, once per request): %.2f ms (text alone %.2f ms)\n",
               t_cond * 1e3, t_text * 1e3);
-  auto cond1 = model->EncodeCondition(src.narrow(0, 0, 1), smask.narrow(0, 0, 1), text.narrow(0, 0, 1));
+  text::TextStates text1{text.pooled.narrow(0, 0, 1), text.words.narrow(0, 0, 1), text.mask.narrow(0, 0, 1)};
+  auto cond1 = model->EncodeCondition(src.narrow(0, 0, 1), smask.narrow(0, 0, 1), text1);
   const bool engine_only = absl::GetFlag(FLAGS_engine_only);
   if (!engine_only)
     std::printf("raw denoiser, one forward over every row (u rows at the source's length):\n%-8s %12s %14s %12s %10s %8s\n",

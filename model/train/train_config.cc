@@ -93,6 +93,7 @@ const std::vector<Field>& Fields() {
       Value("lr_final", &C::lr_final),
       Value("word_dropout", &C::word_dropout),
       Value("family_repeat", &C::family_repeat),
+      Value("lr_scale", &C::lr_scale),
       Value("root_weight", &C::root_weight),
       Value("edit_weight", &C::edit_weight),
       Value("edit_threshold", &C::edit_threshold),
@@ -131,6 +132,10 @@ absl::Status Validate(const TrainConfig& c) {
     return bad("edit_weight needs model.retime_source (the source on the target's frames, to see what the edit changes)");
   for (const auto& [family, repeat] : c.family_repeat)
     if (repeat < 1) return bad(absl::StrFormat("family_repeat['%s'] must be >= 1", family));
+  for (const auto& [prefix, scale] : c.lr_scale) {
+    if (prefix.empty()) return bad("lr_scale: a prefix must not be empty");
+    if (!(scale > 0)) return bad(absl::StrFormat("lr_scale['%s'] must be > 0", prefix));
+  }
   if (c.checkpoint_every < 1 || c.log_every < 1) return bad("checkpoint_every and log_every must be >= 1");
   if (c.device != "cpu" && c.device != "cuda") return bad(absl::StrFormat("unknown device '%s'", c.device));
   if (c.drop_source < 0 || c.drop_text < 0 || c.drop_both < 0 || c.drop_source + c.drop_text + c.drop_both > 1)

@@ -59,6 +59,12 @@ struct TrainConfig {
   // family_repeat[F] times in every epoch (>= 1; families not named: once).
   // Every named family must have train triplets. Empty = off.
   std::map<std::string, int> family_repeat;
+  // Learning-rate multipliers by parameter-name prefix (checkpoint names,
+  // e.g. "word_attn."): a parameter whose name starts with a prefix learns at
+  // lr times its value (the longest matching prefix wins; > 0), every other
+  // parameter at lr. For new tensors in a fine-tune (init_from), whose start
+  // is far from where they need to go. Empty = one rate for all.
+  std::map<std::string, double> lr_scale;
   // Weight of the root-translation channels [0:3] in L_diff (not in the
   // paper; docs/training.md): their squared errors count this many times,
   // every other channel once, over the same denominator. 1 = the plain MSE.

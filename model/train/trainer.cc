@@ -167,7 +167,32 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   }
   torch::optim::AdamWOptions opt(config.lr);
   opt.weight_decay(config.weight_decay);
-  t->optimizer_ = std::make_unique<torch::optim::AdamW>(t->params_, opt);
+  // One optimizer group per learning-rate multiplier (lr_scale), group 0 at
+  // 1; without lr_scale the one group of every parameter, as before.
+  t->group_scale_ = {1.0};
+  std::vector<std::vector<torch::Tensor>> groups(1);
+  for (size_t i = 0; i < t->params_.size(); ++i) {
+    double scale = 1.0;
+    size_t longest = 0;
+    for (const auto& [prefix, s] : config.lr_scale)
+      if (prefix.size() > longest && absl::StartsWith(t->param_names_[i], prefix)) scale = s, longest = prefix.size();
+    const auto it = std::find(t->group_scale_.begin(), t->group_scale_.end(), scale);
+    const size_t g = static_cast<size_t>(it - t->group_scale_.begin());
+    if (it == t->group_scale_.end()) {
+      t->group_scale_.push_back(scale);
+      groups.emplace_back();
+    }
+    groups[g].push_back(t->params_[i]);
+  }
+  std::vector<torch::optim::OptimizerParamGroup> param_groups;
+  std::vector<double> scales;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    if (groups[g].empty()) continue;  // every parameter matched a prefix
+    param_groups.emplace_back(std::move(groups[g]), std::make_unique<torch::optim::AdamWOptions>(opt));
+    scales.push_back(t->group_scale_[g]);
+  }
+  t->group_scale_ = std::move(scales);
+  t->optimizer_ = std::make_unique<torch::optim::AdamW>(std::move(param_groups), opt);
   if (config.ema > 0) {
     torch::NoGradGuard ng;
     for (const auto& p : t->params_) t->ema_.push_back(p.detach().clone());
@@ -206,9 +231,16 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
   // The relative-time projections start at zero (a no-op): a checkpoint
   // without them is a valid start for a model with them.
   std::vector<std::string> added;
-  // Likewise the text-joints head: the sampler never reads it.
+  // Likewise the text-joints head: the sampler never reads it; and word
+  // attention, whose output projections start at zero.
+  const bool add_words = config_.model.word_attention && !ck->model->config().word_attention;
   for (const auto& [name, tensor] : to) {
     auto it = from.find(name);
+    if (it == from.end() && add_words &&
+        (name == "null_word" || absl::StartsWith(name, "word_proj.") || absl::StartsWith(name, "word_attn."))) {
+      added.push_back(name);
+      continue;
+    }
     if (it == from.end() && config_.model.relative_time && !ck->model->config().relative_time &&
         absl::StrContains(name, ".rel_time.")) {
       added.push_back(name);
@@ -246,7 +278,7 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
     std::cerr << "init_from " << dir << ": a plain checkpoint for a source_residual model; the output layer starts at zero\n";
   if (!added.empty())
     std::cerr << "init_from " << dir << ": " << added.size()
-              << " tensors are new (relative-time projections start at zero, the text-joints head as drawn): "
+              << " tensors are new (relative-time and word-attention projections start at zero, the text-joints head as drawn): "
               << absl::StrJoin(added, ", ") << "\n";
   return absl::OkStatus();
 }
@@ -343,7 +375,7 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
                                                  src.size(1), target.size(1)));
     x0 = (target - src) * tmask.unsqueeze(-1).to(target.dtype());
   }
-  auto text = model_->EncodeText(DropWords(batch.instructions, config_.word_dropout, MixSeed(step_seed, 0x770d)));
+  auto text = model_->EncodeTextStates(DropWords(batch.instructions, config_.word_dropout, MixSeed(step_seed, 0x770d)));
   if (!text.ok()) return text.status();
   const torch::Tensor drop_text = drops.drop_text.to(device_), drop_source = drops.drop_source.to(device_);
   const nn::Condition cond = model_->EncodeCondition(src, smask, *text, drop_text, drop_source);
@@ -382,7 +414,7 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
   }
   if (config_.model.lambda_text_joints > 0) {
     // From the instruction alone, so only rows that keep it count.
-    out.text_joints = TextJointLoss(model_->TextJointLogits(*text), batch.changed_joints.to(device_), ~drop_text);
+    out.text_joints = TextJointLoss(model_->TextJointLogits(text->pooled), batch.changed_joints.to(device_), ~drop_text);
     out.total = out.total + config_.model.lambda_text_joints * out.text_joints;
   }
   if (config_.model.lambda_traj > 0) {
@@ -420,7 +452,9 @@ absl::StatusOr<StepLog> Trainer::Step() {
   torch::manual_seed(seed);
   model_->train();
   const double lr = ScheduledLearningRate(config_, s);
-  for (auto& group : optimizer_->param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
+  auto& groups = optimizer_->param_groups();
+  for (size_t g = 0; g < groups.size(); ++g)
+    static_cast<torch::optim::AdamWOptions&>(groups[g].options()).lr(lr * group_scale_[g]);
   optimizer_->zero_grad();
   auto loss = ComputeLoss(*batch, seed);
   if (!loss.ok()) return loss.status();

@@ -134,6 +134,7 @@ class Trainer {
   std::vector<std::string> param_names_;
   std::vector<torch::Tensor> ema_;     // EMA copies (when config.ema > 0)
   std::unique_ptr<torch::optim::AdamW> optimizer_;
+  std::vector<double> group_scale_;  // each optimizer group's lr multiplier (config.lr_scale; group 0: 1)
   int64_t step_ = 0, epoch_ = 0, position_ = 0;
   std::vector<size_t> order_;          // the current epoch's permutation
   std::vector<StepLog> history_;
