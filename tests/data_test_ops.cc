@@ -206,8 +206,8 @@ TEST(EditOperatorTest, TempoChangesDurationOrDistance) {
 }
 
 // same_length_tempo: every tempo edit keeps the window's frames; a walk
-// covers more (less) ground in them, a wave plays more (less) of its clip;
-// a faster edit whose clip ends too soon refuses.
+// covers more (less) ground in them, a wave plays more (less) of its clip.
+// (A window that reaches the clip's end: data_test_loop.cc.)
 TEST(EditOperatorTest, SameLengthTempoKeepsTheFrames) {
   const Motion walk = Generate(Action::kWalk, 5, [](ActionParams& p) { p.cycles = 10; });
   const Motion wave = Generate(Action::kWave, 3);
@@ -232,14 +232,6 @@ TEST(EditOperatorTest, SameLengthTempoKeepsTheFrames) {
       }
     }
   }
-  OperatorInput tail;
-  tail.clip = &wave;
-  tail.start = wave.num_frames / 2;
-  tail.same_length_tempo = true;  // the window runs to the clip's end: no room
-  Rng rng(1);
-  auto refused = ops::ApplyOperator("faster", tail, rng);
-  EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
-  EXPECT_NE(refused.status().message().find("same length"), std::string::npos) << refused.status();
 }
 
 TEST(EditOperatorTest, TurnsBendThePathWithoutSkating) {

@@ -164,6 +164,32 @@ TEST(SourcesTest, SameLengthTempoKeepsEveryTempoEditsLength) {
   EXPECT_GE(tempo, 4);
 }
 
+// loop_tempo: faster edits no longer refuse windows near their clip's end,
+// so their sources are as long as other families' (they were shorter).
+TEST(SourcesTest, LoopTempoLetsFasterEditsHaveLongSources) {
+  auto folder = LoadSourceFolder(MakeFolder(), 30);
+  ASSERT_TRUE(folder.ok()) << folder.status();
+  SynthOptions opt = FolderOptions(190, 4);
+  opt.same_length_tempo = true;
+  double mean_frames[2] = {0, 0};
+  for (bool loop : {false, true}) {
+    opt.loop_tempo = loop;
+    auto triplets = GenerateSourceTriplets(folder->clips, opt);
+    ASSERT_TRUE(triplets.ok()) << triplets.status();
+    int count = 0;
+    for (const Triplet& t : *triplets) {
+      if (t.info.family != "faster") continue;
+      EXPECT_EQ(t.target.num_frames, t.source.num_frames);
+      mean_frames[loop] += t.source.num_frames;
+      ++count;
+    }
+    ASSERT_GE(count, 5);
+    mean_frames[loop] /= count;
+  }
+  EXPECT_GT(mean_frames[1], 1.15 * mean_frames[0]) << "faster sources: " << mean_frames[0] << " frames without the loop, "
+                                                    << mean_frames[1] << " with it";
+}
+
 // side_pairs: each arm edit is followed by its other side's, from the same
 // source and worded alike but for the side; every other triplet is as made
 // without the option.
@@ -411,6 +437,7 @@ TEST(SourceMakerTest, DataSourcesWritesClipsThatSynthReads) {
   EXPECT_EQ(ds->meta().origin, "sources+synthetic");
   EXPECT_DOUBLE_EQ(ds->meta().generator_share, 0.5);  // the manifest records how it was made
   EXPECT_FALSE(ds->meta().same_length_tempo);
+  EXPECT_FALSE(ds->meta().loop_tempo);
   EXPECT_EQ(ds->meta().sources, dir);
   int generated = 0;
   SynthOptions plain;
@@ -431,10 +458,24 @@ TEST(SourceMakerTest, DataSourcesWritesClipsThatSynthReads) {
   EXPECT_GT(generated, 4);
   EXPECT_LT(generated, 20);
   // The switches of source triplets without --sources: a usage error, not ignored.
-  for (const std::string flag : {"--generator_share 0.5", "--same_length_tempo"}) {
+  for (const std::string flag : {"--generator_share 0.5", "--same_length_tempo", "--loop_tempo"}) {
     EXPECT_EQ(testing::RunCommand(tool + " data synth --out " + out + "3 --pairs 4 --seed 1 " + flag, &log), 2) << flag;
     EXPECT_NE(log.find("--sources"), std::string::npos) << log;
   }
+  // --loop_tempo continues clips for same-length tempo edits only.
+  EXPECT_EQ(testing::RunCommand(tool + " data synth --sources " + dir + " --out " + out + "4 --pairs 4 --seed 1 --loop_tempo",
+                                &log),
+            2);
+  EXPECT_NE(log.find("needs --same_length_tempo"), std::string::npos) << log;
+  ASSERT_EQ(testing::RunCommand(tool + " data synth --sources " + dir + " --out " + out +
+                                    "5 --pairs 8 --seed 1 --same_length_tempo --loop_tempo --progress=false",
+                                &log),
+            0)
+      << log;
+  auto looped = Dataset::Load(out + "5");
+  ASSERT_TRUE(looped.ok()) << looped.status();
+  EXPECT_TRUE(looped->meta().same_length_tempo);
+  EXPECT_TRUE(looped->meta().loop_tempo);
   ASSERT_EQ(testing::RunCommand(tool + " data sources --out " + dir + "2 --clips 0", &log), 1) << log;
   EXPECT_NE(log.find("--clips"), std::string::npos) << log;
 }

@@ -14,6 +14,7 @@ add_library(motionedit_data STATIC
   source_maker.cc
   ops/posed.cc
   ops/foot_lock.cc
+  ops/loop_extend.cc
   ops/ops_common.cc
   ops/edit_operator.cc
   ops/arm_ops.cc

@@ -54,6 +54,7 @@ struct DatasetMeta {
   double variety_share = 1.0;      // share of triplets given the varieties (synthetic; SynthOptions)
   double generator_share = 0.0;    // share of generator triplets mixed into source triplets (sources)
   bool same_length_tempo = false;  // tempo edits keep the source's length (sources)
+  bool loop_tempo = false;         // a faster edit continues a clip that ends too soon by its last cycle (sources)
   double min_arm_rise = 0.0;       // least wrist move of a generator arm edit, m (SynthOptions)
   double side_pairs = 0.0;         // share of operator arm edits made for both sides (sources; SynthOptions)
   double contrast_pairs = 0.0;     // share of operator edits made with their opposite (sources; SynthOptions)

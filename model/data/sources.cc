@@ -141,6 +141,7 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
         in.skeleton = &skeleton;
         in.max_frames = options.max_frames;
         in.same_length_tempo = options.same_length_tempo;
+        in.loop_tempo = options.loop_tempo;
         const std::string& name = families[family].name;
         // Labels a result of family `fam`; the phrasing's draws come from `phrase_rng`.
         auto label = [&](const ops::OperatorResult& r, Rng phrase_rng, const std::string& id,

@@ -45,6 +45,10 @@ struct SynthOptions {
   // same_length_tempo), and a generator sample of a tempo family (whose
   // target has another length) is replaced by an operator's edit.
   bool same_length_tempo = false;
+  // With same_length_tempo: a faster edit whose clip ends too soon continues
+  // the clip by its last cycle (ops::OperatorInput::loop_tempo) instead of
+  // refusing the window.
+  bool loop_tempo = false;
   // The least an arm edit of the generator (raise_arm, lower_arm) must move
   // its wrist, metres (the 75th percentile of its height above the pelvis,
   // ops::WristRise): a draw that moves it less is drawn again. The operators

@@ -40,6 +40,9 @@ ABSL_FLAG(double, generator_share, 0.0,
 ABSL_FLAG(bool, same_length_tempo, false,
           "data synth --sources: faster/slower edits keep the source's length (more or less of the clip in the same "
           "frames), and the generator's tempo samples are replaced by operator edits");
+ABSL_FLAG(bool, loop_tempo, false,
+          "data synth --sources --same_length_tempo: a faster edit whose clip ends too soon continues the clip by its "
+          "own last cycle instead of drawing another window");
 ABSL_FLAG(double, min_arm_rise, 0.0,
           "data synth: the least a generator arm edit (raise_arm, lower_arm) moves its wrist, metres (75th "
           "percentile of its height above the pelvis); a draw that moves it less is drawn again. 0 = as drawn");
@@ -71,7 +74,7 @@ namespace motionedit::tools {
 const char kDataUsage[] =
     "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--min_arm_rise M] [--phrasings FILE] [--gamma G] [--threads T]\n"
     "      generate the synthetic edit dataset\n"
-    "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]] [--same_length_tempo] [--side_pairs S] [--contrast_pairs S]\n"
+    "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]] [--same_length_tempo [--loop_tempo]] [--side_pairs S] [--contrast_pairs S]\n"
     "      make edit triplets from any folder of motions with the edit operators\n"
     "  data sources --out DIR --clips N --seed S [--free_arms S] [--threads T]\n"
     "      write varied source clips (layered actions, resting angles, drifting speed, jitter, mirrors)\n"
@@ -131,14 +134,19 @@ int Synth() {
   };
   const std::string sources = absl::GetFlag(FLAGS_sources);
   if (sources.empty() && (absl::GetFlag(FLAGS_generator_share) != 0 || absl::GetFlag(FLAGS_same_length_tempo) ||
-                          absl::GetFlag(FLAGS_side_pairs) != 0 || absl::GetFlag(FLAGS_contrast_pairs) != 0))
+                          absl::GetFlag(FLAGS_loop_tempo) || absl::GetFlag(FLAGS_side_pairs) != 0 ||
+                          absl::GetFlag(FLAGS_contrast_pairs) != 0))
     return Usage(
-        "--generator_share, --same_length_tempo, --side_pairs and --contrast_pairs apply to triplets from --sources DIR");
+        "--generator_share, --same_length_tempo, --loop_tempo, --side_pairs and --contrast_pairs apply to triplets "
+        "from --sources DIR");
   absl::StatusOr<std::vector<data::Triplet>> triplets;
   data::DatasetMeta meta;
   if (!sources.empty()) {
     opt.generator_share = absl::GetFlag(FLAGS_generator_share);
     opt.same_length_tempo = absl::GetFlag(FLAGS_same_length_tempo);
+    opt.loop_tempo = absl::GetFlag(FLAGS_loop_tempo);
+    if (opt.loop_tempo && !opt.same_length_tempo)
+      return Usage("--loop_tempo continues clips for same-length tempo edits; it needs --same_length_tempo");
     opt.side_pairs = absl::GetFlag(FLAGS_side_pairs);
     if (!(opt.side_pairs >= 0 && opt.side_pairs <= 1)) return Usage("--side_pairs must be in [0, 1]");
     opt.contrast_pairs = absl::GetFlag(FLAGS_contrast_pairs);
@@ -156,6 +164,7 @@ int Synth() {
     meta.labels = "operators";
     meta.generator_share = opt.generator_share;
     meta.same_length_tempo = opt.same_length_tempo;
+    meta.loop_tempo = opt.loop_tempo;
     meta.side_pairs = opt.side_pairs;
     meta.contrast_pairs = opt.contrast_pairs;
     meta.sources = sources;

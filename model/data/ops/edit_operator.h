@@ -32,11 +32,15 @@ struct OperatorInput {
   int start = 0, frames = 0;                // the source window within it (frames 0 = to the end)
   const motion::Skeleton* skeleton = nullptr;  // default when null
   int max_frames = 300;                     // longest source or target
-  // Tempo edits keep the window's length wherever the clip has room: faster
-  // plays more of the clip in the window's frames, slower less (a faster
-  // edit without room refuses). false: a travelling window keeps its length
-  // half the time and every other tempo edit is retimed to another length.
+  // Tempo edits keep the window's length: faster plays more of the clip in
+  // the window's frames, slower less; a faster edit whose clip ends too soon
+  // refuses. false: a travelling window with room keeps its length half the
+  // time and every other tempo edit is retimed to another length.
   bool same_length_tempo = false;
+  // With same_length_tempo: where the clip ends too soon for a faster edit,
+  // its last cycle repeats (a walk walks on); only a clip whose tail repeats
+  // no cycle refuses.
+  bool loop_tempo = false;
 };
 
 struct OperatorResult {

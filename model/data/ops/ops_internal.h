@@ -19,12 +19,24 @@ struct OpContext {
   const motion::Skeleton& skeleton;
   int max_frames;
   bool same_length_tempo = false;  // OperatorInput::same_length_tempo
+  bool loop_tempo = false;         // OperatorInput::loop_tempo
   motion::Motion Window() const;
 };
 
 absl::Status NotApplicable(const std::string& family, const std::string& why);
 // Frames [from, from + count) of a clip (in range: the caller checks).
 motion::Motion Frames(const motion::Motion& clip, int from, int count);
+
+// loop_extend.cc
+// How closely, radians per joint (mean over a few frames), a clip's tail must
+// repeat an earlier cycle for FramesLooped to continue it.
+constexpr double kLoopTolerance = 0.06;
+// `count` frames of `clip` from `from`. Where the clip ends first, its last
+// cycle repeats: the period is the lag at which the tail matches itself best,
+// and each repeat is placed by the yaw and ground offset the cycle makes, so a
+// walk walks on (and a curving walk curves on). FailedPrecondition when the
+// tail repeats no cycle within kLoopTolerance.
+absl::StatusOr<motion::Motion> FramesLooped(const motion::Motion& clip, int from, int count);
 
 // arm_ops.cc
 absl::StatusOr<OperatorResult> RaiseOrLowerArm(const OpContext& c, bool raise, Rng& rng);

@@ -44,13 +44,21 @@ absl::StatusOr<OperatorResult> Tempo(const OpContext& c, bool faster, Rng& rng) 
   // its length and play more (less) of the clip in it.
   const int keep_span = static_cast<int>(std::lround(c.frames * factor));
   const bool room = c.start + keep_span <= c.clip.num_frames;
-  if (c.same_length_tempo && !room)
+  if (c.same_length_tempo && !room && !c.loop_tempo)
     return NotApplicable(family, absl::StrFormat("the clip has no %d frames from the window's start to play at the same length",
                                                  keep_span));
   const bool keep_length = c.same_length_tempo || (moving && room && rng.Chance(0.5));
   absl::StatusOr<motion::Motion> target;
   if (keep_length) {
-    target = motion::Retime(Frames(c.clip, c.start, keep_span), c.frames);
+    // loop_tempo: where the clip ends too soon, its last cycle repeats (a walk
+    // walks on); without it only windows far from the clip's end could be
+    // played faster.
+    absl::StatusOr<motion::Motion> span = FramesLooped(c.clip, c.start, keep_span);
+    if (!span.ok())
+      return NotApplicable(family, absl::StrFormat("the clip has no %d frames from the window's start to play at the "
+                                                   "same length, and %s",
+                                                   keep_span, span.status().message()));
+    target = motion::Retime(*span, c.frames);
   } else {
     const int frames = static_cast<int>(std::lround(c.frames / factor));
     if (frames < 12) return NotApplicable(family, "the clip would last under 12 frames");
