@@ -52,6 +52,10 @@ TEST(SafeTensorsTest, RoundTripInMemoryAndOnDisk) {
 
   const std::string dir = MakeTempDir("safetensors_roundtrip");
   ASSERT_TRUE(io::WriteSafeTensors(dir + "/m.safetensors", tensors, meta).ok());
+  // Written tensor by tensor, the file is the serialised bytes exactly.
+  auto on_disk = io::ReadFileBytes(dir + "/m.safetensors");
+  ASSERT_TRUE(on_disk.ok()) << on_disk.status();
+  EXPECT_EQ(*on_disk, *bytes);
   for (bool from_file : {false, true}) {
     auto f = from_file ? io::SafeTensorsFile::Load(dir + "/m.safetensors") : io::SafeTensorsFile::Parse(*bytes);
     ASSERT_TRUE(f.ok()) << f.status();
@@ -158,6 +162,11 @@ TEST(SafeTensorsTest, SerializeRejectsBadTensors) {
   reserved["__metadata__"] = io::TensorData::FromUint8s({1}, {0});
   EXPECT_FALSE(io::SerializeSafeTensors(reserved).ok());
   EXPECT_TRUE(io::SerializeSafeTensors({}).ok());  // an empty file is valid
+  // Writing checks the same and leaves no file behind.
+  const std::string path = MakeTempDir("safetensors_bad") + "/w.safetensors";
+  const absl::Status written = io::WriteSafeTensors(path, bad);
+  EXPECT_THAT(written.message(), HasSubstr("tensor 'w'"));
+  EXPECT_FALSE(io::ReadFileBytes(path).ok());
 }
 
 TEST(SafeTensorsTest, PythonCrossCheck) {

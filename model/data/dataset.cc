@@ -63,6 +63,11 @@ absl::Status WriteDataset(const std::string& dir, const std::vector<Triplet>& tr
   std::vector<float> src, tgt;
   std::vector<uint8_t> joints, src_changed, tgt_changed, sim;
   std::vector<double> raw, div, deb;
+  // Sized once: a large dataset's features are not copied while they grow.
+  size_t src_floats = 0, tgt_floats = 0;
+  for (const Triplet& t : triplets) src_floats += t.source.data.size(), tgt_floats += t.target.data.size();
+  src.reserve(src_floats);
+  tgt.reserve(tgt_floats);
   int64_t src_rows = 0, tgt_rows = 0;
   for (size_t i = 0; i < triplets.size(); ++i) {
     const Triplet& t = triplets[i];
@@ -101,7 +106,9 @@ absl::Status WriteDataset(const std::string& dir, const std::vector<Triplet>& tr
   const int64_t p = static_cast<int64_t>(triplets.size());
   io::TensorMap tensors;
   tensors["source_features"] = TensorData::FromFloats({src_rows, motion::kFeatureDims}, src);
+  std::vector<float>().swap(src);  // the tensor holds its own copy
   tensors["target_features"] = TensorData::FromFloats({tgt_rows, motion::kFeatureDims}, tgt);
+  std::vector<float>().swap(tgt);
   if (labels) {
     tensors["changed_joints"] = TensorData::FromUint8s({p, motion::kNumJoints}, joints);
     tensors["source_frame_changed"] = TensorData::FromUint8s({src_rows}, src_changed);

@@ -422,12 +422,18 @@ absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
 }
 
 absl::Status WriteFileBytesAtomic(const std::string& path, std::string_view bytes) {
+  return WriteFilePiecesAtomic(path, {bytes});
+}
+
+absl::Status WriteFilePiecesAtomic(const std::string& path, const std::vector<std::string_view>& pieces) {
   const std::string tmp = absl::StrCat(path, ".tmp-", ::getpid());
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr)
     return absl::PermissionDeniedError(
         absl::StrFormat("cannot write '%s': %s", path, std::strerror(errno)));
-  const bool wrote = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
+  bool wrote = true;
+  for (std::string_view piece : pieces)
+    wrote = wrote && std::fwrite(piece.data(), 1, piece.size(), f) == piece.size();
   const bool closed = std::fclose(f) == 0;
   if (!wrote || !closed) {
     std::remove(tmp.c_str());

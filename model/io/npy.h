@@ -80,6 +80,9 @@ absl::Status WriteNpyFile(const std::string& path, const NpyArray& array,
 absl::StatusOr<std::string> ReadFileBytes(const std::string& path);
 // Writes `bytes` to `path` atomically (a temporary file beside it, then rename).
 absl::Status WriteFileBytesAtomic(const std::string& path, std::string_view bytes);
+// Writes `pieces`, one after another, to `path` atomically: a file built from
+// parts held apart is never first joined in memory.
+absl::Status WriteFilePiecesAtomic(const std::string& path, const std::vector<std::string_view>& pieces);
 
 // IEEE 754 half precision and bfloat16 bit patterns to float.
 float HalfBitsToFloat(uint16_t bits);

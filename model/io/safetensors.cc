@@ -351,8 +351,13 @@ absl::StatusOr<const TensorData*> SafeTensorsFile::Get(std::string_view name) co
   return &it->second;
 }
 
-absl::StatusOr<std::string> SerializeSafeTensors(const TensorMap& tensors,
-                                                 const std::map<std::string, std::string>& metadata) {
+namespace {
+
+// The file's first part: the header's length (8 bytes, little-endian), then
+// the header, space-padded to a multiple of 8. The tensors' bytes follow in
+// the map's order.
+absl::StatusOr<std::string> SerializeHeader(const TensorMap& tensors,
+                                            const std::map<std::string, std::string>& metadata) {
   nlohmann::ordered_json header = nlohmann::ordered_json::object();
   if (!metadata.empty()) {
     nlohmann::ordered_json meta = nlohmann::ordered_json::object();
@@ -379,18 +384,35 @@ absl::StatusOr<std::string> SerializeSafeTensors(const TensorMap& tensors,
   const uint64_t n = text.size();
   for (int i = 0; i < 8; ++i) out[i] = static_cast<char>((n >> (8 * i)) & 0xFF);
   out += text;
-  out.reserve(out.size() + offset);
-  for (const auto& [name, t] : tensors)
-    out.append(reinterpret_cast<const char*>(t.bytes.data()), t.bytes.size());
+  return out;
+}
+
+std::string_view BytesOf(const TensorData& t) {
+  return {reinterpret_cast<const char*>(t.bytes.data()), t.bytes.size()};
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> SerializeSafeTensors(const TensorMap& tensors,
+                                                 const std::map<std::string, std::string>& metadata) {
+  absl::StatusOr<std::string> out = SerializeHeader(tensors, metadata);
+  if (!out.ok()) return out.status();
+  size_t total = out->size();
+  for (const auto& [name, t] : tensors) total += t.bytes.size();
+  out->reserve(total);
+  for (const auto& [name, t] : tensors) out->append(BytesOf(t));
   return out;
 }
 
 absl::Status WriteSafeTensors(const std::string& path, const TensorMap& tensors,
                               const std::map<std::string, std::string>& metadata) {
-  absl::StatusOr<std::string> bytes = SerializeSafeTensors(tensors, metadata);
-  if (!bytes.ok())
-    return absl::Status(bytes.status().code(), absl::StrCat(path, ": ", bytes.status().message()));
-  return WriteFileBytesAtomic(path, *bytes);
+  // Written piece by piece: a dataset's tensors are not copied into one buffer first.
+  absl::StatusOr<std::string> header = SerializeHeader(tensors, metadata);
+  if (!header.ok())
+    return absl::Status(header.status().code(), absl::StrCat(path, ": ", header.status().message()));
+  std::vector<std::string_view> pieces = {*header};
+  for (const auto& [name, t] : tensors) pieces.push_back(BytesOf(t));
+  return WriteFilePiecesAtomic(path, pieces);
 }
 
 }  // namespace motionedit::io

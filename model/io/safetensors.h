@@ -86,7 +86,8 @@ using TensorMap = std::map<std::string, TensorData, std::less<>>;
 absl::StatusOr<std::string> SerializeSafeTensors(
     const TensorMap& tensors, const std::map<std::string, std::string>& metadata = {});
 
-// Serialises and writes atomically (temporary file beside `path`, then rename).
+// Serialises and writes atomically (temporary file beside `path`, then
+// rename), tensor by tensor: the file is never held in memory whole.
 absl::Status WriteSafeTensors(const std::string& path, const TensorMap& tensors,
                               const std::map<std::string, std::string>& metadata = {});
 
