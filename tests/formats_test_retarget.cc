@@ -176,39 +176,39 @@ enum : int {
 // The limbs and head of a rig, one side's names from `side(left, base)`.
 void AddLimbs(std::vector<RigJoint>* j, const std::string& chest, const std::string& neck,
               const std::function<std::string(bool, const std::string&)>& name, bool twist, bool fingers) {
-  j->push_back({neck, chest, NK, NK, NK, 0});
-  j->push_back({"Head", neck, HD, HD, HD, 0});
+  j->push_back({neck, chest, NK, NK, NK, 0, {}});
+  j->push_back({"Head", neck, HD, HD, HD, 0, {}});
   j->push_back({"", "Head", HD, HD, HD, 0, {}, true});
   for (bool left : {true, false}) {
     const int c = left ? LC : RC, s = left ? LS : RS, e = left ? LE : RE, w = left ? LW : RW;
     const int h = left ? LH : RH, k = left ? LK : RK, a = left ? LA : RA, f = left ? LF : RF;
-    j->push_back({name(left, "Shoulder"), chest, c, c, c, 0});
-    j->push_back({name(left, "Arm"), name(left, "Shoulder"), s, s, s, 0});
+    j->push_back({name(left, "Shoulder"), chest, c, c, c, 0, {}});
+    j->push_back({name(left, "Arm"), name(left, "Shoulder"), s, s, s, 0, {}});
     std::string elbow_parent = name(left, "Arm");
     if (twist) {
-      j->push_back({name(left, "ArmTwist"), name(left, "Arm"), s, s, e, 0.5, Vec3{left ? 1.0 : -1.0, 0, 0}});
+      j->push_back({name(left, "ArmTwist"), name(left, "Arm"), s, s, e, 0.5, Vec3{left ? 1.0 : -1.0, 0, 0}, false});
       elbow_parent = name(left, "ArmTwist");
     }
-    j->push_back({name(left, "ForeArm"), elbow_parent, e, e, e, 0});
-    j->push_back({name(left, "Hand"), name(left, "ForeArm"), w, w, w, 0});
+    j->push_back({name(left, "ForeArm"), elbow_parent, e, e, e, 0, {}});
+    j->push_back({name(left, "Hand"), name(left, "ForeArm"), w, w, w, 0, {}});
     if (fingers) {
-      j->push_back({name(left, "HandIndex1"), name(left, "Hand"), w, e, w, 1.4});  // beyond the wrist
+      j->push_back({name(left, "HandIndex1"), name(left, "Hand"), w, e, w, 1.4, {}});  // beyond the wrist
       j->push_back({"", name(left, "HandIndex1"), w, w, w, 0, {}, true});
     } else {
       j->push_back({"", name(left, "Hand"), w, w, w, 0, {}, true});
     }
-    j->push_back({name(left, "UpLeg"), "Hips", h, h, h, 0});
-    j->push_back({name(left, "Leg"), name(left, "UpLeg"), k, k, k, 0});
-    j->push_back({name(left, "Foot"), name(left, "Leg"), a, a, a, 0});
-    j->push_back({name(left, "ToeBase"), name(left, "Foot"), f, f, f, 0});
+    j->push_back({name(left, "UpLeg"), "Hips", h, h, h, 0, {}});
+    j->push_back({name(left, "Leg"), name(left, "UpLeg"), k, k, k, 0, {}});
+    j->push_back({name(left, "Foot"), name(left, "Leg"), a, a, a, 0, {}});
+    j->push_back({name(left, "ToeBase"), name(left, "Foot"), f, f, f, 0, {}});
     j->push_back({"", name(left, "ToeBase"), f, f, f, 0, {}, true});
   }
 }
 
 RigSpec Mixamo() {
   RigSpec r{"mixamorig:", 100, 1.0, {}, false, {1.15, 1.0, 1.05}};
-  r.joints = {{"Hips", "", P, P, P, 0}, {"Spine", "Hips", S1, S1, S1, 0}, {"Spine1", "Spine", S2, S2, S2, 0},
-              {"Spine2", "Spine1", S3, S3, S3, 0}};
+  r.joints = {{"Hips", "", P, P, P, 0, {}}, {"Spine", "Hips", S1, S1, S1, 0, {}}, {"Spine1", "Spine", S2, S2, S2, 0, {}},
+              {"Spine2", "Spine1", S3, S3, S3, 0, {}}};
   AddLimbs(&r.joints, "Spine2", "Neck", [](bool l, const std::string& b) { return (l ? "Left" : "Right") + b; },
            /*twist=*/false, /*fingers=*/true);
   return r;
@@ -216,8 +216,8 @@ RigSpec Mixamo() {
 
 RigSpec Cmu() {
   RigSpec r{"", 1, 0.9, {}, false};
-  r.joints = {{"Hips", "", P, P, P, 0}, {"LowerBack", "Hips", S1, S1, S1, 0}, {"Spine", "LowerBack", S2, S2, S2, 0},
-              {"Spine1", "Spine", S3, S3, S3, 0}};
+  r.joints = {{"Hips", "", P, P, P, 0, {}}, {"LowerBack", "Hips", S1, S1, S1, 0, {}}, {"Spine", "LowerBack", S2, S2, S2, 0, {}},
+              {"Spine1", "Spine", S3, S3, S3, 0, {}}};
   AddLimbs(&r.joints, "Spine1", "Neck", [](bool l, const std::string& b) { return (l ? "Left" : "Right") + b; },
            false, true);
   // CMU's hip joints between the hips and the thighs, and a second neck joint.
@@ -226,11 +226,11 @@ RigSpec Cmu() {
     if (j.name == "RightUpLeg") j.parent = "RHipJoint";
     if (j.name == "Head") j.parent = "Neck1";
   }
-  r.joints.insert(r.joints.begin() + 1, {"LHipJoint", "Hips", P, P, LH, 0.6});
-  r.joints.insert(r.joints.begin() + 2, {"RHipJoint", "Hips", P, P, RH, 0.6});
+  r.joints.insert(r.joints.begin() + 1, {"LHipJoint", "Hips", P, P, LH, 0.6, {}});
+  r.joints.insert(r.joints.begin() + 2, {"RHipJoint", "Hips", P, P, RH, 0.6, {}});
   for (size_t k = 0; k < r.joints.size(); ++k)
     if (r.joints[k].name == "Neck") {
-      r.joints.insert(r.joints.begin() + k + 1, {"Neck1", "Neck", NK, NK, HD, 0.5});
+      r.joints.insert(r.joints.begin() + k + 1, {"Neck1", "Neck", NK, NK, HD, 0.5, {}});
       break;
     }
   return r;
@@ -239,7 +239,7 @@ RigSpec Cmu() {
 RigSpec Unity() {
   RigSpec r{"", 100, 1.15, {}, true, {0.9, 1.05, 1.1}};
   // Two spine joints (Spine, Chest) where SMPL has three; twist bones on the upper arms.
-  r.joints = {{"Hips", "", P, P, P, 0}, {"Spine", "Hips", S1, S1, S1, 0}, {"Chest", "Spine", S3, S3, S3, 0}};
+  r.joints = {{"Hips", "", P, P, P, 0, {}}, {"Spine", "Hips", S1, S1, S1, 0, {}}, {"Chest", "Spine", S3, S3, S3, 0, {}}};
   const std::map<std::string, std::string> names = {
       {"Shoulder", "Shoulder"}, {"Arm", "UpperArm"}, {"ArmTwist", "UpperArmTwist"}, {"ForeArm", "LowerArm"},
       {"Hand", "Hand"}, {"HandIndex1", "Index1"}, {"UpLeg", "UpperLeg"}, {"Leg", "LowerLeg"}, {"Foot", "Foot"},

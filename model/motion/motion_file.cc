@@ -57,14 +57,14 @@ absl::StatusOr<LoadedMotion> LoadMotionFile(const std::string& path, const ReadO
       amass.default_fps = options.default_npz_fps;
       absl::StatusOr<Motion> m = ReadAmassNpz(path, amass);
       if (!m.ok()) return m.status();
-      return LoadedMotion{*std::move(m), std::nullopt};
+      return LoadedMotion{*std::move(m), std::nullopt, std::nullopt};
     }
     case MotionFormat::kFeaturesNpy: {
       absl::StatusOr<Features> f = ReadFeaturesNpy(path, options.features_fps);
       if (!f.ok()) return f.status();
       absl::StatusOr<Motion> m = DecodeFeatures(*f, options.placement);
       if (!m.ok()) return WithPath(path, m.status());
-      return LoadedMotion{*std::move(m), std::nullopt};
+      return LoadedMotion{*std::move(m), std::nullopt, std::nullopt};
     }
     case MotionFormat::kBvh: {
       absl::StatusOr<std::string> text = io::ReadFileBytes(path);
