@@ -224,6 +224,13 @@ TEST(TrainConfigTest, RootWeightRoundTripsAndMustBePositive) {
   auto round = ParseTrainConfig(TrainConfigToJson(*c));
   ASSERT_TRUE(round.ok()) << round.status();
   EXPECT_DOUBLE_EQ(round->root_weight, 8.0);
+  EXPECT_DOUBLE_EQ(ParseTrainConfig("{}")->heading_weight, 1.0);
+  auto bad_heading = ParseTrainConfig(R"({"heading_weight": 0})");
+  ASSERT_FALSE(bad_heading.ok());
+  EXPECT_NE(std::string(bad_heading.status().message()).find("heading_weight"), std::string::npos);
+  auto h = ParseTrainConfig(TrainConfigToJson(*ParseTrainConfig(R"({"heading_weight": 4})")));
+  ASSERT_TRUE(h.ok()) << h.status();
+  EXPECT_DOUBLE_EQ(h->heading_weight, 4.0);
 }
 
 TEST(TrainConfigTest, EditWeightRoundTripsAndNeedsTheRetimedSource) {
@@ -465,6 +472,23 @@ TEST(TrainerTest, LossTermsFollowTheHeads) {
     EXPECT_GT(l6->diffusion.item<double>(), l1->diffusion.item<double>() * (1 + 1e-4));
     EXPECT_LT(l6->diffusion.item<double>(), 6.0 * l1->diffusion.item<double>());
     EXPECT_NEAR(l6->aux.item<double>(), l1->aux.item<double>(), 1e-6);
+    // heading_weight does the same on the heading-change channels [9:15]:
+    // other channels than root_weight's, so the two add up.
+    TrainConfig h = c;
+    h.heading_weight = 6.0;
+    TrainConfig both = d;
+    both.heading_weight = 6.0;
+    auto heading = MakeTrainer(h, root + "/hw6");
+    auto two = MakeTrainer(both, root + "/rw6hw6");
+    ASSERT_TRUE(heading && two);
+    auto lh = heading->ComputeLoss(*heading->NextBatch(), 1);
+    auto l66 = two->ComputeLoss(*two->NextBatch(), 1);
+    ASSERT_TRUE(lh.ok() && l66.ok());
+    const double plain_d = l1->diffusion.item<double>();
+    EXPECT_GT(lh->diffusion.item<double>(), plain_d * (1 + 1e-4));
+    EXPECT_GT(std::abs(lh->diffusion.item<double>() - l6->diffusion.item<double>()), 1e-4 * plain_d);
+    EXPECT_NEAR(l66->diffusion.item<double>() - plain_d,
+                (l6->diffusion.item<double>() - plain_d) + (lh->diffusion.item<double>() - plain_d), 1e-4 * plain_d);
   }
   {
     TrainConfig d = c;

@@ -95,6 +95,7 @@ const std::vector<Field>& Fields() {
       Value("family_repeat", &C::family_repeat),
       Value("lr_scale", &C::lr_scale),
       Value("root_weight", &C::root_weight),
+      Value("heading_weight", &C::heading_weight),
       Value("edit_weight", &C::edit_weight),
       Value("edit_threshold", &C::edit_threshold),
   };
@@ -126,6 +127,7 @@ absl::Status Validate(const TrainConfig& c) {
   if (c.lr_final < 0 || c.lr_final >= c.lr) return bad("lr_final must be in [0, lr)");
   if (c.word_dropout < 0 || c.word_dropout >= 1) return bad("word_dropout must be in [0, 1)");
   if (!(c.root_weight > 0)) return bad("root_weight must be > 0");
+  if (!(c.heading_weight > 0)) return bad("heading_weight must be > 0");
   if (!(c.edit_weight > 0)) return bad("edit_weight must be > 0");
   if (!(c.edit_threshold > 0)) return bad("edit_threshold must be > 0");
   if (c.edit_weight != 1.0 && !c.model.retime_source)

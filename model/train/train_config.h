@@ -69,6 +69,9 @@ struct TrainConfig {
   // paper; docs/training.md): their squared errors count this many times,
   // every other channel once, over the same denominator. 1 = the plain MSE.
   double root_weight = 1.0;
+  // Weight of the heading-change channels [9:15] in L_diff, alike (not in
+  // the paper; docs/training.md): decoding sums them too, into the heading.
+  double heading_weight = 1.0;
   // Edit weight (not in the paper; docs/training.md): L_diff's squared
   // errors on the elements (frame x channel) where the target differs from
   // the source on the target's time axis by more than `edit_threshold`

@@ -144,9 +144,10 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   t->root_std_first_ = root_stat(&data::FeatureStats::Std, 0);
   t->root_mean_ = root_stat(&data::FeatureStats::Mean, 1);
   t->root_std_ = root_stat(&data::FeatureStats::Std, 1);
-  if (config.root_weight != 1.0) {
+  if (config.root_weight != 1.0 || config.heading_weight != 1.0) {
     torch::Tensor w = torch::ones({motion::kFeatureDims});
-    w.narrow(0, 0, data::kTranslationDims).fill_(config.root_weight);
+    w.narrow(0, motion::kTransDeltaOffset, data::kTranslationDims).fill_(config.root_weight);
+    w.narrow(0, motion::kHeadingDeltaOffset, 6).fill_(config.heading_weight);
     t->diffusion_weight_ = w.to(t->device_);
   }
 

@@ -125,8 +125,8 @@ class Trainer {
   // De-standardisation of the translation channels [0:3] (3 values each) on
   // frame 0 and on frames >= 1 (the trajectory loss).
   torch::Tensor root_mean_first_, root_std_first_, root_mean_, root_std_;
-  // L_diff's channel weights [207] (config.root_weight on [0:3]); undefined
-  // when root_weight is 1 (the plain MSE).
+  // L_diff's channel weights [207] (config.root_weight on [0:3],
+  // config.heading_weight on [9:15]); undefined when both are 1 (the plain MSE).
   torch::Tensor diffusion_weight_;
   torch::Tensor RootTranslation(const torch::Tensor& normalised) const;  // [B, N, 207] -> [B, N, 3] raw
   nn::EditModel model_{nullptr};
