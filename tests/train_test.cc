@@ -987,6 +987,46 @@ std::vector<double> LogLosses(const std::string& path) {
   return out;
 }
 
+// stop_after ends a run early on the whole run's schedule: the same steps
+// and rates as the first steps of the full run, a checkpoint at its end,
+// and an OK status (the recipe's stage is complete).
+TEST(TrainerTest, StopAfterEndsTheRunEarlyOnTheFullSchedule) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-stop-after", &frames);
+  const std::string root = testing::MakeTempDir("train-stop-after-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.lr_schedule = LrSchedule::kCosine;
+  c.lr_final = c.lr / 10;
+  std::vector<StepLog> full, early;
+  auto a = MakeTrainer(c, root + "/a", false, &full);
+  ASSERT_TRUE(a);
+  ASSERT_TRUE(a->Run().ok());
+  TrainConfig s = c;
+  s.stop_after = 5;
+  auto b = MakeTrainer(s, root + "/b", false, &early);
+  ASSERT_TRUE(b);
+  ASSERT_TRUE(b->Run().ok());
+  EXPECT_EQ(b->step(), 5);
+  ASSERT_EQ(early.size(), 5u);
+  for (size_t i = 0; i < early.size(); ++i) {
+    EXPECT_EQ(early[i].lr, full[i].lr) << "step " << early[i].step;
+    EXPECT_NEAR(early[i].loss, full[i].loss, 1e-5) << "step " << early[i].step;
+  }
+  EXPECT_GT(early.back().lr, full.back().lr) << "the rate still on its way down";
+  std::ifstream latest(root + "/b/latest");
+  std::string state;
+  latest >> state;
+  EXPECT_EQ(state, "state-5");
+  for (const char* bad : {R"({"steps": 10, "stop_after": 11})", R"({"steps": 10, "stop_after": -1})"}) {
+    auto refused = ParseTrainConfig(bad);
+    ASSERT_FALSE(refused.ok()) << bad;
+    EXPECT_NE(std::string(refused.status().message()).find("stop_after"), std::string::npos);
+  }
+  auto round = ParseTrainConfig(TrainConfigToJson(s));
+  ASSERT_TRUE(round.ok()) << round.status();
+  EXPECT_EQ(round->stop_after, 5);
+}
+
 TEST(TrainerTest, KillAndResumeRepeatsTheRun) {
   int frames = 0;
   const std::string ds = MakeDataset("train-resume", &frames);

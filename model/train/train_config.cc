@@ -73,6 +73,7 @@ const std::vector<Field>& Fields() {
       Path("dataset", &C::dataset),
       Value("batch_size", &C::batch_size),
       Value("steps", &C::steps),
+      Value("stop_after", &C::stop_after),
       Value("epochs", &C::epochs),
       Value("lr", &C::lr),
       Value("weight_decay", &C::weight_decay),
@@ -121,6 +122,7 @@ absl::Status Validate(const TrainConfig& c) {
   auto bad = [](const std::string& what) { return absl::InvalidArgumentError(absl::StrCat("training config: ", what)); };
   if (c.batch_size < 1) return bad("batch_size must be >= 1");
   if (c.steps < 0) return bad("steps must be >= 0");
+  if (c.stop_after < 0 || c.stop_after > c.steps) return bad("stop_after must be in [0, steps] (0 = steps)");
   if (c.lr <= 0) return bad("lr must be > 0");
   if (c.ema < 0 || c.ema >= 1) return bad("ema must be in [0, 1)");
   if (c.warmup_steps < 0) return bad("warmup_steps must be >= 0");

@@ -25,6 +25,9 @@ struct TrainConfig {
   int batch_size = 32;
   int64_t steps = 1000;       // optimizer steps in total
   int64_t epochs = 0;         // > 0: also stop after this many epochs
+  // > 0: the run ends after this step, with the learning-rate schedule still
+  // that of `steps` (a recipe's run that was stopped early; docs/training.md).
+  int64_t stop_after = 0;
   double lr = 1e-4;
   double weight_decay = 0.0;
   double grad_clip = 1.0;     // max global grad norm; <= 0 = off

@@ -506,7 +506,7 @@ absl::Status Trainer::RunUntil(int64_t until_step) {
 }
 
 absl::Status Trainer::Run() {
-  if (absl::Status s = RunUntil(config_.steps); !s.ok()) return s;
+  if (absl::Status s = RunUntil(config_.stop_after > 0 ? config_.stop_after : config_.steps); !s.ok()) return s;
   if (!(saved_step_ == step_ && step_ > 0)) {  // else: just checkpointed
     if (absl::Status s = Save(); !s.ok()) return s;
   }

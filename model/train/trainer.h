@@ -75,8 +75,8 @@ class Trainer {
   static absl::StatusOr<std::unique_ptr<Trainer>> Create(const TrainConfig& config, const TrainerOptions& options);
   ~Trainer();
 
-  // Trains until config.steps (or epochs), checkpointing every
-  // checkpoint_every steps and at the end. When options.stop_requested
+  // Trains until config.steps (config.stop_after when set, or epochs),
+  // checkpointing every checkpoint_every steps and at the end. When options.stop_requested
   // fires: checkpoints the current step and returns kCancelled.
   absl::Status Run();
   // Writes OUT/loss.png (the loss terms of every logged step); Run calls it at the end.
