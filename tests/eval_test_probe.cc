@@ -85,7 +85,9 @@ TEST(ProbeJudgeTest, EditsAsAskedPassAndContrastsAndNoChangeFail) {
     const auto r = Operate(c.family, clip, 2);
     EXPECT_TRUE(Passes(c.intent, -1, r.source, r.target)) << c.family << ": "
                                                           << JudgeEdit(c.intent, -1, r.source, r.target)->detail;
-    if (c.contrast != c.intent) EXPECT_FALSE(Passes(c.contrast, -1, r.source, r.target)) << c.family;
+    if (c.contrast != c.intent) {
+      EXPECT_FALSE(Passes(c.contrast, -1, r.source, r.target)) << c.family;
+    }
     EXPECT_FALSE(Passes(c.intent, -1, r.source, r.source)) << c.family << " passed with no change";
   }
   const motion::Motion stand = Generate(data::Action::kStand, 3);
@@ -304,11 +306,12 @@ namespace {
 
 // The bundled model on the probe set, one seed per case, as `probe --seeds 1`
 // runs it. Issue 26's target is 0.8 of the cases (0.9 for a bundle); this
-// floor sits just under what the bundled model, r2, reaches (18 of 70;
-// docs/model-card.md "Probes"): at least 16, so a case or two may flip with
+// floor sits just under what the bundled model, r3, reaches (23 of 70;
+// docs/model-card.md "Probes"): at least 21, so a case or two may flip with
 // another machine's floating-point order, while a bundle or a pipeline that
-// does worse is caught. Raise it with every bundle that does better.
-constexpr double kBundledProbeFloor = 0.22;
+// does worse (r2, the bundle before it, passes 18) is caught. Raise it with
+// every bundle that does better.
+constexpr double kBundledProbeFloor = 0.30;
 
 TEST(ProbeBundledTest, TheBundledModelHoldsItsProbeFloor) {
   ProbeOptions o;

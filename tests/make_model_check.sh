@@ -1,14 +1,16 @@
 #!/usr/bin/env bash
 # scripts/make_model --dry-run: the recipe it prints is consistent — every
-# config it trains reads the dataset the recipe makes, each fine-tune starts
-# from the checkpoint of the run before it, and the tables measure the last
-# checkpoint (or the bundle with --tables-only).
+# config it trains reads a dataset the recipe makes (the first config, and
+# the tables, runs/mix-s21), each fine-tune starts from the checkpoint of the
+# run before it, and the tables measure the last checkpoint (or the bundle
+# with --tables-only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=$(scripts/make_model --dry-run)
 fail() { echo "make_model_check: $*" >&2; echo "$out" >&2; exit 1; }
-data=$(grep -o -- 'data synth .* --out [^ ]*' <<<"$out" | awk '{print $NF}')
-[[ $data == runs/mix-s21 ]] || fail "data synth writes '$data', not runs/mix-s21"
+mapfile -t made < <(grep -o -- 'data synth --sources [^ ]* --out [^ ]*' <<<"$out" | awk '{print $NF}')
+data=${made[0]:-}
+[[ $data == runs/mix-s21 ]] || fail "the first data synth writes '$data', not runs/mix-s21"
 mapfile -t configs < <(grep -o -- 'train --config [^ ]*' <<<"$out" | awk '{print $3}')
 (( ${#configs[@]} >= 1 )) || fail "no training command"
 prev=""
@@ -17,7 +19,13 @@ for c in "${configs[@]}"; do
   name=$(basename "$c" .json)
   grep -q -- "--config $c --out runs/$name" <<<"$out" || fail "$c is not trained into runs/$name"
   ds=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["dataset"])' "$c")
-  [[ $ds == ../../$data ]] || fail "$c reads $ds, not ../../$data"
+  if [[ -z $prev ]]; then
+    [[ $ds == ../../$data ]] || fail "$c, the first of the chain, reads $ds, not ../../$data"
+  else
+    found=0
+    for d in "${made[@]}"; do [[ $ds == ../../$d ]] && found=1; done
+    (( found )) || fail "$c reads $ds, which the recipe does not make (${made[*]})"
+  fi
   init=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1])).get("init_from", ""))' "$c")
   if [[ -z $prev ]]; then
     [[ -z $init ]] || fail "$c, the first of the chain, starts from $init (it must start from scratch)"
@@ -31,5 +39,6 @@ grep -q -- "eval --model runs/$prev/checkpoint --dataset $data --split test --li
 grep -q -- "probe --model runs/$prev/checkpoint --sampling dpmpp2m-20 --seeds 1" <<<"$out" || fail "no probe of the last checkpoint"
 tables=$(scripts/make_model --dry-run --tables-only)
 grep -q -- "train --config" <<<"$tables" && fail "--tables-only trains"
+grep -q -- "--side_pairs" <<<"$tables" && fail "--tables-only makes the fine-tune's data"
 grep -q -- "probe --model assets/models/default" <<<"$tables" || fail "--tables-only does not measure the bundle"
 echo "make_model_check: the recipe of ${#configs[@]} stage(s) is consistent"
