@@ -147,7 +147,8 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   if (config.root_weight != 1.0 || config.heading_weight != 1.0) {
     torch::Tensor w = torch::ones({motion::kFeatureDims});
     w.narrow(0, motion::kTransDeltaOffset, data::kTranslationDims).fill_(config.root_weight);
-    w.narrow(0, motion::kHeadingDeltaOffset, 6).fill_(config.heading_weight);
+    w.narrow(0, motion::kHeadingDeltaOffset, motion::kLocalRotOffset - motion::kHeadingDeltaOffset)
+        .fill_(config.heading_weight);
     t->diffusion_weight_ = w.to(t->device_);
   }
 

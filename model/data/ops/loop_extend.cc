@@ -59,22 +59,18 @@ absl::StatusOr<motion::Motion> FramesLooped(const motion::Motion& clip, int from
                      motion::HeadingOf(motion::AxisAngleToMatrix(clip.Rotation(a, 0)));
   const Mat3 turn = motion::RotZ(yaw);
   const Vec3 ta = clip.Translation(a), tb = clip.Translation(b);
+  // The clip's own frames, then each new frame is the one a cycle back (in
+  // `out` already: period <= have - kSeamFrames) carried on by the cycle.
   motion::Motion out = motion::Motion::Zeros(count, clip.fps);
-  for (int f = 0; f < count; ++f) {
-    const int g = from + f;  // frame in the continued clip
-    if (g < n) {
-      for (int j = 0; j < motion::kNumJoints; ++j) out.SetRotation(f, j, clip.Rotation(g, j));
-      out.SetTranslation(f, clip.Translation(g));
-      continue;
-    }
-    // One cycle back, already in `out` or still in the clip.
-    const int s = g - period;
-    const bool in_out = s - from >= 0;
-    auto rotation = [&](int j) { return in_out ? out.Rotation(s - from, j) : clip.Rotation(s, j); };
-    const Vec3 t = in_out ? out.Translation(s - from) : clip.Translation(s);
-    for (int j = 1; j < motion::kNumJoints; ++j) out.SetRotation(f, j, rotation(j));
-    out.SetRotation(f, 0, motion::MatrixToAxisAngle(turn * motion::AxisAngleToMatrix(rotation(0))));
-    Vec3 ground = turn * Vec3{t.x - ta.x, t.y - ta.y, 0};
+  const motion::Motion tail = Frames(clip, from, have);
+  std::copy(tail.poses.begin(), tail.poses.end(), out.poses.begin());
+  std::copy(tail.trans.begin(), tail.trans.end(), out.trans.begin());
+  for (int f = have; f < count; ++f) {
+    const int s = f - period;
+    for (int j = 1; j < motion::kNumJoints; ++j) out.SetRotation(f, j, out.Rotation(s, j));
+    out.SetRotation(f, 0, motion::MatrixToAxisAngle(turn * motion::AxisAngleToMatrix(out.Rotation(s, 0))));
+    const Vec3 t = out.Translation(s);
+    const Vec3 ground = turn * Vec3{t.x - ta.x, t.y - ta.y, 0};
     out.SetTranslation(f, {ground.x + tb.x, ground.y + tb.y, t.z});
   }
   return out;
