@@ -225,6 +225,10 @@ TEST(TrainConfigTest, RootWeightRoundTripsAndMustBePositive) {
   ASSERT_TRUE(round.ok()) << round.status();
   EXPECT_DOUBLE_EQ(round->root_weight, 8.0);
   EXPECT_DOUBLE_EQ(ParseTrainConfig("{}")->heading_weight, 1.0);
+  EXPECT_EQ(ParseTrainConfig("{}")->lambda_heading, 0.0);
+  auto bad_sum = ParseTrainConfig(R"({"lambda_heading": -1})");
+  ASSERT_FALSE(bad_sum.ok());
+  EXPECT_NE(std::string(bad_sum.status().message()).find("lambda_heading"), std::string::npos);
   auto bad_heading = ParseTrainConfig(R"({"heading_weight": 0})");
   ASSERT_FALSE(bad_heading.ok());
   EXPECT_NE(std::string(bad_heading.status().message()).find("heading_weight"), std::string::npos);
@@ -296,6 +300,26 @@ TEST(LossesTest, MaskedMseIgnoresPadding) {
   y[1] = 3.0;
   EXPECT_NEAR(JointRegressionLoss(p, y, torch::tensor({true, false})).item<double>(), 1.0, 1e-6);
   EXPECT_NEAR(JointRegressionLoss(p, y, {}).item<double>(), 5.0, 1e-6);
+}
+
+TEST(LossesTest, HeadingChangeAnglesReadTheTurnOfEachFrame) {
+  // The 6D of Rz(a) (rows 0 and 1: c -s 0 s c 0) for a few angles, both
+  // signs and past 90 degrees, gives back a; a scaled 6D (off a rotation)
+  // gives the same angle.
+  const std::vector<double> angles = {0.0, 0.01, -0.02, 1.0, -2.5};
+  torch::Tensor six = torch::zeros({1, 5, 6});
+  for (int f = 0; f < 5; ++f) {
+    const double c = std::cos(angles[f]), s = std::sin(angles[f]);
+    const double k = f == 3 ? 1.3 : 1.0;
+    six[0][f][0] = k * c;
+    six[0][f][1] = -k * s;
+    six[0][f][3] = k * s;
+    six[0][f][4] = k * c;
+    six[0][f][5] = 0.0;
+  }
+  const torch::Tensor a = HeadingChangeAngles(six);
+  ASSERT_EQ(a.sizes(), (std::vector<int64_t>{1, 5, 1}));
+  for (int f = 0; f < 5; ++f) EXPECT_NEAR(a[0][f][0].item<double>(), angles[f], 1e-6) << f;
 }
 
 TEST(LossesTest, TrajectoryLossGrowsWithDriftNotWithJitter) {
@@ -489,6 +513,30 @@ TEST(TrainerTest, LossTermsFollowTheHeads) {
     EXPECT_GT(std::abs(lh->diffusion.item<double>() - l6->diffusion.item<double>()), 1e-4 * plain_d);
     EXPECT_NEAR(l66->diffusion.item<double>() - plain_d,
                 (l6->diffusion.item<double>() - plain_d) + (lh->diffusion.item<double>() - plain_d), 1e-4 * plain_d);
+    EXPECT_FALSE(l1->heading.defined());  // lambda_heading 0: off
+  }
+  for (const char* prediction : {"x0", "epsilon"}) {
+    // The summed-heading term, on the angles of the de-standardised heading
+    // channels of x0 (or of the x0 implied by a predicted epsilon); L_diff
+    // and the other terms do not change.
+    TrainConfig d = c;
+    d.model.prediction = *diffusion::ParsePrediction(prediction);
+    auto plain = MakeTrainer(d, root + "/hs0-" + prediction);
+    d.lambda_heading = 2.0;
+    auto round = ParseTrainConfig(TrainConfigToJson(d));
+    ASSERT_TRUE(round.ok()) << round.status();
+    EXPECT_EQ(round->lambda_heading, 2.0);
+    auto t = MakeTrainer(d, root + "/hs-" + prediction);
+    ASSERT_TRUE(plain && t);
+    auto l0 = plain->ComputeLoss(*plain->NextBatch(), 1);
+    auto l = t->ComputeLoss(*t->NextBatch(), 1);
+    ASSERT_TRUE(l0.ok() && l.ok()) << l.status();
+    ASSERT_TRUE(Finite(l->heading)) << prediction;
+    EXPECT_GT(l->heading.item<double>(), 0.0);
+    EXPECT_FALSE(l->trajectory.defined());
+    EXPECT_NEAR(l->diffusion.item<double>(), l0->diffusion.item<double>(), 1e-6);
+    EXPECT_NEAR(l->total.item<double>(), l0->total.item<double>() + 2.0 * l->heading.item<double>(), 1e-5)
+        << prediction;
   }
   {
     TrainConfig d = c;

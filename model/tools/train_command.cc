@@ -96,6 +96,7 @@ int RunTrainCommand(const std::vector<std::string>& args) {
     if (l.similarity >= 0) extra += absl::StrFormat(" sim %.4f", l.similarity);
     if (l.aux >= 0) extra += absl::StrFormat(" aux %.4f", l.aux);
     if (l.trajectory >= 0) extra += absl::StrFormat(" traj %.4f", l.trajectory);
+    if (l.heading >= 0) extra += absl::StrFormat(" heading %.4f", l.heading);
     if (l.text_joints >= 0) extra += absl::StrFormat(" tj %.4f", l.text_joints);
     extra += absl::StrFormat(" %.1f samples/s", l.samples_per_s);
     bar.Update(l.step, total, extra);

@@ -71,6 +71,12 @@ torch::Tensor TrajectoryLoss(const torch::Tensor& pred, const torch::Tensor& tar
   return (diff.pow(2).sum(-1, true) * m).sum() / count;
 }
 
+torch::Tensor HeadingChangeAngles(const torch::Tensor& six) {
+  const torch::Tensor c = six.narrow(-1, 0, 1) + six.narrow(-1, 4, 1);
+  const torch::Tensor s = six.narrow(-1, 3, 1) - six.narrow(-1, 1, 1);
+  return torch::atan2(s, c);
+}
+
 torch::Tensor PlainDistanceTargets(const torch::Tensor& source, const torch::Tensor& source_mask,
                                    const torch::Tensor& target, const torch::Tensor& target_mask) {
   torch::NoGradGuard no_grad;

@@ -51,6 +51,13 @@ torch::Tensor JointRegressionLoss(const torch::Tensor& pred, const torch::Tensor
 // per frame, which the diffusion loss barely sees, grows into drift here.
 torch::Tensor TrajectoryLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask);
 
+// The turn angle (radians, about world z) of each frame's heading change:
+// six [B, N, 6] de-standardised channels [9:15], the 6D of Rz(a) (its first
+// two rows, c -s 0 s c 0) -> [B, N, 1] a = atan2(s, c), with s and c each the
+// mean of the two entries that hold it (so a 6D the network leaves slightly
+// off a rotation still gives the angle its entries agree on).
+torch::Tensor HeadingChangeAngles(const torch::Tensor& six);
+
 // The `joint_target = "l2"` ablation target [B, 126]: for each rotation
 // channel c, the mean over source frames of (x_c - y_c)^2, where y_c is the
 // target channel linearly resampled to the source length (no time warping).

@@ -97,6 +97,7 @@ const std::vector<Field>& Fields() {
       Value("lr_scale", &C::lr_scale),
       Value("root_weight", &C::root_weight),
       Value("heading_weight", &C::heading_weight),
+      Value("lambda_heading", &C::lambda_heading),
       Value("edit_weight", &C::edit_weight),
       Value("edit_threshold", &C::edit_threshold),
   };
@@ -130,6 +131,7 @@ absl::Status Validate(const TrainConfig& c) {
   if (c.word_dropout < 0 || c.word_dropout >= 1) return bad("word_dropout must be in [0, 1)");
   if (!(c.root_weight > 0)) return bad("root_weight must be > 0");
   if (!(c.heading_weight > 0)) return bad("heading_weight must be > 0");
+  if (!(c.lambda_heading >= 0)) return bad("lambda_heading must be >= 0");
   if (!(c.edit_weight > 0)) return bad("edit_weight must be > 0");
   if (!(c.edit_threshold > 0)) return bad("edit_threshold must be > 0");
   if (c.edit_weight != 1.0 && !c.model.retime_source)

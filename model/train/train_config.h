@@ -75,6 +75,11 @@ struct TrainConfig {
   // Weight of the heading-change channels [9:15] in L_diff, alike (not in
   // the paper; docs/training.md): decoding sums them too, into the heading.
   double heading_weight = 1.0;
+  // Weight of the summed-heading loss L_heading (not in the paper;
+  // docs/training.md): the per-frame heading changes of the x0 estimate and
+  // of the target, turned into angles and summed over time, must agree, as
+  // L_traj asks of the translation. 0 = off.
+  double lambda_heading = 0.0;
   // Edit weight (not in the paper; docs/training.md): L_diff's squared
   // errors on the elements (frame x channel) where the target differs from
   // the source on the target's time axis by more than `edit_threshold`

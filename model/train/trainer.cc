@@ -47,6 +47,7 @@ nlohmann::ordered_json LogToJsonObject(const StepLog& l) {
   if (l.similarity >= 0) j["similarity"] = l.similarity;
   if (l.aux >= 0) j["aux"] = l.aux;
   if (l.trajectory >= 0) j["trajectory"] = l.trajectory;
+  if (l.heading >= 0) j["heading"] = l.heading;
   if (l.text_joints >= 0) j["text_joints"] = l.text_joints;
   j["lr"] = l.lr;
   j["samples_per_s"] = l.samples_per_s;
@@ -63,6 +64,7 @@ StepLog LogFromJson(const json& j) {
   l.similarity = j.value("similarity", -1.0);
   l.aux = j.value("aux", -1.0);
   l.trajectory = j.value("trajectory", -1.0);
+  l.heading = j.value("heading", -1.0);
   l.text_joints = j.value("text_joints", -1.0);
   l.lr = j.value("lr", 0.0);
   l.samples_per_s = j.value("samples_per_s", 0.0);
@@ -144,6 +146,15 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   t->root_std_first_ = root_stat(&data::FeatureStats::Std, 0);
   t->root_mean_ = root_stat(&data::FeatureStats::Mean, 1);
   t->root_std_ = root_stat(&data::FeatureStats::Std, 1);
+  {
+    std::vector<float> mean, std;
+    for (int d = motion::kHeadingDeltaOffset; d < motion::kLocalRotOffset; ++d) {
+      mean.push_back(static_cast<float>(t->stats_.Mean(1, d)));
+      std.push_back(static_cast<float>(t->stats_.Std(1, d)));
+    }
+    t->heading_mean_ = torch::tensor(mean).to(t->device_);
+    t->heading_std_ = torch::tensor(std).to(t->device_);
+  }
   if (config.root_weight != 1.0 || config.heading_weight != 1.0) {
     torch::Tensor w = torch::ones({motion::kFeatureDims});
     w.narrow(0, motion::kTransDeltaOffset, data::kTranslationDims).fill_(config.root_weight);
@@ -419,12 +430,19 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
     out.text_joints = TextJointLoss(model_->TextJointLogits(text->pooled), batch.changed_joints.to(device_), ~drop_text);
     out.total = out.total + config_.model.lambda_text_joints * out.text_joints;
   }
-  if (config_.model.lambda_traj > 0) {
+  if (config_.model.lambda_traj > 0 || config_.lambda_heading > 0) {
     torch::Tensor x0_hat =
         prediction_ == diffusion::Prediction::kX0 ? pred : diffusion::X0FromEpsilon(*schedule_, xt, t, pred);
     if (config_.model.source_residual) x0_hat = x0_hat + src;
-    out.trajectory = TrajectoryLoss(RootTranslation(x0_hat), RootTranslation(target), tmask);
-    out.total = out.total + config_.model.lambda_traj * out.trajectory;
+    if (config_.model.lambda_traj > 0) {
+      out.trajectory = TrajectoryLoss(RootTranslation(x0_hat), RootTranslation(target), tmask);
+      out.total = out.total + config_.model.lambda_traj * out.trajectory;
+    }
+    if (config_.lambda_heading > 0) {
+      // The summed turn, rad^2: what decoding integrates into the heading.
+      out.heading = TrajectoryLoss(HeadingChange(x0_hat), HeadingChange(target), tmask);
+      out.total = out.total + config_.lambda_heading * out.heading;
+    }
   }
   return out;
 }
@@ -434,6 +452,11 @@ torch::Tensor Trainer::RootTranslation(const torch::Tensor& normalised) const {
   torch::Tensor raw = x * root_std_ + root_mean_;
   const torch::Tensor first = x.narrow(1, 0, 1) * root_std_first_ + root_mean_first_;
   return torch::cat({first, raw.narrow(1, 1, raw.size(1) - 1)}, 1);
+}
+
+torch::Tensor Trainer::HeadingChange(const torch::Tensor& normalised) const {
+  const torch::Tensor x = normalised.narrow(-1, motion::kHeadingDeltaOffset, motion::kLocalRotOffset - motion::kHeadingDeltaOffset);
+  return HeadingChangeAngles(x * heading_std_ + heading_mean_);
 }
 
 void Trainer::UpdateEma() {
@@ -475,6 +498,7 @@ absl::StatusOr<StepLog> Trainer::Step() {
   if (loss->similarity.defined()) l.similarity = loss->similarity.item<double>();
   if (loss->aux.defined()) l.aux = loss->aux.item<double>();
   if (loss->trajectory.defined()) l.trajectory = loss->trajectory.item<double>();
+  if (loss->heading.defined()) l.heading = loss->heading.item<double>();
   if (loss->text_joints.defined()) l.text_joints = loss->text_joints.item<double>();
   l.lr = lr;
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
@@ -521,13 +545,14 @@ absl::Status Trainer::Run() {
 absl::Status Trainer::PlotHistory() const {
   // OUT/loss.png: every logged loss term against the step.
   CurveSeries total{"total", {}}, diffusion{"diffusion", {}}, similarity{"similarity", {}}, aux{"aux", {}},
-      trajectory{"trajectory", {}}, text_joints{"text joints", {}};
+      trajectory{"trajectory", {}}, heading{"summed heading", {}}, text_joints{"text joints", {}};
   for (const StepLog& l : history_) {
     total.points.push_back({double(l.step), l.loss});
     diffusion.points.push_back({double(l.step), l.diffusion});
     if (l.similarity >= 0) similarity.points.push_back({double(l.step), l.similarity});
     if (l.aux >= 0) aux.points.push_back({double(l.step), l.aux});
     if (l.trajectory >= 0) trajectory.points.push_back({double(l.step), l.trajectory});
+    if (l.heading >= 0) heading.points.push_back({double(l.step), l.heading});
     if (l.text_joints >= 0) text_joints.points.push_back({double(l.step), l.text_joints});
   }
   if (total.points.empty()) return absl::OkStatus();
@@ -535,6 +560,7 @@ absl::Status Trainer::PlotHistory() const {
   if (!similarity.points.empty()) series.push_back(similarity);
   if (!aux.points.empty()) series.push_back(aux);
   if (!trajectory.points.empty()) series.push_back(trajectory);
+  if (!heading.points.empty()) series.push_back(heading);
   if (!text_joints.points.empty()) series.push_back(text_joints);
   PlotOptions po;
   po.title = "training loss (" + config_.model.name + ")";

@@ -37,13 +37,13 @@ inline constexpr int kBucketWindow = 16;
 
 // The loss of one batch, with each term (undefined tensors for absent terms).
 struct LossTerms {
-  torch::Tensor total, diffusion, similarity, aux, trajectory, text_joints;
+  torch::Tensor total, diffusion, similarity, aux, trajectory, heading, text_joints;
 };
 
 // What one logged step reports (also one JSON line of train_log.jsonl).
 struct StepLog {
   int64_t step = 0, epoch = 0;
-  double loss = 0, diffusion = 0, similarity = -1, aux = -1, trajectory = -1, text_joints = -1;  // -1: term absent
+  double loss = 0, diffusion = 0, similarity = -1, aux = -1, trajectory = -1, heading = -1, text_joints = -1;  // -1: absent
   double lr = 0, samples_per_s = 0, elapsed_s = 0;
 };
 std::string StepLogToJson(const StepLog& log);
@@ -125,10 +125,13 @@ class Trainer {
   // De-standardisation of the translation channels [0:3] (3 values each) on
   // frame 0 and on frames >= 1 (the trajectory loss).
   torch::Tensor root_mean_first_, root_std_first_, root_mean_, root_std_;
+  // De-standardisation of the heading-change channels [9:15] (the summed-heading loss).
+  torch::Tensor heading_mean_, heading_std_;
   // L_diff's channel weights [207] (config.root_weight on [0:3],
   // config.heading_weight on [9:15]); undefined when both are 1 (the plain MSE).
   torch::Tensor diffusion_weight_;
   torch::Tensor RootTranslation(const torch::Tensor& normalised) const;  // [B, N, 207] -> [B, N, 3] raw
+  torch::Tensor HeadingChange(const torch::Tensor& normalised) const;    // [B, N, 207] -> [B, N, 1] radians
   nn::EditModel model_{nullptr};
   std::vector<torch::Tensor> params_;  // trainable parameters (optimizer order)
   std::vector<std::string> param_names_;
