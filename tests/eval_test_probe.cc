@@ -306,12 +306,12 @@ namespace {
 
 // The bundled model on the probe set, one seed per case, as `probe --seeds 1`
 // runs it. Issue 26's target is 0.8 of the cases (0.9 for a bundle); this
-// floor sits just under what the bundled model, r3, reaches (23 of 70;
-// docs/model-card.md "Probes"): at least 21, so a case or two may flip with
+// floor sits just under what the bundled model, r3h, reaches (27 of 70;
+// docs/model-card.md "Probes"): at least 25, so a case or two may flip with
 // another machine's floating-point order, while a bundle or a pipeline that
-// does worse (r2, the bundle before it, passes 18) is caught. Raise it with
+// does worse (r3, the bundle before it, passes 23) is caught. Raise it with
 // every bundle that does better.
-constexpr double kBundledProbeFloor = 0.30;
+constexpr double kBundledProbeFloor = 0.35;
 
 TEST(ProbeBundledTest, TheBundledModelHoldsItsProbeFloor) {
   ProbeOptions o;

@@ -2,8 +2,9 @@
 # scripts/make_model --dry-run: the recipe it prints is consistent — every
 # config it trains reads a dataset the recipe makes (the first config, and
 # the tables, runs/mix-s21), each fine-tune starts from the checkpoint of the
-# run before it, and the tables measure the last checkpoint (or the bundle
-# with --tables-only).
+# run before it, a continued stage resumes a copy of the run before it under
+# a config with that run's seed, batch size and dataset, and the tables
+# measure the last checkpoint (or the bundle with --tables-only).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=$(scripts/make_model --dry-run)
@@ -18,6 +19,19 @@ for c in "${configs[@]}"; do
   [[ -f $c ]] || fail "$c does not exist"
   name=$(basename "$c" .json)
   grep -q -- "--config $c --out runs/$name" <<<"$out" || fail "$c is not trained into runs/$name"
+  if grep -q -- "--config $c --out runs/$name --resume" <<<"$out"; then
+    # A continued stage: a copy of the previous run, resumed; the trainer
+    # refuses another seed or batch size, and another dataset's statistics.
+    [[ -n $prev ]] || fail "$c, the first of the chain, resumes"
+    grep -q -- "cp -r runs/$prev runs/$name" <<<"$out" || fail "$c resumes runs/$name, which is not a copy of runs/$prev"
+    python3 - "$c" "assets/train/$prev.json" <<'PY' || fail "$c does not keep $prev's seed, batch size and dataset"
+import json, sys
+a, b = (json.load(open(p)) for p in sys.argv[1:])
+sys.exit(0 if all(a.get(k) == b.get(k) for k in ("seed", "batch_size", "dataset")) else 1)
+PY
+    prev=$name
+    continue
+  fi
   ds=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["dataset"])' "$c")
   if [[ -z $prev ]]; then
     [[ $ds == ../../$data ]] || fail "$c, the first of the chain, reads $ds, not ../../$data"
