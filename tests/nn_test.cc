@@ -74,6 +74,12 @@ TEST(ConfigTest, PresetsValidateAndRoundTrip) {
   EXPECT_DOUBLE_EQ(ParseModelConfig(ModelConfigToJson(*tj))->lambda_text_joints, 0.2);
   EXPECT_THAT(std::string(ParseModelConfig(R"({"preset":"small","lambda_text_joints":-1})").status().message()),
               HasSubstr("lambda_text_joints must be >= 0"));
+  EXPECT_EQ(ModelConfigToJson(*PresetConfig("small")).find("lambda_text_family"), std::string::npos);
+  auto tf = ParseModelConfig(R"({"preset":"small","lambda_text_family":0.3})");
+  ASSERT_TRUE(tf.ok()) << tf.status();
+  EXPECT_DOUBLE_EQ(ParseModelConfig(ModelConfigToJson(*tf))->lambda_text_family, 0.3);
+  EXPECT_THAT(std::string(ParseModelConfig(R"({"preset":"small","lambda_text_family":-1})").status().message()),
+              HasSubstr("lambda_text_family must be >= 0"));
   auto paper = *PresetConfig("paper");
   EXPECT_EQ(paper.d_model, 512);
   EXPECT_EQ(paper.time_layers, 4);

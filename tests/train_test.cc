@@ -20,6 +20,7 @@
 
 #include "absl/strings/str_split.h"
 #include "model/data/dataset.h"
+#include "model/data/edits.h"
 #include "model/data/stats.h"
 #include "model/data/synth.h"
 #include "model/diffusion/sampler.h"
@@ -320,6 +321,17 @@ TEST(LossesTest, HeadingChangeAnglesReadTheTurnOfEachFrame) {
   const torch::Tensor a = HeadingChangeAngles(six);
   ASSERT_EQ(a.sizes(), (std::vector<int64_t>{1, 5, 1}));
   for (int f = 0; f < 5; ++f) EXPECT_NEAR(a[0][f][0].item<double>(), angles[f], 1e-6) << f;
+}
+
+TEST(LossesTest, TextFamilyLossCountsKeptRowsWithAFamily) {
+  // Three rows: one kept with family 2, one kept without a family (-1), one
+  // with family 0 whose text is dropped. Only the first counts.
+  const torch::Tensor logits = torch::tensor({0.0, 1.0, 2.0, 5.0, 0.0, 0.0, 9.0, 0.0, 0.0}).view({3, 3});
+  const torch::Tensor families = torch::tensor({int64_t{2}, int64_t{-1}, int64_t{0}});
+  const torch::Tensor keep = torch::tensor({true, true, false});
+  const double expect = -std::log(std::exp(2.0) / (1 + std::exp(1.0) + std::exp(2.0)));
+  EXPECT_NEAR(TextFamilyLoss(logits, families, keep).item<double>(), expect, 1e-5);
+  EXPECT_EQ(TextFamilyLoss(logits, families, torch::zeros({3}, torch::kBool)).item<double>(), 0.0);
 }
 
 TEST(LossesTest, TrajectoryLossGrowsWithDriftNotWithJitter) {
@@ -962,6 +974,83 @@ TEST(TrainerTest, TextJointsHeadReadsTheInstructionAlone) {
   // The other way round drops a trained head: refused.
   c.init_from = root + "/b/checkpoint";
   EXPECT_NE(RefusalOf(c, root + "/c").find("tensors"), std::string::npos);
+}
+
+// lambda_text_family: the batch names each triplet's family, a head on the
+// pooled text vector alone is trained to name it too (its gradient reaches
+// the text encoder), rows without their instruction count nothing, and a
+// checkpoint without the head is a valid start.
+TEST(TrainerTest, TextFamilyHeadNamesTheEditFromTheInstruction) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-text-family", &frames);
+  const std::string root = testing::MakeTempDir("train-text-family-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.steps = 2;
+  const auto plain = TrainedTensors(c, root);
+  ASSERT_FALSE(plain.empty());
+  EXPECT_EQ(plain.count("text_family.weight"), 0u);
+
+  TrainConfig tf = c;
+  tf.model.lambda_text_family = 0.5;
+  tf.drop_text = tf.drop_source = tf.drop_both = 0;
+  auto round = nn::ParseModelConfig(nn::ModelConfigToJson(tf.model));
+  ASSERT_TRUE(round.ok()) << round.status();
+  EXPECT_DOUBLE_EQ(round->lambda_text_family, 0.5);
+  auto t = MakeTrainer(tf, root + "/loss");
+  ASSERT_TRUE(t);
+  auto b = t->NextBatch();
+  ASSERT_TRUE(b.ok()) << b.status();
+  ASSERT_EQ(b->families.size(0), static_cast<int64_t>(b->instructions.size()));
+  for (int64_t k = 0; k < b->families.size(0); ++k) EXPECT_GE(b->families[k].item<int64_t>(), 0) << k;
+  auto l = t->ComputeLoss(*b, 1);
+  ASSERT_TRUE(l.ok()) << l.status();
+  ASSERT_TRUE(Finite(l->text_family));
+  EXPECT_GT(l->text_family.item<double>(), 0.0);
+  const double rest = l->diffusion.item<double>() + tf.model.lambda_sim * l->similarity.item<double>() +
+                      tf.model.lambda_aux * l->aux.item<double>();
+  EXPECT_NEAR(l->total.item<double>() - rest, 0.5 * l->text_family.item<double>(), 1e-5);
+  l->text_family.backward();
+  for (const char* name : {"text_family.weight", "text_encoder.table.weight"}) {
+    bool found = false;
+    for (const auto& p : t->model()->named_parameters(/*recurse=*/true)) {
+      if (p.key() != name) continue;
+      found = true;
+      ASSERT_TRUE(p.value().grad().defined()) << name;
+      EXPECT_GT(p.value().grad().abs().max().item<double>(), 0.0) << name;
+    }
+    EXPECT_TRUE(found) << name;
+  }
+  TrainConfig dropped = tf;
+  dropped.drop_text = 1.0;
+  auto td = MakeTrainer(dropped, root + "/dropped");
+  ASSERT_TRUE(td);
+  auto ld = td->ComputeLoss(*td->NextBatch(), 1);
+  ASSERT_TRUE(ld.ok());
+  EXPECT_EQ(ld->text_family.item<double>(), 0.0);
+
+  tf.init_from = root + "/a/checkpoint";
+  auto from = MakeTrainer(tf, root + "/b");
+  ASSERT_TRUE(from);
+  int added = 0;
+  for (const auto& [name, tensor] : nn::CheckpointTensors(from->model())) {
+    if (name.rfind("text_family.", 0) == 0) {
+      ++added;
+      continue;
+    }
+    ASSERT_TRUE(plain.count(name)) << name;
+    EXPECT_TRUE(torch::equal(tensor, plain.at(name))) << name;
+  }
+  EXPECT_EQ(added, 2);
+  ASSERT_TRUE(from->Run().ok());
+  auto saved = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
+  ASSERT_TRUE(saved.ok()) << saved.status();
+  EXPECT_DOUBLE_EQ(saved->model->config().lambda_text_family, 0.5);
+  EXPECT_EQ(saved->model->TextFamilyLogits(torch::zeros({3, 16})).sizes(),
+            (std::vector<int64_t>{3, static_cast<int64_t>(data::AllEditFamilies().size())}));
+  std::ifstream log(root + "/b/train_log.jsonl");
+  std::string first;
+  std::getline(log, first);
+  EXPECT_NE(first.find("\"text_family\""), std::string::npos) << first;
 }
 
 // A source_residual model started from a plain checkpoint keeps every tensor

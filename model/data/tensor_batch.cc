@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "absl/strings/str_format.h"
+#include "model/data/edits.h"
 
 namespace motionedit::data {
 namespace {
@@ -43,11 +44,13 @@ absl::StatusOr<Batch> Collate(const std::vector<const Triplet*>& triplets, const
     batch.similarity = torch::full({b, ns}, -1, torch::kLong);
   }
   if (sdtw) batch.sdtw = torch::zeros({b, motion::kNumRotationChannels});
+  batch.families = torch::full({b}, -1, torch::kLong);
   for (int64_t k = 0; k < b; ++k) {
     const Triplet& t = *triplets[k];
     Fill(t.source, *options.feature_stats, k, batch.source, batch.source_mask);
     Fill(t.target, *options.feature_stats, k, batch.target, batch.target_mask);
     batch.instructions.push_back(t.info.instruction);
+    if (auto f = EditFamilyIndex(t.info.family); f.ok()) batch.families.accessor<int64_t, 1>()[k] = *f;
     if (labels) {
       auto cj = batch.changed_joints.accessor<float, 2>();
       for (int j = 0; j < motion::kNumJoints; ++j) cj[k][j] = t.changed_joints[j];

@@ -25,6 +25,7 @@ struct Batch {
   torch::Tensor sdtw;            // [B, 126] float32, standardised (empty if absent)
   torch::Tensor changed_joints;  // [B, 22] float32 (empty if absent)
   torch::Tensor similarity;      // [B, Ns] int64 classes, -1 on padding (empty if absent)
+  torch::Tensor families;         // [B] int64: the edit family's index in AllEditFamilies(), -1 unknown
   std::vector<std::string> instructions;
 };
 

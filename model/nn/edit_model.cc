@@ -1,6 +1,7 @@
 #include "model/nn/edit_model.h"
 
 #include "absl/strings/str_format.h"
+#include "model/data/edits.h"
 #include "model/motion/features.h"
 
 namespace motionedit::nn {
@@ -84,6 +85,10 @@ EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::Te
     word_attn_ = register_module("word_attn", torch::nn::ModuleList());
     for (int i = 0; i < config.dit_layers; ++i) word_attn_->push_back(WordAttention(d, config.heads));
   }
+  // After it, for the same reason.
+  if (config.lambda_text_family > 0)
+    text_family_ = register_module(
+        "text_family", torch::nn::Linear(text_encoder_->output_dim(), static_cast<int64_t>(data::AllEditFamilies().size())));
   torch::NoGradGuard no_grad;
   for (auto* lin : {&final_ada_, &out_}) {
     (*lin)->weight.zero_();
@@ -101,6 +106,10 @@ absl::StatusOr<text::TextStates> EditModelImpl::EncodeTextStates(const std::vect
 
 torch::Tensor EditModelImpl::TextJointLogits(const torch::Tensor& text) {
   return text_joints_ ? text_joints_(text) : torch::Tensor();
+}
+
+torch::Tensor EditModelImpl::TextFamilyLogits(const torch::Tensor& text) {
+  return text_family_ ? text_family_(text) : torch::Tensor();
 }
 
 Condition EditModelImpl::EncodeCondition(const torch::Tensor& source, const torch::Tensor& source_mask,

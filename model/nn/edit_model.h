@@ -67,6 +67,10 @@ class EditModelImpl : public torch::nn::Module {
   // changes, from its pooled text vector [B, text_dim] alone (a training
   // signal; the sampler never uses it). Undefined without the head.
   torch::Tensor TextJointLogits(const torch::Tensor& text);
+  // With lambda_text_family > 0: logits [B, F] of the instruction's edit
+  // family (F = data::AllEditFamilies().size(), in that order), from the
+  // pooled text vector alone (a training signal). Undefined without the head.
+  torch::Tensor TextFamilyLogits(const torch::Tensor& text);
 
   // source [B, Ns, 207] normalised features, source_mask [B, Ns];
   // text [B, text_dim] from EncodeText; drop_text / drop_source [B] bool
@@ -98,7 +102,8 @@ class EditModelImpl : public torch::nn::Module {
   ModelConfig config_;
   std::shared_ptr<text::TextEncoderImpl> text_encoder_;
   torch::Tensor null_text_, null_source_, sep_, cond_type_, target_type_, null_word_;
-  torch::nn::Linear text_proj_{nullptr}, sep_text_{nullptr}, text_joints_{nullptr}, word_proj_{nullptr};
+  torch::nn::Linear text_proj_{nullptr}, sep_text_{nullptr}, text_joints_{nullptr}, word_proj_{nullptr},
+      text_family_{nullptr};
   torch::nn::ModuleList word_attn_{nullptr};  // one WordAttention per DiT block (word_attention)
   std::unique_ptr<ConditionEncoder> condition_;  // per architecture (condition_encoder.h)
   FrameEmbedding target_embed_{nullptr};

@@ -96,6 +96,11 @@ struct ModelConfig {
   // joints, so the text encoder must say which body part and which side an
   // instruction names. 0 = no head (the paper's model).
   double lambda_text_joints = 0.0;
+  // Not in the paper: weight of the text-family loss (docs/training.md) — a
+  // linear head on the pooled text vector alone names the edit family
+  // (data::AllEditFamilies), so opposite instructions ("faster" / "slower",
+  // "deeper" / "shallower") must part in the text. 0 = no head.
+  double lambda_text_family = 0.0;
   // Not in the paper (docs/model.md, "Word attention"): after its
   // self-attention, every DiT block cross-attends to the instruction's word
   // states (the text encoder's per-token outputs, projected to d_model, plus a

@@ -49,6 +49,7 @@ nlohmann::ordered_json LogToJsonObject(const StepLog& l) {
   if (l.trajectory >= 0) j["trajectory"] = l.trajectory;
   if (l.heading >= 0) j["heading"] = l.heading;
   if (l.text_joints >= 0) j["text_joints"] = l.text_joints;
+  if (l.text_family >= 0) j["text_family"] = l.text_family;
   j["lr"] = l.lr;
   j["samples_per_s"] = l.samples_per_s;
   j["elapsed_s"] = l.elapsed_s;
@@ -66,6 +67,7 @@ StepLog LogFromJson(const json& j) {
   l.trajectory = j.value("trajectory", -1.0);
   l.heading = j.value("heading", -1.0);
   l.text_joints = j.value("text_joints", -1.0);
+  l.text_family = j.value("text_family", -1.0);
   l.lr = j.value("lr", 0.0);
   l.samples_per_s = j.value("samples_per_s", 0.0);
   l.elapsed_s = j.value("elapsed_s", 0.0);
@@ -264,6 +266,11 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
       added.push_back(name);
       continue;
     }
+    if (it == from.end() && config_.model.lambda_text_family > 0 && !(ck->model->config().lambda_text_family > 0) &&
+        absl::StartsWith(name, "text_family.")) {
+      added.push_back(name);
+      continue;
+    }
     if (it == from.end())
       return absl::FailedPreconditionError(
           absl::StrFormat("init_from %s: the checkpoint has no tensor '%s' (another architecture?)", dir, name));
@@ -430,6 +437,11 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
     out.text_joints = TextJointLoss(model_->TextJointLogits(text->pooled), batch.changed_joints.to(device_), ~drop_text);
     out.total = out.total + config_.model.lambda_text_joints * out.text_joints;
   }
+  if (config_.model.lambda_text_family > 0) {
+    // From the instruction alone, likewise.
+    out.text_family = TextFamilyLoss(model_->TextFamilyLogits(text->pooled), batch.families, ~drop_text);
+    out.total = out.total + config_.model.lambda_text_family * out.text_family;
+  }
   if (config_.model.lambda_traj > 0 || config_.lambda_heading > 0) {
     torch::Tensor x0_hat =
         prediction_ == diffusion::Prediction::kX0 ? pred : diffusion::X0FromEpsilon(*schedule_, xt, t, pred);
@@ -500,6 +512,7 @@ absl::StatusOr<StepLog> Trainer::Step() {
   if (loss->trajectory.defined()) l.trajectory = loss->trajectory.item<double>();
   if (loss->heading.defined()) l.heading = loss->heading.item<double>();
   if (loss->text_joints.defined()) l.text_joints = loss->text_joints.item<double>();
+  if (loss->text_family.defined()) l.text_family = loss->text_family.item<double>();
   l.lr = lr;
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   l.elapsed_s = elapsed_before_ + run_s;
@@ -545,7 +558,8 @@ absl::Status Trainer::Run() {
 absl::Status Trainer::PlotHistory() const {
   // OUT/loss.png: every logged loss term against the step.
   CurveSeries total{"total", {}}, diffusion{"diffusion", {}}, similarity{"similarity", {}}, aux{"aux", {}},
-      trajectory{"trajectory", {}}, heading{"summed heading", {}}, text_joints{"text joints", {}};
+      trajectory{"trajectory", {}}, heading{"summed heading", {}}, text_joints{"text joints", {}},
+      text_family{"text family", {}};
   for (const StepLog& l : history_) {
     total.points.push_back({double(l.step), l.loss});
     diffusion.points.push_back({double(l.step), l.diffusion});
@@ -554,6 +568,7 @@ absl::Status Trainer::PlotHistory() const {
     if (l.trajectory >= 0) trajectory.points.push_back({double(l.step), l.trajectory});
     if (l.heading >= 0) heading.points.push_back({double(l.step), l.heading});
     if (l.text_joints >= 0) text_joints.points.push_back({double(l.step), l.text_joints});
+    if (l.text_family >= 0) text_family.points.push_back({double(l.step), l.text_family});
   }
   if (total.points.empty()) return absl::OkStatus();
   std::vector<CurveSeries> series = {total, diffusion};
@@ -562,6 +577,7 @@ absl::Status Trainer::PlotHistory() const {
   if (!trajectory.points.empty()) series.push_back(trajectory);
   if (!heading.points.empty()) series.push_back(heading);
   if (!text_joints.points.empty()) series.push_back(text_joints);
+  if (!text_family.points.empty()) series.push_back(text_family);
   PlotOptions po;
   po.title = "training loss (" + config_.model.name + ")";
   return PlotCurves((fs::path(options_.out_dir) / "loss.png").string(), series, po);
