@@ -298,7 +298,7 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
     std::cerr << "init_from " << dir << ": a plain checkpoint for a source_residual model; the output layer starts at zero\n";
   if (!added.empty())
     std::cerr << "init_from " << dir << ": " << added.size()
-              << " tensors are new (relative-time and word-attention projections start at zero, the text-joints head as drawn): "
+              << " tensors are new (relative-time and word-attention projections start at zero, the text heads as drawn): "
               << absl::StrJoin(added, ", ") << "\n";
   return absl::OkStatus();
 }
