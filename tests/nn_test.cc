@@ -68,18 +68,18 @@ TEST(ConfigTest, PresetsValidateAndRoundTrip) {
   EXPECT_FALSE(PresetConfig("small")->retime_source);
   EXPECT_TRUE(ParseModelConfig(ModelConfigToJson(*retimed))->retime_source);
   // The text-joints weight: absent (0) unless set, kept when set, never negative.
-  EXPECT_EQ(ModelConfigToJson(*PresetConfig("small")).find("lambda_text_joints"), std::string::npos);
-  auto tj = ParseModelConfig(R"({"preset":"small","lambda_text_joints":0.2})");
-  ASSERT_TRUE(tj.ok()) << tj.status();
-  EXPECT_DOUBLE_EQ(ParseModelConfig(ModelConfigToJson(*tj))->lambda_text_joints, 0.2);
-  EXPECT_THAT(std::string(ParseModelConfig(R"({"preset":"small","lambda_text_joints":-1})").status().message()),
-              HasSubstr("lambda_text_joints must be >= 0"));
-  EXPECT_EQ(ModelConfigToJson(*PresetConfig("small")).find("lambda_text_family"), std::string::npos);
-  auto tf = ParseModelConfig(R"({"preset":"small","lambda_text_family":0.3})");
-  ASSERT_TRUE(tf.ok()) << tf.status();
-  EXPECT_DOUBLE_EQ(ParseModelConfig(ModelConfigToJson(*tf))->lambda_text_family, 0.3);
-  EXPECT_THAT(std::string(ParseModelConfig(R"({"preset":"small","lambda_text_family":-1})").status().message()),
-              HasSubstr("lambda_text_family must be >= 0"));
+  // The text heads' weights: absent from a config without them, kept
+  // through a round trip, and never negative.
+  for (auto [key, field] : {std::pair{"lambda_text_joints", &ModelConfig::lambda_text_joints},
+                            std::pair{"lambda_text_family", &ModelConfig::lambda_text_family}}) {
+    const std::string k(key);
+    EXPECT_EQ(ModelConfigToJson(*PresetConfig("small")).find(k), std::string::npos) << k;
+    auto with = ParseModelConfig(R"({"preset":"small",")" + k + R"(":0.2})");
+    ASSERT_TRUE(with.ok()) << with.status();
+    EXPECT_DOUBLE_EQ((*ParseModelConfig(ModelConfigToJson(*with))).*field, 0.2) << k;
+    EXPECT_THAT(std::string(ParseModelConfig(R"({"preset":"small",")" + k + R"(":-1})").status().message()),
+                HasSubstr(k + " must be >= 0"));
+  }
   auto paper = *PresetConfig("paper");
   EXPECT_EQ(paper.d_model, 512);
   EXPECT_EQ(paper.time_layers, 4);

@@ -698,6 +698,48 @@ std::string RefusalOf(const TrainConfig& c, const std::string& out) {
   return t.ok() ? "" : std::string(t.status().message());
 }
 
+// After a backward pass: each named parameter of t's model has a gradient
+// that is not all zero.
+void ExpectGradientsReach(Trainer& t, std::initializer_list<const char*> names) {
+  for (const char* name : names) {
+    bool found = false;
+    for (const auto& p : t.model()->named_parameters(/*recurse=*/true)) {
+      if (p.key() != name) continue;
+      found = true;
+      ASSERT_TRUE(p.value().grad().defined()) << name;
+      EXPECT_GT(p.value().grad().abs().max().item<double>(), 0.0) << name;
+    }
+    EXPECT_TRUE(found) << name;
+  }
+}
+
+// A model started from `plain`'s checkpoint with init_from: every tensor is
+// plain's, unchanged, but the `added` new ones whose names start with prefix.
+void ExpectInitFromAdds(Trainer& from, const std::map<std::string, torch::Tensor>& plain, const std::string& prefix,
+                        int added) {
+  int n = 0;
+  for (const auto& [name, tensor] : nn::CheckpointTensors(from.model())) {
+    if (name.rfind(prefix, 0) == 0) {
+      ++n;
+      continue;
+    }
+    ASSERT_TRUE(plain.count(name)) << name;
+    EXPECT_TRUE(torch::equal(tensor, plain.at(name))) << name;
+  }
+  EXPECT_EQ(n, added) << prefix;
+}
+
+// The loss term `term` of a trainer for `c` with every instruction dropped.
+double TermWithoutText(TrainConfig c, const std::string& out, torch::Tensor LossTerms::*term) {
+  c.drop_text = 1.0;
+  auto t = MakeTrainer(c, out);
+  if (!t) return -1;
+  auto b = t->NextBatch();
+  if (!b.ok()) return -1;
+  auto l = t->ComputeLoss(*b, 1);
+  return l.ok() ? ((*l).*term).item<double>() : -1;
+}
+
 // One epoch's instructions, batch after batch (bucketed, so the epoch ends exactly).
 std::multiset<std::string> EpochInstructions(Trainer& t) {
   std::multiset<std::string> out;
@@ -929,39 +971,13 @@ TEST(TrainerTest, TextJointsHeadReadsTheInstructionAlone) {
                       tj.model.lambda_aux * l->aux.item<double>();
   EXPECT_NEAR(l->total.item<double>() - rest, 0.5 * l->text_joints.item<double>(), 1e-5);
   l->text_joints.backward();
-  for (const char* name : {"text_joints.weight", "text_encoder.table.weight"}) {
-    bool found = false;
-    for (const auto& p : t->model()->named_parameters(/*recurse=*/true)) {
-      if (p.key() != name) continue;
-      found = true;
-      ASSERT_TRUE(p.value().grad().defined()) << name;
-      EXPECT_GT(p.value().grad().abs().max().item<double>(), 0.0) << name;
-    }
-    EXPECT_TRUE(found) << name;
-  }
-  TrainConfig dropped = tj;
-  dropped.drop_text = 1.0;
-  auto td = MakeTrainer(dropped, root + "/dropped");
-  ASSERT_TRUE(td);
-  auto bd = td->NextBatch();
-  ASSERT_TRUE(bd.ok());
-  auto ld = td->ComputeLoss(*bd, 1);
-  ASSERT_TRUE(ld.ok());
-  EXPECT_EQ(ld->text_joints.item<double>(), 0.0);
+  ExpectGradientsReach(*t, {"text_joints.weight", "text_encoder.table.weight"});
+  EXPECT_EQ(TermWithoutText(tj, root + "/dropped", &LossTerms::text_joints), 0.0);
 
   tj.init_from = root + "/a/checkpoint";
   auto from = MakeTrainer(tj, root + "/b");
   ASSERT_TRUE(from);
-  int added = 0;
-  for (const auto& [name, tensor] : nn::CheckpointTensors(from->model())) {
-    if (name.rfind("text_joints.", 0) == 0) {
-      ++added;
-      continue;
-    }
-    ASSERT_TRUE(plain.count(name)) << name;
-    EXPECT_TRUE(torch::equal(tensor, plain.at(name))) << name;
-  }
-  EXPECT_EQ(added, 2);
+  ExpectInitFromAdds(*from, plain, "text_joints.", 2);
   ASSERT_TRUE(from->Run().ok());
   auto saved = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
   ASSERT_TRUE(saved.ok()) << saved.status();
@@ -1010,37 +1026,13 @@ TEST(TrainerTest, TextFamilyHeadNamesTheEditFromTheInstruction) {
                       tf.model.lambda_aux * l->aux.item<double>();
   EXPECT_NEAR(l->total.item<double>() - rest, 0.5 * l->text_family.item<double>(), 1e-5);
   l->text_family.backward();
-  for (const char* name : {"text_family.weight", "text_encoder.table.weight"}) {
-    bool found = false;
-    for (const auto& p : t->model()->named_parameters(/*recurse=*/true)) {
-      if (p.key() != name) continue;
-      found = true;
-      ASSERT_TRUE(p.value().grad().defined()) << name;
-      EXPECT_GT(p.value().grad().abs().max().item<double>(), 0.0) << name;
-    }
-    EXPECT_TRUE(found) << name;
-  }
-  TrainConfig dropped = tf;
-  dropped.drop_text = 1.0;
-  auto td = MakeTrainer(dropped, root + "/dropped");
-  ASSERT_TRUE(td);
-  auto ld = td->ComputeLoss(*td->NextBatch(), 1);
-  ASSERT_TRUE(ld.ok());
-  EXPECT_EQ(ld->text_family.item<double>(), 0.0);
+  ExpectGradientsReach(*t, {"text_family.weight", "text_encoder.table.weight"});
+  EXPECT_EQ(TermWithoutText(tf, root + "/dropped", &LossTerms::text_family), 0.0);
 
   tf.init_from = root + "/a/checkpoint";
   auto from = MakeTrainer(tf, root + "/b");
   ASSERT_TRUE(from);
-  int added = 0;
-  for (const auto& [name, tensor] : nn::CheckpointTensors(from->model())) {
-    if (name.rfind("text_family.", 0) == 0) {
-      ++added;
-      continue;
-    }
-    ASSERT_TRUE(plain.count(name)) << name;
-    EXPECT_TRUE(torch::equal(tensor, plain.at(name))) << name;
-  }
-  EXPECT_EQ(added, 2);
+  ExpectInitFromAdds(*from, plain, "text_family.", 2);
   ASSERT_TRUE(from->Run().ok());
   auto saved = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
   ASSERT_TRUE(saved.ok()) << saved.status();
