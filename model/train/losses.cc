@@ -64,11 +64,9 @@ torch::Tensor TextJointLoss(const torch::Tensor& logits, const torch::Tensor& ch
 
 torch::Tensor TextFamilyLoss(const torch::Tensor& logits, const torch::Tensor& families, const torch::Tensor& keep) {
   const torch::Tensor y = families.to(logits.device(), torch::kLong);
-  const torch::Tensor rows = keep.to(logits.device()) & (y >= 0);
-  if (rows.sum().item<int64_t>() == 0) return logits.sum() * 0.0;
-  const torch::Tensor per_row =
-      torch::nn::functional::cross_entropy(logits, y.clamp_min(0), torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kNone));
-  return (per_row * rows.to(per_row.scalar_type())).sum() / rows.sum().to(per_row.scalar_type());
+  const torch::Tensor per_row = torch::nn::functional::cross_entropy(
+      logits, y.clamp_min(0), torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kNone));
+  return KeptRowMean(per_row, keep.to(logits.device()) & (y >= 0));
 }
 
 torch::Tensor TrajectoryLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask) {

@@ -36,6 +36,8 @@ namespace fs = std::filesystem;
 using json = nlohmann::json;
 
 constexpr const char* kStateFormat = "motionedit-trainer-state";
+// The heading-change channels [9:15] (a 6D each frame; features.h).
+constexpr int kHeadingDims = motion::kLocalRotOffset - motion::kHeadingDeltaOffset;
 constexpr size_t kHistoryTail = 100;
 
 nlohmann::ordered_json LogToJsonObject(const StepLog& l) {
@@ -138,30 +140,23 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   auto sched = diffusion::Schedule::Create(so);
   if (!sched.ok()) return sched.status();
   t->schedule_ = *sched;
-  // The translation channels' statistics on frame 0 and on later frames.
-  const auto root_stat = [&t](double (data::FeatureStats::*stat)(int, int) const, int frame) {
+  // Statistics of the channels [begin, begin + count) on frame 0 or on later
+  // frames: the translation channels' (both) and the heading channels'.
+  const auto channel_stat = [&t](double (data::FeatureStats::*stat)(int, int) const, int frame, int begin, int count) {
     std::vector<float> v;
-    for (int d = 0; d < data::kTranslationDims; ++d) v.push_back(static_cast<float>((t->stats_.*stat)(frame, d)));
+    for (int d = begin; d < begin + count; ++d) v.push_back(static_cast<float>((t->stats_.*stat)(frame, d)));
     return torch::tensor(v).to(t->device_);
   };
-  t->root_mean_first_ = root_stat(&data::FeatureStats::Mean, 0);
-  t->root_std_first_ = root_stat(&data::FeatureStats::Std, 0);
-  t->root_mean_ = root_stat(&data::FeatureStats::Mean, 1);
-  t->root_std_ = root_stat(&data::FeatureStats::Std, 1);
-  {
-    std::vector<float> mean, std;
-    for (int d = motion::kHeadingDeltaOffset; d < motion::kLocalRotOffset; ++d) {
-      mean.push_back(static_cast<float>(t->stats_.Mean(1, d)));
-      std.push_back(static_cast<float>(t->stats_.Std(1, d)));
-    }
-    t->heading_mean_ = torch::tensor(mean).to(t->device_);
-    t->heading_std_ = torch::tensor(std).to(t->device_);
-  }
+  t->root_mean_first_ = channel_stat(&data::FeatureStats::Mean, 0, 0, data::kTranslationDims);
+  t->root_std_first_ = channel_stat(&data::FeatureStats::Std, 0, 0, data::kTranslationDims);
+  t->root_mean_ = channel_stat(&data::FeatureStats::Mean, 1, 0, data::kTranslationDims);
+  t->root_std_ = channel_stat(&data::FeatureStats::Std, 1, 0, data::kTranslationDims);
+  t->heading_mean_ = channel_stat(&data::FeatureStats::Mean, 1, motion::kHeadingDeltaOffset, kHeadingDims);
+  t->heading_std_ = channel_stat(&data::FeatureStats::Std, 1, motion::kHeadingDeltaOffset, kHeadingDims);
   if (config.root_weight != 1.0 || config.heading_weight != 1.0) {
     torch::Tensor w = torch::ones({motion::kFeatureDims});
     w.narrow(0, motion::kTransDeltaOffset, data::kTranslationDims).fill_(config.root_weight);
-    w.narrow(0, motion::kHeadingDeltaOffset, motion::kLocalRotOffset - motion::kHeadingDeltaOffset)
-        .fill_(config.heading_weight);
+    w.narrow(0, motion::kHeadingDeltaOffset, kHeadingDims).fill_(config.heading_weight);
     t->diffusion_weight_ = w.to(t->device_);
   }
 
@@ -467,7 +462,7 @@ torch::Tensor Trainer::RootTranslation(const torch::Tensor& normalised) const {
 }
 
 torch::Tensor Trainer::HeadingChange(const torch::Tensor& normalised) const {
-  const torch::Tensor x = normalised.narrow(-1, motion::kHeadingDeltaOffset, motion::kLocalRotOffset - motion::kHeadingDeltaOffset);
+  const torch::Tensor x = normalised.narrow(-1, motion::kHeadingDeltaOffset, kHeadingDims);
   return HeadingChangeAngles(x * heading_std_ + heading_mean_);
 }
 
