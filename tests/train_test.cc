@@ -729,6 +729,17 @@ void ExpectInitFromAdds(Trainer& from, const std::map<std::string, torch::Tensor
   EXPECT_EQ(n, added) << prefix;
 }
 
+// `term` of the loss l is finite and positive, and l's total is the paper's
+// terms (for c's weights) plus weight x term.
+void ExpectTermAddsToThePaperLoss(const LossTerms& l, const TrainConfig& c, torch::Tensor LossTerms::*term,
+                                  double weight) {
+  ASSERT_TRUE(Finite(l.*term));
+  EXPECT_GT((l.*term).item<double>(), 0.0);
+  const double rest =
+      l.diffusion.item<double>() + c.model.lambda_sim * l.similarity.item<double>() + c.model.lambda_aux * l.aux.item<double>();
+  EXPECT_NEAR(l.total.item<double>() - rest, weight * (l.*term).item<double>(), 1e-5);
+}
+
 // The loss term `term` of a trainer for `c` with every instruction dropped.
 double TermWithoutText(TrainConfig c, const std::string& out, torch::Tensor LossTerms::*term) {
   c.drop_text = 1.0;
@@ -965,11 +976,7 @@ TEST(TrainerTest, TextJointsHeadReadsTheInstructionAlone) {
   ASSERT_TRUE(b.ok()) << b.status();
   auto l = t->ComputeLoss(*b, 1);
   ASSERT_TRUE(l.ok()) << l.status();
-  ASSERT_TRUE(Finite(l->text_joints));
-  EXPECT_GT(l->text_joints.item<double>(), 0.0);
-  const double rest = l->diffusion.item<double>() + tj.model.lambda_sim * l->similarity.item<double>() +
-                      tj.model.lambda_aux * l->aux.item<double>();
-  EXPECT_NEAR(l->total.item<double>() - rest, 0.5 * l->text_joints.item<double>(), 1e-5);
+  ExpectTermAddsToThePaperLoss(*l, tj, &LossTerms::text_joints, 0.5);
   l->text_joints.backward();
   ExpectGradientsReach(*t, {"text_joints.weight", "text_encoder.table.weight"});
   EXPECT_EQ(TermWithoutText(tj, root + "/dropped", &LossTerms::text_joints), 0.0);
@@ -1020,11 +1027,7 @@ TEST(TrainerTest, TextFamilyHeadNamesTheEditFromTheInstruction) {
   for (int64_t k = 0; k < b->families.size(0); ++k) EXPECT_GE(b->families[k].item<int64_t>(), 0) << k;
   auto l = t->ComputeLoss(*b, 1);
   ASSERT_TRUE(l.ok()) << l.status();
-  ASSERT_TRUE(Finite(l->text_family));
-  EXPECT_GT(l->text_family.item<double>(), 0.0);
-  const double rest = l->diffusion.item<double>() + tf.model.lambda_sim * l->similarity.item<double>() +
-                      tf.model.lambda_aux * l->aux.item<double>();
-  EXPECT_NEAR(l->total.item<double>() - rest, 0.5 * l->text_family.item<double>(), 1e-5);
+  ExpectTermAddsToThePaperLoss(*l, tf, &LossTerms::text_family, 0.5);
   l->text_family.backward();
   ExpectGradientsReach(*t, {"text_family.weight", "text_encoder.table.weight"});
   EXPECT_EQ(TermWithoutText(tf, root + "/dropped", &LossTerms::text_family), 0.0);
