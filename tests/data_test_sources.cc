@@ -370,8 +370,8 @@ TEST(SourceMakerTest, FreeArmsGestureWithinTheRangesAndLeaveTheRestAsIs) {
   int free = 0, kept = 0;
   for (int i = 0; i < 30; ++i) {
     auto plain = MakeSourceClip(7, i, 30, 300);
-    auto all = MakeSourceClip(7, i, 30, 300, 1.0);
-    auto half = MakeSourceClip(7, i, 30, 300, 0.5);
+    auto all = MakeSourceClip(7, i, 30, 300, {.free_arms = 1.0});
+    auto half = MakeSourceClip(7, i, 30, 300, {.free_arms = 0.5});
     ASSERT_TRUE(plain.ok() && all.ok() && half.ok());
     EXPECT_EQ(plain->name.find("free_arms"), std::string::npos);
     ASSERT_NE(all->name.find("+free_arms"), std::string::npos) << all->name;
@@ -414,7 +414,68 @@ TEST(SourceMakerTest, FreeArmsGestureWithinTheRangesAndLeaveTheRestAsIs) {
   }
   EXPECT_GE(kept, 5);
   EXPECT_GE(free, 35);  // both arms in about a third of the clips
-  EXPECT_FALSE(MakeSourceClip(7, 0, 30, 300, 1.5).ok());
+  EXPECT_FALSE(MakeSourceClip(7, 0, 30, 300, {.free_arms = 1.5}).ok());
+}
+
+// Joint variety: every limb joint is turned off its axes by an offset in its
+// own frame, within the stated ranges (the rest and, on the arms, a drift of
+// up to half of it), constant over the clip on the legs and drifting on the
+// arms; the path, the other joints and every other draw stay as they were.
+TEST(SourceMakerTest, JointVarietyCarriesLimbJointsOffTheirAxes) {
+  constexpr double kDeg = M_PI / 180;
+  const std::map<int, std::array<double, 3>> kRange = {
+      {1, {5, 15, 5}},    {2, {5, 15, 5}},    {4, {3, 8, 3}},     {5, {3, 8, 3}},     {7, {8, 10, 8}},
+      {8, {8, 10, 8}},    {10, {10, 10, 10}}, {11, {10, 10, 10}}, {16, {15, 10, 10}}, {17, {15, 10, 10}},
+      {18, {40, 10, 15}}, {19, {40, 10, 15}}, {20, {20, 20, 25}}, {21, {20, 20, 25}}};
+  double widest_twist = 0;
+  for (int i = 0; i < 20; ++i) {
+    auto plain = MakeSourceClip(7, i, 30, 300);
+    auto varied = MakeSourceClip(7, i, 30, 300, {.joint_rest = 1.0});
+    ASSERT_TRUE(plain.ok() && varied.ok());
+    EXPECT_EQ(varied->name, plain->name);
+    EXPECT_TRUE(motion::ValidateMotion(varied->motion).ok());
+    const motion::Motion &p = plain->motion, &v = varied->motion;
+    ASSERT_EQ(v.num_frames, p.num_frames);
+    for (int j = 0; j < motion::kNumJoints; ++j) {
+      const auto range = kRange.find(j);
+      double spread = 0;  // how far the offset moves within the clip
+      motion::Vec3 first;
+      for (int f = 0; f < v.num_frames; ++f) {
+        if (j == 0) {
+          EXPECT_LT((v.Translation(f) - p.Translation(f)).Norm(), 1e-9);
+        }
+        const motion::Vec3 offset = motion::MatrixToAxisAngle(
+            motion::AxisAngleToMatrix(p.Rotation(f, j)).Transpose() * motion::AxisAngleToMatrix(v.Rotation(f, j)));
+        if (range == kRange.end()) {
+          EXPECT_LT(offset.Norm(), 1e-9) << "joint " << j;
+          continue;
+        }
+        const double axis[3] = {offset.x, offset.y, offset.z};
+        for (int a = 0; a < 3; ++a) EXPECT_LE(std::abs(axis[a]), 1.5 * range->second[a] * kDeg + 1e-6) << "joint " << j;
+        if (j >= 18 && j <= 19) widest_twist = std::max(widest_twist, std::abs(offset.x));
+        if (f == 0) first = offset;
+        spread = std::max(spread, (offset - first).Norm());
+      }
+      if (range == kRange.end()) continue;
+      if (j < 16) {
+        EXPECT_LT(spread, 1e-9) << "joint " << j << " drifts";
+      } else {
+        EXPECT_GT(spread, 1e-3) << "joint " << j << " holds still";
+      }
+    }
+  }
+  EXPECT_GT(widest_twist, 20 * kDeg);  // the forearm twist reaches well off the hinge
+  // It has a stream of its own: with free arms too, the joints it leaves are the free-arm clip's.
+  auto both = MakeSourceClip(7, 3, 30, 300, {.free_arms = 1.0, .joint_rest = 1.0});
+  auto free = MakeSourceClip(7, 3, 30, 300, {.free_arms = 1.0});
+  ASSERT_TRUE(both.ok() && free.ok());
+  EXPECT_EQ(both->name, free->name);
+  EXPECT_NE(both->motion.poses, free->motion.poses);
+  for (int f = 0; f < free->motion.num_frames; ++f)
+    for (int j : {0, 3, 6, 9, 12, 13, 14, 15})
+      EXPECT_EQ((both->motion.Rotation(f, j) - free->motion.Rotation(f, j)).Norm(), 0.0) << "joint " << j;
+  EXPECT_FALSE(MakeSourceClip(7, 0, 30, 300, {.joint_rest = 1.5}).ok());
+  EXPECT_FALSE(MakeSourceClip(7, 0, 30, 300, {.joint_rest = -0.1}).ok());
 }
 
 TEST(SourceMakerTest, DataSourcesWritesClipsThatSynthReads) {

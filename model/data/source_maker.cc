@@ -1,6 +1,7 @@
 #include "model/data/source_maker.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 
@@ -36,6 +37,49 @@ void PreRotate(motion::Motion& m, int f, int joint, const Vec3& aa) {
                                                     motion::AxisAngleToMatrix(m.Rotation(f, joint))));
 }
 
+// The joint variety's full ranges (degrees about the joint's own x, y, z: for
+// a leg joint flexion, twist about the bone, abduction; for an arm joint
+// twist about the bone, flexion, elevation) and whether the joint also
+// drifts within the clip (by up to half its range).
+struct JointRestRange {
+  int joint;
+  std::array<double, 3> max_deg;
+  bool drifts;
+};
+constexpr JointRestRange kJointRestRanges[] = {
+    {1, {5, 15, 5}, false},   {2, {5, 15, 5}, false},    // hips: turned out or in
+    {4, {3, 8, 3}, false},    {5, {3, 8, 3}, false},     // knees: off the hinge
+    {7, {8, 10, 8}, false},   {8, {8, 10, 8}, false},    // ankles
+    {10, {10, 10, 10}, false}, {11, {10, 10, 10}, false}, // feet
+    {16, {15, 10, 10}, true}, {17, {15, 10, 10}, true},  // shoulders
+    {18, {40, 10, 15}, true}, {19, {40, 10, 15}, true},  // elbows: forearm twist, carrying angle
+    {20, {20, 20, 25}, true}, {21, {20, 20, 25}, true},  // wrists
+};
+
+// Carries every limb joint off the generator's axes (SourceVariety::joint_rest
+// = `scale`): a constant offset in the joint's own frame and, where the range
+// drifts, a slow sine on each axis.
+void AddJointRest(motion::Motion& m, double scale, Rng& rng) {
+  const double s = scale * rng.Uniform(0.3, 1.0);
+  const int n = m.num_frames;
+  for (const JointRestRange& r : kJointRestRanges) {
+    std::array<double, 3> rest, drift, phase;
+    for (int a = 0; a < 3; ++a) {
+      rest[a] = rng.Uniform(-1, 1) * r.max_deg[a] * s * kDeg;
+      drift[a] = r.drifts ? rng.Uniform(-0.5, 0.5) * r.max_deg[a] * s * kDeg : 0.0;
+      phase[a] = rng.Uniform(0, 2 * M_PI);
+    }
+    const double cycles = rng.Uniform(0.3, 1.5);
+    for (int f = 0; f < n; ++f) {
+      std::array<double, 3> v;
+      for (int a = 0; a < 3; ++a) v[a] = rest[a] + drift[a] * std::sin(2 * M_PI * cycles * f / n + phase[a]);
+      const Vec3 aa{v[0], v[1], v[2]};
+      m.SetRotation(f, r.joint, motion::MatrixToAxisAngle(motion::AxisAngleToMatrix(m.Rotation(f, r.joint)) *
+                                                          motion::AxisAngleToMatrix(aa)));
+    }
+  }
+}
+
 // Plays the clip at a speed that drifts smoothly (by up to `share` either
 // way), keeping its length in frames: output frame k samples the input at a
 // warped time.
@@ -69,9 +113,13 @@ Style VariedStyle(Rng& rng) {
 }  // namespace
 
 absl::StatusOr<MadeSource> MakeSourceClip(uint64_t seed, int index, double fps, int max_frames,
-                                          double free_arms) {
+                                          const SourceVariety& variety) {
+  const double free_arms = variety.free_arms;
   if (!(free_arms >= 0 && free_arms <= 1))
     return absl::InvalidArgumentError(absl::StrFormat("the free-arms share must be in [0, 1], got %g", free_arms));
+  if (!(variety.joint_rest >= 0 && variety.joint_rest <= 1))
+    return absl::InvalidArgumentError(
+        absl::StrFormat("the joint variety must be in [0, 1], got %g", variety.joint_rest));
   Rng rng = Rng::For(seed, /*stream=*/20, static_cast<uint64_t>(index));
   const motion::Skeleton& skeleton = motion::Skeleton::Default();
   const Action action = rng.Pick(AllActions());
@@ -112,6 +160,11 @@ absl::StatusOr<MadeSource> MakeSourceClip(uint64_t seed, int index, double fps, 
       out.name += "+free_arms";
     }
   }
+  // Limb joints off the generator's axes, drawn from a stream of their own.
+  if (variety.joint_rest > 0) {
+    Rng g = Rng::For(seed, /*stream=*/22, static_cast<uint64_t>(index));
+    AddJointRest(*m, variety.joint_rest, g);
+  }
   // Resting angles away from zero, as a real body carries its neck, collars and spine.
   const Vec3 neck = RandomRotation(rng, 12), head = RandomRotation(rng, 10), lc = RandomRotation(rng, 10),
              rc = RandomRotation(rng, 10), s1 = RandomRotation(rng, 4), s2 = RandomRotation(rng, 4),
@@ -139,14 +192,14 @@ absl::StatusOr<MadeSource> MakeSourceClip(uint64_t seed, int index, double fps, 
 }
 
 absl::Status WriteSourceClips(const std::string& dir, uint64_t seed, int count, double fps, int max_frames,
-                              int num_threads, double free_arms) {
+                              int num_threads, const SourceVariety& variety) {
   if (count <= 0) return absl::InvalidArgumentError(absl::StrFormat("--clips must be > 0, got %d", count));
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return absl::InternalError(absl::StrFormat("cannot create %s: %s", dir, ec.message()));
   std::vector<absl::Status> errors(count);
   softdtw::internal::ParallelFor(count, num_threads, [&](int i, int) {
-    auto clip = MakeSourceClip(seed, i, fps, max_frames, free_arms);
+    auto clip = MakeSourceClip(seed, i, fps, max_frames, variety);
     if (!clip.ok()) {
       errors[i] = clip.status();
       return;

@@ -59,6 +59,9 @@ ABSL_FLAG(int, clips, 1000, "data sources: number of source clips to write");
 ABSL_FLAG(double, free_arms, 0.0,
           "data sources: share of clips, 0..1, whose arms (one or both) gesture freely instead of following the "
           "action (docs/dataset.md)");
+ABSL_FLAG(double, joint_variety, 0.0,
+          "data sources: 0..1, how far every limb joint is carried off the generator's axes (resting offsets, "
+          "forearm twist, a slow drift on the arms; docs/dataset.md)");
 ABSL_FLAG(double, gamma, 10.0, "Soft-DTW temperature for the targets");
 ABSL_FLAG(int, threads, 0, "worker threads (0 = all cores)");
 ABSL_FLAG(int, index, 0, "data inspect: sample index");
@@ -76,7 +79,7 @@ const char kDataUsage[] =
     "      generate the synthetic edit dataset\n"
     "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]] [--same_length_tempo [--loop_tempo]] [--side_pairs S] [--contrast_pairs S]\n"
     "      make edit triplets from any folder of motions with the edit operators\n"
-    "  data sources --out DIR --clips N --seed S [--free_arms S] [--threads T]\n"
+    "  data sources --out DIR --clips N --seed S [--free_arms S] [--joint_variety V] [--threads T]\n"
     "      write varied source clips (layered actions, resting angles, drifting speed, jitter, mirrors)\n"
     "  data inspect DIR --index I [--json] [--mode raw|divergence|debiased]\n"
     "      print one sample: instruction, lengths, features, Soft-DTW targets, masks\n"
@@ -369,7 +372,8 @@ int Sources() {
   data::SynthOptions defaults;
   if (absl::Status s = data::WriteSourceClips(out, absl::GetFlag(FLAGS_seed), absl::GetFlag(FLAGS_clips), defaults.fps,
                                               defaults.max_frames, absl::GetFlag(FLAGS_threads),
-                                              absl::GetFlag(FLAGS_free_arms));
+                                              {.free_arms = absl::GetFlag(FLAGS_free_arms),
+                                               .joint_rest = absl::GetFlag(FLAGS_joint_variety)});
       !s.ok())
     return Fail(s);
   std::printf("wrote %d source clips to %s\n", absl::GetFlag(FLAGS_clips), out.c_str());
