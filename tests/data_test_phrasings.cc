@@ -7,6 +7,8 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "absl/strings/ascii.h"
+#include "model/data/actions.h"
 #include "model/data/edits.h"
 #include "model/data/synth.h"
 #include "tests/test_util.h"
@@ -35,6 +37,51 @@ TEST(ExtraPhrasingsTest, TheBlindFileCoversEveryFamilyAndFills) {
     }
     EXPECT_GT(from_extra, 0) << fam.name << ": no training wording came from the extras";
   }
+}
+
+// "{noun}" / "{ing}" name the source's action: the generator's, a `data
+// sources` clip's (its first action), or "motion" / "moving" for anything else.
+TEST(ExtraPhrasingsTest, TemplatesNameTheActionTheyEdit) {
+  EXPECT_EQ(WordsForAction("walk").noun, "walk");
+  EXPECT_EQ(WordsForAction("side_step").ing, "stepping sideways");
+  EXPECT_EQ(WordsForAction("00334-squat+punch-mirrored.npz").noun, "squat");
+  EXPECT_EQ(WordsForAction("01520-walk+wave.npz").ing, "walking");
+  EXPECT_EQ(WordsForAction("00012-arm_circles-mirrored.npz").noun, "arm circles");
+  EXPECT_EQ(WordsForAction("studio_take_03.npz").noun, "motion");
+  EXPECT_EQ(WordsForAction("").ing, "moving");
+  const ExtraPhrasings extra = {{"slower", {"slow the {noun} down"}}, {"keep_arms_still", {"arms still while {ing}"}}};
+  const int slower = *EditFamilyIndex("slower"), keep = *EditFamilyIndex("keep_arms_still");
+  const int table = static_cast<int>(AllEditFamilies()[slower].phrasings.size());
+  int named = 0;
+  for (uint64_t k = 0; k < 200; ++k) {
+    Rng a = Rng::For(3, 1, k), b = Rng::For(3, 1, k), c = Rng::For(3, 1, k);
+    int phrasing = 0;
+    const std::string jog = PhraseEdit(slower, false, Side::kLeft, "arm", a, &extra, &phrasing, "00007-jog.npz");
+    const std::string take = PhraseEdit(slower, false, Side::kLeft, "arm", b, &extra, nullptr, "take.npz");
+    const std::string plain = PhraseEdit(slower, false, Side::kLeft, "arm", c, &extra, nullptr);
+    EXPECT_EQ(jog.find('{'), std::string::npos) << jog;
+    if (phrasing != table) {
+      EXPECT_EQ(jog, take);  // a table phrasing does not name the action
+      continue;
+    }
+    ++named;
+    EXPECT_THAT(absl::AsciiStrToLower(jog), HasSubstr("slow the jog down"));
+    EXPECT_THAT(absl::AsciiStrToLower(take), HasSubstr("slow the motion down"));
+    EXPECT_EQ(take, plain);
+  }
+  EXPECT_GT(named, 0);
+  // The generator's edits name their action too.
+  bool walking = false;
+  for (uint64_t k = 0; k < 3000 && !walking; ++k) {
+    Rng rng = Rng::For(5, 2, k);
+    const EditInstance e = MakeEdit(keep, false, rng, &extra);
+    const std::string expected = std::string("while ") + WordsForAction(ActionName(e.source.action)).ing;
+    if (e.phrasing == static_cast<int>(AllEditFamilies()[keep].phrasings.size())) {
+      EXPECT_THAT(absl::AsciiStrToLower(e.instruction), HasSubstr(expected));
+      walking |= e.source.action == Action::kWalk;
+    }
+  }
+  EXPECT_TRUE(walking);
 }
 
 TEST(ExtraPhrasingsTest, HeldOutWordingsAndDrawsWithoutExtrasAreUnchanged) {

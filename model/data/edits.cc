@@ -283,9 +283,13 @@ const std::vector<EditFamily>& Table() {
 
 // "{limb}s" is the plural ("swap {limb}s"): "feet", not "foots". absl's
 // StrReplaceAll prefers the longer key at a position, so it wins over "{limb}".
-std::string Fill(const std::string& tmpl, Side side, const char* limb) {
+std::string Fill(const std::string& tmpl, Side side, const char* limb, const ActionWords& action = {}) {
   const std::string plural = std::string(limb) == "foot" ? "feet" : absl::StrCat(limb, "s");
-  return absl::StrReplaceAll(tmpl, {{"{side}", SideName(side)}, {"{limb}s", plural}, {"{limb}", limb}});
+  return absl::StrReplaceAll(tmpl, {{"{side}", SideName(side)},
+                                    {"{limb}s", plural},
+                                    {"{limb}", limb},
+                                    {"{noun}", action.noun},
+                                    {"{ing}", action.ing}});
 }
 
 // Casing and punctuation vary the way people type.
@@ -383,14 +387,40 @@ absl::StatusOr<ExtraPhrasings> ReadExtraPhrasings(const std::string& path, std::
   return out;
 }
 
+ActionWords WordsForAction(const std::string& name) {
+  static const std::map<std::string, ActionWords, std::less<>> kWords = {
+      {"walk", {"walk", "walking"}},
+      {"jog", {"jog", "jogging"}},
+      {"stand", {"stance", "standing"}},
+      {"wave", {"wave", "waving"}},
+      {"raise_arms", {"arm raise", "raising your arms"}},
+      {"squat", {"squat", "squatting"}},
+      {"jump", {"jump", "jumping"}},
+      {"kick", {"kick", "kicking"}},
+      {"punch", {"punch", "punching"}},
+      {"turn_in_place", {"turn", "turning"}},
+      {"side_step", {"side step", "stepping sideways"}},
+      {"bow", {"bow", "bowing"}},
+      {"arm_circles", {"arm circles", "circling your arms"}},
+  };
+  absl::string_view n = name;
+  // `data sources` names: NNNNN-ACTION[+UPPER][+free_arms][-mirrored].npz.
+  if (const size_t dash = n.find('-'); dash != absl::string_view::npos &&
+      std::all_of(n.begin(), n.begin() + dash, [](char c) { return std::isdigit(static_cast<unsigned char>(c)); }))
+    n.remove_prefix(dash + 1);
+  n = n.substr(0, n.find_first_of("+-."));
+  const auto it = kWords.find(n);
+  return it == kWords.end() ? ActionWords{} : it->second;
+}
+
 std::string PhraseEdit(int family, bool use_held_out, Side side, const std::string& limb, Rng& rng,
-                       const ExtraPhrasings* extra, int* phrasing) {
+                       const ExtraPhrasings* extra, int* phrasing, const std::string& action) {
   const EditFamily& fam = Table()[family];
   const char* word = limb == "leg" ? (rng.Chance(0.5) ? "leg" : "foot") : (rng.Chance(0.5) ? "arm" : "hand");
   int k = 0;
   const std::string& tmpl = DrawTemplate(fam, use_held_out, extra, rng, &k);
   if (phrasing) *phrasing = k;
-  return Decorate(Fill(tmpl, side, word), rng);
+  return Decorate(Fill(tmpl, side, word, WordsForAction(action)), rng);
 }
 
 std::vector<std::string> TrainingWordings(int family) {
@@ -503,7 +533,7 @@ EditInstance MakeEdit(int family, bool use_held_out, Rng& rng, const ExtraPhrasi
   e.target = t;
   e.held_out_phrasing = use_held_out;
   const std::string& tmpl = DrawTemplate(fam, use_held_out, extra, rng, &e.phrasing);
-  e.instruction = Decorate(Fill(tmpl, phrase_side, limb), rng);
+  e.instruction = Decorate(Fill(tmpl, phrase_side, limb, WordsForAction(ActionName(action))), rng);
   return e;
 }
 

@@ -29,7 +29,8 @@ struct EditFamily {
 const std::vector<EditFamily>& AllEditFamilies();
 
 // Training phrasings added to the table's: family name -> templates (with
-// "{side}" and "{limb}" as in the table), e.g. a file written blind to the
+// "{side}" and "{limb}" as in the table, and "{noun}" / "{ing}" for the
+// action, ActionWords), e.g. a file written blind to the
 // table and the probes (assets/data/phrasings_blind_s19.json). A training
 // instruction is drawn from the family's phrasings and these together;
 // held-out phrasings are unchanged. Without extras every draw is as before.
@@ -58,12 +59,26 @@ struct EditInstance {
   bool held_out_phrasing = false;
 };
 
+// How an instruction names the action it edits: templates (only added ones;
+// the table's have none) may hold "{noun}" ("slow the {noun} down" -> "slow
+// the walk down") and "{ing}" ("keep your arms still while {ing}").
+struct ActionWords {
+  std::string noun = "motion";
+  std::string ing = "moving";
+};
+// The words for an action or a source clip's name: the generator's action
+// names ("walk", "side_step") and `data sources` file names
+// ("00334-squat+punch-mirrored.npz": the first action, the lower body's).
+// Anything else (a user's own take) is named "motion" / "moving".
+ActionWords WordsForAction(const std::string& name);
+
 // An instruction for `family` naming `side` and `limb` ("arm" or "leg"; drawn
-// as arm/hand or leg/foot), from the held-out phrasings with `use_held_out`;
-// sets *phrasing to the template's index (extras count on after the table's).
+// as arm/hand or leg/foot) and the source's action (`action`: its name, see
+// WordsForAction), from the held-out phrasings with `use_held_out`; sets
+// *phrasing to the template's index (extras count on after the table's).
 // For edits made by the operators (ops/edit_operator.h) on any source.
 std::string PhraseEdit(int family, bool use_held_out, Side side, const std::string& limb, Rng& rng,
-                       const ExtraPhrasings* extra, int* phrasing);
+                       const ExtraPhrasings* extra, int* phrasing, const std::string& action = "");
 
 // Every instruction the training phrasings of `family` can give (each
 // template filled with both sides and every limb word), undecorated.

@@ -156,7 +156,7 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
           info.held_out_phrasing = info.split == "test" && phrase_rng.Chance(kHeldOutShareOfTest);
           const Side side = r.side == 0 ? Side::kLeft : Side::kRight;
           info.instruction = PhraseEdit(fam, info.held_out_phrasing, side, r.limb, phrase_rng,
-                                        options.extra_phrasings, &info.phrasing);
+                                        options.extra_phrasings, &info.phrasing, clips[c].name);
           return t;
         };
         const std::string id = absl::StrFormat("src-%06d", i);

@@ -7,6 +7,7 @@
 
 #include "absl/flags/flag.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
 #include "model/data/dataset.h"
 #include "model/data/ground_truth.h"
 #include "model/data/ops/posed.h"
@@ -53,8 +54,8 @@ ABSL_FLAG(double, contrast_pairs, 0.0,
           "data synth --sources: share of operator edits with an opposite (faster/slower, turn left/right, ...), "
           "0..1, made with that opposite edit of the same window too (a second triplet '<id>-contrast' each)");
 ABSL_FLAG(std::string, phrasings, "",
-          "data synth: a JSON file of training phrasings to add to the table's, family -> [template] "
-          "(e.g. assets/data/phrasings_blind_s19.json; docs/dataset.md)");
+          "data synth: a JSON file of training phrasings to add to the table's, family -> [template], or "
+          "several, comma-separated (e.g. assets/data/phrasings_blind_s19.json; docs/dataset.md)");
 ABSL_FLAG(int, clips, 1000, "data sources: number of source clips to write");
 ABSL_FLAG(double, free_arms, 0.0,
           "data sources: share of clips, 0..1, whose arms (one or both) gesture freely instead of following the "
@@ -119,12 +120,14 @@ int Synth() {
   opt.num_threads = absl::GetFlag(FLAGS_threads);
   data::ExtraPhrasings extra;
   const std::string phrasings = absl::GetFlag(FLAGS_phrasings);
-  if (!phrasings.empty()) {
+  // One file or several, comma-separated: each family's templates in the files' order.
+  for (absl::string_view file : absl::StrSplit(phrasings, ',', absl::SkipEmpty())) {
     std::vector<std::string> dropped;
-    auto read = data::ReadExtraPhrasings(phrasings, &dropped);
+    auto read = data::ReadExtraPhrasings(std::string(file), &dropped);
     if (!read.ok()) return Fail(read.status());
     for (const std::string& d : dropped) std::fprintf(stderr, "dropped (too near a held-out phrasing) %s\n", d.c_str());
-    extra = *std::move(read);
+    for (auto& [family, templates] : *read)
+      extra[family].insert(extra[family].end(), templates.begin(), templates.end());
     opt.extra_phrasings = &extra;
   }
   std::map<std::string, std::unique_ptr<ProgressBar>> bars;

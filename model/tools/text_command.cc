@@ -1,6 +1,7 @@
 #include "model/tools/text_command.h"
 
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <unordered_set>
 
@@ -8,6 +9,7 @@
 #include "absl/flags/flag.h"
 #include "absl/strings/str_format.h"
 #include "model/data/edits.h"
+#include "nlohmann/json.hpp"
 #include "model/motion/skeleton.h"
 #include "model/nn/checkpoint.h"
 #include "model/text/word_vectors.h"
@@ -17,6 +19,8 @@ ABSL_DECLARE_FLAG(std::string, model);  // eval_command.cc
 
 ABSL_FLAG(std::string, table, "", "text vocab: the full word table (default: the fetched one)");
 ABSL_FLAG(int, words, 20000, "text vocab: how many of the most frequent words to keep");
+ABSL_FLAG(std::string, wordings, "",
+          "text check: a JSON file of instructions by family, e.g. assets/data/wording_check_s29.json");
 
 namespace motionedit::tools {
 
@@ -24,7 +28,9 @@ const char kTextUsage[] =
     "  text vocab --out FILE [--table PATH] [--words N]\n"
     "      the N most frequent words of the word table plus every word of the edit phrasings\n"
     "  text similarity --model DIR TEXT TEXT [TEXT...]\n"
-    "      cosine similarity of the model's pooled text vectors of the instructions (a diagnostic)\n";
+    "      cosine similarity of the model's pooled text vectors of the instructions (a diagnostic)\n"
+    "  text check --model DIR --wordings FILE.json\n"
+    "      how many instructions of each family ({\"family\": [instruction, ...]}) the text-family head names right\n";
 
 namespace {
 
@@ -68,6 +74,86 @@ int Similarity(const std::vector<std::string>& texts) {
       std::printf("%2zu%s\n", i + 1, named.empty() ? " none" : named.c_str());
     }
   }
+  // With the text-family head: the edit family it names for each instruction.
+  const torch::Tensor family_logits = ck->model->TextFamilyLogits(*v);
+  if (family_logits.defined()) {
+    const torch::Tensor p = torch::softmax(family_logits.to(torch::kFloat64), 1).contiguous();
+    const auto pa = p.accessor<double, 2>();
+    const std::vector<data::EditFamily>& families = data::AllEditFamilies();
+    std::printf("text-family head, the two likeliest families:\n");
+    for (size_t i = 0; i < texts.size(); ++i) {
+      int first = 0, second = -1;
+      for (int k = 1; k < p.size(1); ++k) {
+        if (pa[i][k] > pa[i][first]) {
+          second = first;
+          first = k;
+        } else if (second < 0 || pa[i][k] > pa[i][second]) {
+          second = k;
+        }
+      }
+      std::printf("%2zu %s %.2f, %s %.2f\n", i + 1, families[first].name.c_str(), pa[i][first],
+                  families[second].name.c_str(), pa[i][second]);
+    }
+  }
+  return 0;
+}
+
+// How well a model's text encoder reads the edit out of wordings it was not
+// trained on: the share of each family's instructions whose likeliest family
+// by the text-family head is that family, and the misreadings.
+int Check() {
+  const std::string model = absl::GetFlag(FLAGS_model), path = absl::GetFlag(FLAGS_wordings);
+  if (model.empty() || path.empty()) {
+    std::fprintf(stderr, "motionedit-train text: error: text check needs --model DIR and --wordings FILE\n");
+    return 2;
+  }
+  std::ifstream f(path);
+  if (!f) return Fail(absl::StrFormat("cannot read the wordings file %s", path));
+  const nlohmann::json j = nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object()) return Fail(absl::StrFormat("%s: not a JSON object of family -> [instruction]", path));
+  std::vector<std::string> texts;
+  std::vector<int> want;
+  for (const auto& [name, list] : j.items()) {
+    auto family = data::EditFamilyIndex(name);
+    if (!family.ok()) return Fail(absl::StrFormat("%s: %s", path, family.status().message()));
+    if (!list.is_array()) return Fail(absl::StrFormat("%s: '%s' is not a list", path, name));
+    for (const auto& t : list) {
+      if (!t.is_string() || t.get<std::string>().empty())
+        return Fail(absl::StrFormat("%s: '%s' holds an empty or non-string instruction", path, name));
+      texts.push_back(t.get<std::string>());
+      want.push_back(*family);
+    }
+  }
+  if (texts.empty()) return Fail(absl::StrFormat("%s holds no instructions", path));
+  auto ck = nn::LoadCheckpoint(model);
+  if (!ck.ok()) return Fail(std::string(ck.status().message()));
+  torch::NoGradGuard no_grad;
+  auto v = ck->model->EncodeText(texts);
+  if (!v.ok()) return Fail(std::string(v.status().message()));
+  const torch::Tensor logits = ck->model->TextFamilyLogits(*v);
+  if (!logits.defined())
+    return Fail(absl::StrFormat("%s has no text-family head (model config lambda_text_family)", model));
+  const torch::Tensor read = logits.argmax(1).to(torch::kInt64).contiguous();
+  const auto r = read.accessor<int64_t, 1>();
+  const std::vector<data::EditFamily>& families = data::AllEditFamilies();
+  std::vector<int> right(families.size(), 0), total(families.size(), 0);
+  int all_right = 0;
+  std::string misread;
+  for (size_t i = 0; i < texts.size(); ++i) {
+    ++total[want[i]];
+    if (r[i] == want[i]) {
+      ++right[want[i]];
+      ++all_right;
+    } else {
+      absl::StrAppendFormat(&misread, "  %-16s read as %-16s %s\n", families[want[i]].name, families[r[i]].name,
+                            texts[i]);
+    }
+  }
+  std::printf("text-family head on %s: %d of %zu read right (%.1f %%)\n", path.c_str(), all_right, texts.size(),
+              100.0 * all_right / texts.size());
+  for (size_t k = 0; k < families.size(); ++k)
+    if (total[k] > 0) std::printf("  %-16s %2d / %2d\n", families[k].name.c_str(), right[k], total[k]);
+  if (!misread.empty()) std::printf("misread:\n%s", misread.c_str());
   return 0;
 }
 
@@ -75,8 +161,10 @@ int Similarity(const std::vector<std::string>& texts) {
 
 int RunTextCommand(const std::vector<std::string>& args) {
   if (!args.empty() && args[0] == "similarity") return Similarity({args.begin() + 1, args.end()});
+  if (args.size() == 1 && args[0] == "check") return Check();
   if (args.size() != 1 || args[0] != "vocab") {
-    std::fprintf(stderr, "motionedit-train text: error: expected `text vocab` or `text similarity`\n%s", kTextUsage);
+    std::fprintf(stderr, "motionedit-train text: error: expected `text vocab`, `text similarity` or `text check`\n%s",
+                 kTextUsage);
     return 2;
   }
   const std::string out = absl::GetFlag(FLAGS_out);
