@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -373,6 +374,63 @@ TEST(TextToolTest, SimilarityPrintsTheCosineMatrix) {
   EXPECT_EQ(testing::RunCommand(tool + " text similarity --model " + model + " 'only one'", &out), 2);
   EXPECT_THAT(out, HasSubstr("two or more instructions"));
   EXPECT_EQ(testing::RunCommand(tool + " text similarity --model " + root + "/missing a b", &out), 1);
+}
+
+// `text check`: per family, how many instructions the text-family head names
+// right; each verdict is the head's likeliest family, as `text similarity`
+// prints it.
+TEST(TextToolTest, CheckCountsWhatTheFamilyHeadReads) {
+  const std::string root = testing::MakeTempDir("text-check");
+  const std::string headed = testing::WriteTinyCheckpoint(root + "/headed", 128, 3, 0.0, 0.1);
+  const std::string plain = testing::WriteTinyCheckpoint(root + "/plain", 128);
+  const std::string tool = testing::BinaryPath("motionedit-train");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"faster", "walk faster"}, {"faster", "do it faster"}, {"slower", "walk slower"},
+      {"squat_deeper", "squat deeper"}, {"turn_left", "turn left"}};
+  {
+    std::ofstream f(root + "/w.json");
+    f << R"({"faster": ["walk faster", "do it faster"], "slower": ["walk slower"], )"
+      << R"("squat_deeper": ["squat deeper"], "turn_left": ["turn left"]})";
+  }
+  std::string out, sim;
+  ASSERT_EQ(testing::RunCommand(tool + " text check --model " + headed + " --wordings " + root + "/w.json", &out), 0)
+      << out;
+  std::string quoted;
+  for (const auto& c : cases) quoted += " '" + c.second + "'";
+  ASSERT_EQ(testing::RunCommand(tool + " text similarity --model " + headed + quoted, &sim), 0) << sim;
+  const size_t head = sim.find("text-family head, the two likeliest families:\n");
+  ASSERT_NE(head, std::string::npos) << sim;
+  int right = 0;
+  std::map<std::string, int> right_of;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const std::string tag = absl::StrFormat("\n%2d ", static_cast<int>(i + 1));
+    const size_t at = sim.find(tag, head);
+    ASSERT_NE(at, std::string::npos) << sim;
+    std::istringstream row(sim.substr(at + tag.size()));
+    std::string likeliest;
+    row >> likeliest;
+    const bool ok = likeliest == cases[i].first;
+    right += ok;
+    right_of[cases[i].first] += ok;
+    // A misreading is listed with what it was read as.
+    EXPECT_EQ(out.find(absl::StrFormat("read as %-16s %s\n", likeliest, cases[i].second)) != std::string::npos, !ok)
+        << out;
+  }
+  EXPECT_THAT(out, HasSubstr(absl::StrFormat(": %d of 5 read right", right))) << out;
+  EXPECT_THAT(out, HasSubstr(absl::StrFormat("  faster           %2d /  2", right_of["faster"]))) << out;
+  EXPECT_THAT(out, HasSubstr(absl::StrFormat("  turn_left        %2d /  1", right_of["turn_left"]))) << out;
+  EXPECT_THAT(out, Not(HasSubstr("  kick_higher"))) << out;  // families the file lacks are not listed
+  // A model without the head, an unknown family and missing flags are errors that say so.
+  EXPECT_EQ(testing::RunCommand(tool + " text check --model " + plain + " --wordings " + root + "/w.json", &out), 1);
+  EXPECT_THAT(out, HasSubstr("has no text-family head"));
+  {
+    std::ofstream f(root + "/bad.json");
+    f << R"({"fly_higher": ["flap harder"]})";
+  }
+  EXPECT_EQ(testing::RunCommand(tool + " text check --model " + headed + " --wordings " + root + "/bad.json", &out), 1);
+  EXPECT_THAT(out, HasSubstr("fly_higher"));
+  EXPECT_EQ(testing::RunCommand(tool + " text check --model " + headed, &out), 2);
+  EXPECT_THAT(out, HasSubstr("--wordings"));
 }
 
 }  // namespace
