@@ -20,6 +20,7 @@
 #include "model/motion/motion_file.h"
 #include "model/io/npz.h"
 #include "model/motion/resample.h"
+#include "model/motion/rotation.h"
 #include "model/nn/checkpoint.h"
 #include "tests/test_util.h"
 #include "tests/tiny_checkpoint.h"
@@ -119,6 +120,30 @@ TEST(ProbeJudgeTest, AnEditThatStopsAWalkFailsWhatItDidNotAskFor) {
   ASSERT_TRUE(k.ok());
   EXPECT_THAT(k->detail, HasSubstr("heading"));
   EXPECT_FALSE(k->pass);
+}
+
+// A turn is 30 degrees to a half circle: a walk spun round further has not
+// turned as asked.
+TEST(ProbeJudgeTest, ATurnPastAHalfCircleFails) {
+  const motion::Motion walk = Generate(data::Action::kWalk, 5, [](data::ActionParams& p) { p.cycles = 6; p.turn = 0; });
+  auto spun = [&](double degrees) {
+    motion::Motion m = walk;
+    const int n = m.num_frames;
+    for (int f = 0; f < n; ++f) {
+      const motion::Mat3 r = motion::RotZ(degrees * M_PI / 180 * f / (n - 1));
+      m.SetRotation(f, 0, motion::MatrixToAxisAngle(r * motion::AxisAngleToMatrix(walk.Rotation(f, 0))));
+      if (f > 0)  // the path bends with the body: each step's displacement turns too
+        m.SetTranslation(f, m.Translation(f - 1) + r * (walk.Translation(f) - walk.Translation(f - 1)));
+    }
+    return m;
+  };
+  EXPECT_TRUE(Passes(I::kTurnLeft, -1, walk, spun(90))) << JudgeEdit(I::kTurnLeft, -1, walk, spun(90))->detail;
+  EXPECT_TRUE(Passes(I::kTurnRight, -1, walk, spun(-120))) << JudgeEdit(I::kTurnRight, -1, walk, spun(-120))->detail;
+  auto j = JudgeEdit(I::kTurnLeft, -1, walk, spun(270));
+  ASSERT_TRUE(j.ok());
+  EXPECT_FALSE(j->pass);
+  EXPECT_THAT(j->detail, HasSubstr("(+30 to +180) FAIL"));
+  EXPECT_FALSE(Passes(I::kTurnRight, -1, walk, spun(-270)));
 }
 
 TEST(ProbeJudgeTest, IntentsParseAndContrast) {
@@ -307,12 +332,12 @@ namespace {
 
 // The bundled model on the probe set, one seed per case, as `probe --seeds 1`
 // runs it. Issue 26's target is 0.8 of the cases (0.9 for a bundle); this
-// floor sits just under what the bundled model, r3h, reaches (27 of 70;
-// docs/model-card.md "Probes"): at least 25, so a case or two may flip with
+// floor sits under what the bundled model, r3j, reaches (32 of 70;
+// docs/model-card.md "Probes"): at least 30, so a case or two may flip with
 // another machine's floating-point order, while a bundle or a pipeline that
-// does worse (r3, the bundle before it, passes 23) is caught. Raise it with
+// does worse (r3h, the bundle before it, passes 27) is caught. Raise it with
 // every bundle that does better.
-constexpr double kBundledProbeFloor = 0.35;
+constexpr double kBundledProbeFloor = 0.42;
 
 TEST(ProbeBundledTest, TheBundledModelHoldsItsProbeFloor) {
   ProbeOptions o;

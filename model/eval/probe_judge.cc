@@ -16,7 +16,9 @@ using data::ops::PosedMotion;
 using motion::Vec3;
 using I = ProbeIntent;
 
-constexpr double kArmChange = 0.20, kOtherWrist = 0.15, kFaster = 1.2, kSlower = 0.83, kTurnDeg = 30,
+// A turn is at least kTurnDeg and at most a half circle (kMaxTurnDeg): asked to
+// turn left, a walk that spins round 300 degrees has not done what was asked.
+constexpr double kArmChange = 0.20, kOtherWrist = 0.15, kFaster = 1.2, kSlower = 0.83, kTurnDeg = 30, kMaxTurnDeg = 180,
                  kSquat = 0.05, kLeanDeg = 15, kStillShare = 0.5, kTravelLo = 0.8, kTravelHi = 1.25,
                  kInPlaceTravel = 0.3, kHeadingDeg = 15, kWalking = 1.0;
 
@@ -163,8 +165,10 @@ absl::StatusOr<Judgement> JudgeEdit(ProbeIntent intent, int side, const motion::
     case I::kTurnLeft: case I::kTurnRight: {
       const bool left = intent == I::kTurnLeft;
       j.value = e.heading - s.heading;
-      need(left ? j.value >= kTurnDeg : j.value <= -kTurnDeg,
-           absl::StrFormat("heading %+.0f deg (%s %+.0f)", j.value, left ? ">=" : "<=", left ? kTurnDeg : -kTurnDeg));
+      const double turn = left ? j.value : -j.value;
+      need(turn >= kTurnDeg && turn <= kMaxTurnDeg,
+           absl::StrFormat("heading %+.0f deg (%+.0f to %+.0f)", j.value, left ? kTurnDeg : -kTurnDeg,
+                           left ? kMaxTurnDeg : -kMaxTurnDeg));
       keep_heading = false;
       break;
     }
