@@ -332,12 +332,12 @@ namespace {
 
 // The bundled model on the probe set, one seed per case, as `probe --seeds 1`
 // runs it. Issue 26's target is 0.8 of the cases (0.9 for a bundle); this
-// floor sits under what the bundled model, r3j, reaches (32 of 70;
-// docs/model-card.md "Probes"): at least 30, so a case or two may flip with
+// floor sits under what the bundled model, r3k, reaches (36 of 70;
+// docs/model-card.md "Probes"): at least 33, so a few cases may flip with
 // another machine's floating-point order, while a bundle or a pipeline that
-// does worse (r3h, the bundle before it, passes 27) is caught. Raise it with
+// does worse (r3j passes 32, r3h, the bundle before, 26) is caught. Raise it with
 // every bundle that does better.
-constexpr double kBundledProbeFloor = 0.42;
+constexpr double kBundledProbeFloor = 0.47;
 
 TEST(ProbeBundledTest, TheBundledModelHoldsItsProbeFloor) {
   ProbeOptions o;
