@@ -77,22 +77,15 @@ int Similarity(const std::vector<std::string>& texts) {
   // With the text-family head: the edit family it names for each instruction.
   const torch::Tensor family_logits = ck->model->TextFamilyLogits(*v);
   if (family_logits.defined()) {
-    const torch::Tensor p = torch::softmax(family_logits.to(torch::kFloat64), 1).contiguous();
-    const auto pa = p.accessor<double, 2>();
+    const auto [top_p, top_k] = torch::softmax(family_logits.to(torch::kFloat64), 1).topk(2, 1);
+    const torch::Tensor p = top_p.contiguous(), k = top_k.contiguous();
+    const auto tp = p.accessor<double, 2>();
+    const auto tw = k.accessor<int64_t, 2>();
     const std::vector<data::EditFamily>& families = data::AllEditFamilies();
     std::printf("text-family head, the two likeliest families:\n");
     for (size_t i = 0; i < texts.size(); ++i) {
-      int first = 0, second = -1;
-      for (int k = 1; k < p.size(1); ++k) {
-        if (pa[i][k] > pa[i][first]) {
-          second = first;
-          first = k;
-        } else if (second < 0 || pa[i][k] > pa[i][second]) {
-          second = k;
-        }
-      }
-      std::printf("%2zu %s %.2f, %s %.2f\n", i + 1, families[first].name.c_str(), pa[i][first],
-                  families[second].name.c_str(), pa[i][second]);
+      std::printf("%2zu %s %.2f, %s %.2f\n", i + 1, families[tw[i][0]].name.c_str(), tp[i][0],
+                  families[tw[i][1]].name.c_str(), tp[i][1]);
     }
   }
   return 0;
