@@ -293,6 +293,36 @@ TEST(SourcesTest, ContrastPairsFollowTheirTripletWithTheOppositeEdit) {
   EXPECT_NE(bad.status().message().find("--contrast_pairs"), std::string::npos) << bad.status();
 }
 
+// whole_clips: every operator triplet's window is its whole clip; without
+// the option windows are shorter draws.
+TEST(SourcesTest, WholeClipsWindowsAreTheWholeClip) {
+  auto folder = LoadSourceFolder(MakeFolder(), 30);
+  ASSERT_TRUE(folder.ok()) << folder.status();
+  std::map<std::string, int> clip_frames;
+  for (const SourceClip& c : folder->clips) clip_frames[c.name] = c.motion.num_frames;
+  SynthOptions opt = FolderOptions(38, 8);
+  auto count_whole = [&](const std::vector<Triplet>& triplets) {
+    int whole = 0;
+    for (const Triplet& t : triplets) {
+      EXPECT_EQ(clip_frames.count(t.info.action), 1u) << t.info.action;
+      whole += t.source.num_frames == std::min(opt.max_frames, clip_frames[t.info.action]);
+    }
+    return whole;
+  };
+  auto plain = GenerateSourceTriplets(folder->clips, opt);
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  opt.whole_clips = 1.0;
+  auto whole = GenerateSourceTriplets(folder->clips, opt);
+  ASSERT_TRUE(whole.ok()) << whole.status();
+  ASSERT_EQ(whole->size(), 38u);
+  EXPECT_EQ(count_whole(*whole), 38);
+  EXPECT_LT(count_whole(*plain), 19) << "drawn windows are mostly shorter than their clip";
+  opt.whole_clips = 2;
+  auto bad = GenerateSourceTriplets(folder->clips, opt);
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("--whole_clips"), std::string::npos) << bad.status();
+}
+
 TEST(SourcesTest, DataSynthSourcesWritesADataset) {
   const std::string dir = MakeFolder();
   const std::string out = testing::MakeTempDir("sources-out") + "/ds";

@@ -127,7 +127,7 @@ absl::Status WriteDataset(const std::string& dir, const std::vector<Triplet>& tr
       {"variety_share", meta.variety_share}, {"generator_share", meta.generator_share},
       {"same_length_tempo", meta.same_length_tempo}, {"loop_tempo", meta.loop_tempo},
       {"min_arm_rise", meta.min_arm_rise},
-      {"side_pairs", meta.side_pairs}, {"contrast_pairs", meta.contrast_pairs}, {"sources", meta.sources},
+      {"side_pairs", meta.side_pairs}, {"contrast_pairs", meta.contrast_pairs}, {"whole_clips", meta.whole_clips}, {"sources", meta.sources},
       {"extra_phrasings", meta.extra_phrasings},
       {"labels", labels ? json(meta.labels) : json(nullptr)},
       {"similarity_classes", {"kept", "partial", "changed"}},
@@ -175,6 +175,7 @@ absl::StatusOr<Dataset> Dataset::Load(const std::string& dir) {
     d.meta_.min_arm_rise = m.value("min_arm_rise", 0.0);
     d.meta_.side_pairs = m.value("side_pairs", 0.0);
     d.meta_.contrast_pairs = m.value("contrast_pairs", 0.0);
+    d.meta_.whole_clips = m.value("whole_clips", 0.0);
     d.meta_.sources = m.value("sources", std::string());
     d.meta_.extra_phrasings = m.value("extra_phrasings", std::string());
     if (m.contains("labels") && m["labels"].is_string()) d.meta_.labels = m["labels"].get<std::string>();

@@ -58,6 +58,7 @@ struct DatasetMeta {
   double min_arm_rise = 0.0;       // least wrist move of a generator arm edit, m (SynthOptions)
   double side_pairs = 0.0;         // share of operator arm edits made for both sides (sources; SynthOptions)
   double contrast_pairs = 0.0;     // share of operator edits made with their opposite (sources; SynthOptions)
+  double whole_clips = 0.0;        // share of operator triplets on a whole clip's window (sources; SynthOptions)
   std::string sources;             // the source folder (sources)
   std::string extra_phrasings;     // the file of added training phrasings ("" = the table's alone)
   std::string labels = "derived";  // how the labels were made

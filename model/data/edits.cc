@@ -362,20 +362,33 @@ bool NearlyMatchesHeldOut(const std::string& phrasing, std::string* which) {
   return false;
 }
 
-absl::StatusOr<ExtraPhrasings> ReadExtraPhrasings(const std::string& path, std::vector<std::string>* dropped) {
+absl::StatusOr<ExtraPhrasings> ReadFamilyTexts(const std::string& path, const std::string& what) {
   std::ifstream f(path);
-  if (!f) return absl::NotFoundError(absl::StrFormat("cannot read the phrasings file %s", path));
+  if (!f) return absl::NotFoundError(absl::StrFormat("cannot read the %ss file %s", what, path));
   nlohmann::json j = nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
-  if (!j.is_object()) return absl::InvalidArgumentError(absl::StrFormat("%s: not a JSON object of family -> [phrasing]", path));
+  if (!j.is_object())
+    return absl::InvalidArgumentError(absl::StrFormat("%s: not a JSON object of family -> [%s]", path, what));
   ExtraPhrasings out;
   for (const auto& [name, list] : j.items()) {
     if (!EditFamilyIndex(name).ok())
       return absl::InvalidArgumentError(absl::StrFormat("%s: unknown edit family '%s'", path, name));
     if (!list.is_array()) return absl::InvalidArgumentError(absl::StrFormat("%s: '%s' is not a list", path, name));
+    std::vector<std::string>& texts = out[name];
     for (const auto& t : list) {
       if (!t.is_string() || t.get<std::string>().empty())
-        return absl::InvalidArgumentError(absl::StrFormat("%s: '%s' holds an empty or non-string phrasing", path, name));
-      const std::string tmpl = t.get<std::string>();
+        return absl::InvalidArgumentError(absl::StrFormat("%s: '%s' holds an empty or non-string %s", path, name, what));
+      texts.push_back(t.get<std::string>());
+    }
+  }
+  return out;
+}
+
+absl::StatusOr<ExtraPhrasings> ReadExtraPhrasings(const std::string& path, std::vector<std::string>* dropped) {
+  absl::StatusOr<ExtraPhrasings> all = ReadFamilyTexts(path, "phrasing");
+  if (!all.ok()) return all.status();
+  ExtraPhrasings out;
+  for (const auto& [name, list] : *all)
+    for (const std::string& tmpl : list) {
       std::string held;
       if (NearlyMatchesHeldOut(tmpl, &held)) {
         if (dropped) dropped->push_back(absl::StrFormat("%s: '%s' (held out: '%s')", name, tmpl, held));
@@ -383,7 +396,6 @@ absl::StatusOr<ExtraPhrasings> ReadExtraPhrasings(const std::string& path, std::
       }
       out[name].push_back(tmpl);
     }
-  }
   return out;
 }
 

@@ -35,7 +35,11 @@ const std::vector<EditFamily>& AllEditFamilies();
 // instruction is drawn from the family's phrasings and these together;
 // held-out phrasings are unchanged. Without extras every draw is as before.
 using ExtraPhrasings = std::map<std::string, std::vector<std::string>>;
-// Reads {"family": ["template", ...], ...}: an unknown family, a non-string
+// Reads {"family": ["text", ...], ...} (what: the texts' name in errors,
+// e.g. "phrasing"): an unknown family, a value that is not a list, a
+// non-string or empty text, or an unreadable file is an error naming it.
+absl::StatusOr<ExtraPhrasings> ReadFamilyTexts(const std::string& path, const std::string& what);
+// Reads {"family": ["template", ...], ...} by ReadFamilyTexts: an unknown family, a non-string
 // or empty template, or an unreadable file is an error naming it. Templates
 // that NearlyMatchHeldOut are dropped (held-out wording stays unseen), each
 // noted in *dropped when given.

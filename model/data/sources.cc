@@ -94,6 +94,9 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
   if (!(options.side_pairs >= 0 && options.side_pairs <= 1))
     return absl::InvalidArgumentError(
         absl::StrFormat("side-pair share (--side_pairs) must be between 0 and 1, got %g", options.side_pairs));
+  if (!(options.whole_clips >= 0 && options.whole_clips <= 1))
+    return absl::InvalidArgumentError(
+        absl::StrFormat("whole-clip share (--whole_clips) must be between 0 and 1, got %g", options.whole_clips));
   if (!(options.contrast_pairs >= 0 && options.contrast_pairs <= 1))
     return absl::InvalidArgumentError(absl::StrFormat(
         "contrast-pair share (--contrast_pairs) must be between 0 and 1, got %g", options.contrast_pairs));
@@ -124,6 +127,7 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
         options.side_pairs > 0 && Rng::For(options.seed, /*stream=*/12, static_cast<uint64_t>(i)).Chance(options.side_pairs);
     const bool contrasted = options.contrast_pairs > 0 &&
                             Rng::For(options.seed, /*stream=*/13, static_cast<uint64_t>(i)).Chance(options.contrast_pairs);
+    Rng whole_rng = Rng::For(options.seed, /*stream=*/14, static_cast<uint64_t>(i));
     absl::Status last = absl::FailedPreconditionError("no draw");
     bool made = false;
     for (int k = 0; k < num_families && !made; ++k) {
@@ -133,7 +137,8 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
         const motion::Motion& clip = clips[c].motion;
         const int longest = std::min(options.max_frames, clip.num_frames);
         const int shortest = std::min(longest, static_cast<int>(2 * options.fps));
-        const int frames = shortest + rng.Int(longest - shortest + 1);
+        int frames = shortest + rng.Int(longest - shortest + 1);
+        if (options.whole_clips > 0 && whole_rng.Chance(options.whole_clips)) frames = longest;
         ops::OperatorInput in;
         in.clip = &clip;
         in.start = rng.Int(clip.num_frames - frames + 1);

@@ -68,6 +68,13 @@ struct SynthOptions {
   // window written right after it as "<id>-contrast", so that the source
   // alone cannot tell which of the two was asked for. 0: as before.
   double contrast_pairs = 0.0;
+  // With sources: share of operator triplets, in [0, 1], whose window is the
+  // whole clip (up to max_frames) instead of a length drawn between two
+  // seconds and the clip's; drawn on a stream of its own, so 0 (the
+  // default) draws every window as before. Long windows teach an edit's
+  // size on clips as long as users send (a turn's angle, a tempo edit's
+  // heading), which uniform lengths leave rare.
+  double whole_clips = 0.0;
   // Training phrasings added to the table's (edits.h ReadExtraPhrasings);
   // null: the table's alone, every instruction as before. Not owned.
   const ExtraPhrasings* extra_phrasings = nullptr;

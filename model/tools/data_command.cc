@@ -53,6 +53,9 @@ ABSL_FLAG(double, side_pairs, 0.0,
 ABSL_FLAG(double, contrast_pairs, 0.0,
           "data synth --sources: share of operator edits with an opposite (faster/slower, turn left/right, ...), "
           "0..1, made with that opposite edit of the same window too (a second triplet '<id>-contrast' each)");
+ABSL_FLAG(double, whole_clips, 0.0,
+          "data synth --sources: share of operator triplets, 0..1, whose window is the whole clip (up to 10 s) "
+          "instead of a drawn length, so long clips are as common in training as users send them");
 ABSL_FLAG(std::string, phrasings, "",
           "data synth: a JSON file of training phrasings to add to the table's, family -> [template], or "
           "several, comma-separated (e.g. assets/data/phrasings_blind_s19.json; docs/dataset.md)");
@@ -78,7 +81,7 @@ namespace motionedit::tools {
 const char kDataUsage[] =
     "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--min_arm_rise M] [--phrasings FILE] [--gamma G] [--threads T]\n"
     "      generate the synthetic edit dataset\n"
-    "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]] [--same_length_tempo [--loop_tempo]] [--side_pairs S] [--contrast_pairs S]\n"
+    "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]] [--same_length_tempo [--loop_tempo]] [--side_pairs S] [--contrast_pairs S] [--whole_clips S]\n"
     "      make edit triplets from any folder of motions with the edit operators\n"
     "  data sources --out DIR --clips N --seed S [--free_arms S] [--joint_variety V] [--threads T]\n"
     "      write varied source clips (layered actions, resting angles, drifting speed, jitter, mirrors)\n"
@@ -141,9 +144,10 @@ int Synth() {
   const std::string sources = absl::GetFlag(FLAGS_sources);
   if (sources.empty() && (absl::GetFlag(FLAGS_generator_share) != 0 || absl::GetFlag(FLAGS_same_length_tempo) ||
                           absl::GetFlag(FLAGS_loop_tempo) || absl::GetFlag(FLAGS_side_pairs) != 0 ||
-                          absl::GetFlag(FLAGS_contrast_pairs) != 0))
+                          absl::GetFlag(FLAGS_contrast_pairs) != 0 || absl::GetFlag(FLAGS_whole_clips) != 0))
     return Usage(
-        "--generator_share, --same_length_tempo, --loop_tempo, --side_pairs and --contrast_pairs apply to triplets "
+        "--generator_share, --same_length_tempo, --loop_tempo, --side_pairs, --contrast_pairs and --whole_clips apply "
+        "to triplets "
         "from --sources DIR");
   absl::StatusOr<std::vector<data::Triplet>> triplets;
   data::DatasetMeta meta;
@@ -157,6 +161,8 @@ int Synth() {
     if (!(opt.side_pairs >= 0 && opt.side_pairs <= 1)) return Usage("--side_pairs must be in [0, 1]");
     opt.contrast_pairs = absl::GetFlag(FLAGS_contrast_pairs);
     if (!(opt.contrast_pairs >= 0 && opt.contrast_pairs <= 1)) return Usage("--contrast_pairs must be in [0, 1]");
+    opt.whole_clips = absl::GetFlag(FLAGS_whole_clips);
+    if (!(opt.whole_clips >= 0 && opt.whole_clips <= 1)) return Usage("--whole_clips must be in [0, 1]");
     if (opt.generator_share == 0 && (opt.pose_variety != 0 || opt.gait_variety != 0 || opt.variety_share != 1))
       return Usage("--pose_variety, --gait_variety and --variety_share shape the procedural generator; with "
                    "--sources they need --generator_share > 0");
@@ -173,6 +179,7 @@ int Synth() {
     meta.loop_tempo = opt.loop_tempo;
     meta.side_pairs = opt.side_pairs;
     meta.contrast_pairs = opt.contrast_pairs;
+    meta.whole_clips = opt.whole_clips;
     meta.sources = sources;
   } else {
     triplets = data::GenerateTriplets(opt);

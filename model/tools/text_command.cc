@@ -1,7 +1,6 @@
 #include "model/tools/text_command.h"
 
 #include <cstdio>
-#include <fstream>
 #include <string>
 #include <unordered_set>
 
@@ -9,7 +8,6 @@
 #include "absl/flags/flag.h"
 #include "absl/strings/str_format.h"
 #include "model/data/edits.h"
-#include "nlohmann/json.hpp"
 #include "model/motion/skeleton.h"
 #include "model/nn/checkpoint.h"
 #include "model/text/word_vectors.h"
@@ -100,23 +98,15 @@ int Check() {
     std::fprintf(stderr, "motionedit-train text: error: text check needs --model DIR and --wordings FILE\n");
     return 2;
   }
-  std::ifstream f(path);
-  if (!f) return Fail(absl::StrFormat("cannot read the wordings file %s", path));
-  const nlohmann::json j = nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
-  if (!j.is_object()) return Fail(absl::StrFormat("%s: not a JSON object of family -> [instruction]", path));
+  absl::StatusOr<data::ExtraPhrasings> wordings = data::ReadFamilyTexts(path, "instruction");
+  if (!wordings.ok()) return Fail(std::string(wordings.status().message()));
   std::vector<std::string> texts;
   std::vector<int> want;
-  for (const auto& [name, list] : j.items()) {
-    auto family = data::EditFamilyIndex(name);
-    if (!family.ok()) return Fail(absl::StrFormat("%s: %s", path, family.status().message()));
-    if (!list.is_array()) return Fail(absl::StrFormat("%s: '%s' is not a list", path, name));
-    for (const auto& t : list) {
-      if (!t.is_string() || t.get<std::string>().empty())
-        return Fail(absl::StrFormat("%s: '%s' holds an empty or non-string instruction", path, name));
-      texts.push_back(t.get<std::string>());
-      want.push_back(*family);
+  for (const auto& [name, list] : *wordings)
+    for (const std::string& t : list) {
+      texts.push_back(t);
+      want.push_back(*data::EditFamilyIndex(name));
     }
-  }
   if (texts.empty()) return Fail(absl::StrFormat("%s holds no instructions", path));
   auto ck = nn::LoadCheckpoint(model);
   if (!ck.ok()) return Fail(std::string(ck.status().message()));
