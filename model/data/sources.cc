@@ -137,6 +137,7 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
         const motion::Motion& clip = clips[c].motion;
         const int longest = std::min(options.max_frames, clip.num_frames);
         const int shortest = std::min(longest, static_cast<int>(2 * options.fps));
+        // Drawn even for a whole-clip window, so the clip stream stays as without the option.
         int frames = shortest + rng.Int(longest - shortest + 1);
         if (options.whole_clips > 0 && whole_rng.Chance(options.whole_clips)) frames = longest;
         ops::OperatorInput in;

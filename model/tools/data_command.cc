@@ -146,9 +146,8 @@ int Synth() {
                           absl::GetFlag(FLAGS_loop_tempo) || absl::GetFlag(FLAGS_side_pairs) != 0 ||
                           absl::GetFlag(FLAGS_contrast_pairs) != 0 || absl::GetFlag(FLAGS_whole_clips) != 0))
     return Usage(
-        "--generator_share, --same_length_tempo, --loop_tempo, --side_pairs, --contrast_pairs and --whole_clips apply "
-        "to triplets "
-        "from --sources DIR");
+        "--generator_share, --same_length_tempo, --loop_tempo, --side_pairs, --contrast_pairs and --whole_clips "
+        "apply to triplets from --sources DIR");
   absl::StatusOr<std::vector<data::Triplet>> triplets;
   data::DatasetMeta meta;
   if (!sources.empty()) {

@@ -102,11 +102,11 @@ int Check() {
   if (!wordings.ok()) return Fail(std::string(wordings.status().message()));
   std::vector<std::string> texts;
   std::vector<int> want;
-  for (const auto& [name, list] : *wordings)
-    for (const std::string& t : list) {
-      texts.push_back(t);
-      want.push_back(*data::EditFamilyIndex(name));
-    }
+  for (const auto& [name, list] : *wordings) {
+    const int family = *data::EditFamilyIndex(name);  // ReadFamilyTexts checked the name
+    texts.insert(texts.end(), list.begin(), list.end());
+    want.insert(want.end(), list.size(), family);
+  }
   if (texts.empty()) return Fail(absl::StrFormat("%s holds no instructions", path));
   auto ck = nn::LoadCheckpoint(model);
   if (!ck.ok()) return Fail(std::string(ck.status().message()));
