@@ -33,9 +33,11 @@ absl::StatusOr<std::unique_ptr<Engine>> CreateEngine(nn::Checkpoint checkpoint, 
   return Engine::Create(std::move(checkpoint), options);
 }
 
-// word_attention: with the DiT's word attention, its outputs perturbed as the rest.
+// word_attention: with the DiT's word attention, its outputs perturbed as the
+// rest; source_input: with the source on the target's time axis fed to the
+// denoiser (and retime_source, which it needs), its projection perturbed too.
 nn::Checkpoint TinyCheckpoint(const std::string& arch, uint64_t seed = 3, const std::string& prediction = "epsilon",
-                              int max_frames = 64, bool word_attention = false) {
+                              int max_frames = 64, bool word_attention = false, bool source_input = false) {
   nn::ModelConfig c = *nn::PresetConfig("tiny");
   c.prediction = *diffusion::ParsePrediction(prediction);
   c.architecture = *nn::ParseArchitecture(arch);
@@ -44,19 +46,30 @@ nn::Checkpoint TinyCheckpoint(const std::string& arch, uint64_t seed = 3, const 
   c.max_frames = max_frames;
   c.timesteps = 50;
   c.word_attention = word_attention;
+  c.source_input = c.retime_source = source_input;
   torch::manual_seed(seed);
   auto model = nn::MakeEditModel(c, std::make_shared<testing::FakeTextEncoder>());
   EXPECT_TRUE(model.ok());
   torch::NoGradGuard g;
   for (auto& p : (*model)->named_parameters())
     if (p.key().find("ada") != std::string::npos || p.key().rfind("out.", 0) == 0 ||
-        (p.key().rfind("word_attn.", 0) == 0 && p.key().find(".out.") != std::string::npos))
+        (p.key().rfind("word_attn.", 0) == 0 && p.key().find(".out.") != std::string::npos) ||
+        p.key().rfind("source_in.", 0) == 0)
       p.value().normal_(0, 0.02);
   nn::Checkpoint ck;
   ck.config = c;
   ck.model = *model;
   for (int d = 0; d < motion::kFeatureDims; ++d) ck.stats.mean[d] = 0, ck.stats.std[d] = 0.5, ck.stats.raw_std[d] = 0.5;
   return ck;
+}
+
+// Engine options with the given CPU chunking (each member named, so that the
+// options' other members keep their defaults without a designated initializer).
+EngineOptions Chunks(int chunk_rows, int cpu_workers) {
+  EngineOptions o;
+  o.chunk_rows = chunk_rows;
+  o.cpu_workers = cpu_workers;
+  return o;
 }
 
 motion::Features Source(int index, int max_frames = 60) {
@@ -497,7 +510,9 @@ TEST(EngineTest, PreviewsCancelAndValidation) {
   bad.target_frames = 10;
   expect_error(bad, "target_frames equal");
   EXPECT_EQ(e->active(), 0);
-  EXPECT_FALSE(CreateEngine(TinyCheckpoint("fusion"), {.device = "tpu"}).ok());
+  EngineOptions tpu;
+  tpu.device = "tpu";
+  EXPECT_FALSE(CreateEngine(TinyCheckpoint("fusion"), tpu).ok());
 }
 
 // The hand-written samples of assets/samples (not made by the generator) load,
@@ -552,8 +567,9 @@ namespace {
 
 // A busy scenario: requests of different lengths, samplers, guidance and
 // strength, joining at different steps; the results by request id.
-std::map<std::string, EditResult> BusyRun(const EngineOptions& options, bool word_attention = false) {
-  auto created = CreateEngine(TinyCheckpoint("fusion", 3, "x0", 64, word_attention), options);
+std::map<std::string, EditResult> BusyRun(const EngineOptions& options, bool word_attention = false,
+                                          bool source_input = false) {
+  auto created = CreateEngine(TinyCheckpoint("fusion", 3, "x0", 64, word_attention, source_input), options);
   EXPECT_TRUE(created.ok()) << created.status();
   Engine& e = **created;
   EditRequest b = Request(5, "ddpm", 12, 1);
@@ -563,7 +579,9 @@ std::map<std::string, EditResult> BusyRun(const EngineOptions& options, bool wor
   EXPECT_TRUE(e.Add(Request(1, "dpmpp2m", 9, 4)).ok());
   std::map<std::string, EditResult> done;
   for (int i = 0; e.active() > 0 && i < 1000; ++i) {
-    if (i == 2) EXPECT_TRUE(e.Add(Request(2, "dpmpp2m", 10, 42)).ok());
+    if (i == 2) {
+      EXPECT_TRUE(e.Add(Request(2, "dpmpp2m", 10, 42)).ok());
+    }
     if (i == 3) {
       EditRequest c = Request(3, "ddim", 6, 9);
       c.strength = 0.5;
@@ -580,7 +598,7 @@ std::map<std::string, EditResult> BusyRun(const EngineOptions& options, bool wor
 }
 
 TEST(ChunkingTest, CpuResultsAreBitIdenticalWhateverTheChunksAndThreads) {
-  const std::map<std::string, EditResult> want = BusyRun({.chunk_rows = 1, .cpu_workers = 1});
+  const std::map<std::string, EditResult> want = BusyRun(Chunks(1, 1));
   ASSERT_EQ(want.size(), 5u);
   for (auto [rows, workers] : std::vector<std::pair<int, int>>{{0, 0}, {1, 2}, {2, 2}, {3, 1}, {64, 1}, {64, 3}}) {
     SCOPED_TRACE(absl::StrFormat("chunk_rows %d, cpu_workers %d", rows, workers));
@@ -596,28 +614,42 @@ TEST(ChunkingTest, CpuResultsAreBitIdenticalWhateverTheChunksAndThreads) {
     }
   }
   // A request alone gives exactly what it gives among the others.
-  auto alone = CreateEngine(TinyCheckpoint("fusion", 3, "x0"), {.chunk_rows = 2, .cpu_workers = 2});
+  auto alone = CreateEngine(TinyCheckpoint("fusion", 3, "x0"), Chunks(2, 2));
   ASSERT_TRUE(alone.ok());
   ASSERT_TRUE((*alone)->Add(Request(2, "dpmpp2m", 10, 42)).ok());
   const auto one = Drain(**alone);
   EXPECT_EQ(one.at("r2").features.data, want.at("r2").features.data);
-  EXPECT_FALSE(CreateEngine(TinyCheckpoint("fusion"), {.chunk_rows = -1}).ok());
-  EXPECT_FALSE(CreateEngine(TinyCheckpoint("fusion"), {.cpu_workers = -2}).ok());
+  EXPECT_FALSE(CreateEngine(TinyCheckpoint("fusion"), Chunks(-1, 0)).ok());
+  EXPECT_FALSE(CreateEngine(TinyCheckpoint("fusion"), Chunks(0, -2)).ok());
 }
 
 // A word-attention model serves the same busy scenario, bit for bit whatever
 // the CPU chunks, and its results differ from the model's without the words.
 TEST(ChunkingTest, WordAttentionResultsAreBitIdenticalWhateverTheChunks) {
-  const std::map<std::string, EditResult> want = BusyRun({.chunk_rows = 1, .cpu_workers = 1}, true);
+  const std::map<std::string, EditResult> want = BusyRun(Chunks(1, 1), true);
   ASSERT_EQ(want.size(), 5u);
   for (auto [rows, workers] : std::vector<std::pair<int, int>>{{0, 0}, {2, 2}, {64, 1}}) {
     SCOPED_TRACE(absl::StrFormat("chunk_rows %d, cpu_workers %d", rows, workers));
-    const std::map<std::string, EditResult> got = BusyRun({.chunk_rows = rows, .cpu_workers = workers}, true);
+    const std::map<std::string, EditResult> got = BusyRun(Chunks(rows, workers), true);
     ASSERT_EQ(got.size(), want.size());
     for (const auto& [id, r] : want) EXPECT_EQ(got.at(id).features.data, r.features.data) << id;
   }
-  const std::map<std::string, EditResult> plain = BusyRun({.chunk_rows = 1, .cpu_workers = 1}, false);
+  const std::map<std::string, EditResult> plain = BusyRun(Chunks(1, 1), false);
   EXPECT_NE(plain.at("r1").features.data, want.at("r1").features.data);
+}
+
+// A source-input model (each request's source on its target's time axis, of
+// different lengths in one batch) serves the busy scenario bit for bit
+// whatever the CPU chunks.
+TEST(ChunkingTest, SourceInputResultsAreBitIdenticalWhateverTheChunks) {
+  const std::map<std::string, EditResult> want = BusyRun(Chunks(1, 1), false, true);
+  ASSERT_EQ(want.size(), 5u);
+  for (auto [rows, workers] : std::vector<std::pair<int, int>>{{0, 0}, {2, 2}, {64, 1}}) {
+    SCOPED_TRACE(absl::StrFormat("chunk_rows %d, cpu_workers %d", rows, workers));
+    const std::map<std::string, EditResult> got = BusyRun(Chunks(rows, workers), false, true);
+    ASSERT_EQ(got.size(), want.size());
+    for (const auto& [id, r] : want) EXPECT_EQ(got.at(id).features.data, r.features.data) << id;
+  }
 }
 
 }  // namespace

@@ -1078,6 +1078,36 @@ TEST(TrainerTest, InitFromAPlainCheckpointZeroesTheResidualOutput) {
   EXPECT_EQ(zeroed, 2);  // weight and bias
 }
 
+// A source_input model started from a checkpoint without it keeps every
+// tensor; the source-input projection is new and starts at zero.
+TEST(TrainerTest, InitFromACheckpointWithoutSourceInputAddsItAtZero) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-init-srcin", &frames);
+  const std::string root = testing::MakeTempDir("train-init-srcin-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.steps = 2;
+  c.model.retime_source = true;
+  c.model.source_residual = true;
+  const auto want = TrainedTensors(c, root);
+  ASSERT_FALSE(want.empty());
+  TrainConfig in = c;
+  in.model.source_input = true;
+  in.init_from = root + "/a/checkpoint";
+  auto b = MakeTrainer(in, root + "/b");
+  ASSERT_TRUE(b);
+  int added = 0;
+  for (const auto& [name, tensor] : nn::CheckpointTensors(b->model())) {
+    if (name.rfind("source_in.", 0) == 0) {
+      ++added;
+      EXPECT_EQ(tensor.abs().max().item<float>(), 0.0f) << name;
+      continue;
+    }
+    ASSERT_TRUE(want.count(name)) << name;
+    EXPECT_TRUE(torch::equal(tensor, want.at(name))) << name;
+  }
+  EXPECT_EQ(added, 2);  // weight and bias
+}
+
 TEST(TrainerTest, EmaWarmsUp) {
   // After step 1 the EMA decay is min(0.999, 2/11): the checkpoint holds
   // 2/11 of the initial weights and 9/11 of the trained ones, not 99.9% init.

@@ -26,15 +26,17 @@ torch::Tensor PadTo(const torch::Tensor& x, int64_t len) {
 Condition Condition::Select(const torch::Tensor& index) const {
   auto pick = [&](const torch::Tensor& x) { return x.defined() ? x.index_select(0, index) : x; };
   return {pick(tokens),       pick(mask),          pick(text),  pick(similarity_logits),
-          pick(joint_change), pick(source_frames), pick(words), pick(words_mask)};
+          pick(joint_change), pick(source_frames), pick(words), pick(words_mask),
+          pick(aligned_source)};
 }
 
 Condition Condition::Cat(const std::vector<Condition>& parts) {
-  int64_t lc = 0, ns = 0, lw = 0;
+  int64_t lc = 0, ns = 0, lw = 0, na = 0;
   for (const auto& p : parts) {
     lc = std::max(lc, p.tokens.size(1));
     if (p.similarity_logits.defined()) ns = std::max(ns, p.similarity_logits.size(1));
     if (p.words.defined()) lw = std::max(lw, p.words.size(1));
+    if (p.aligned_source.defined()) na = std::max(na, p.aligned_source.size(1));
   }
   // One member over all parts (padded along dim 1 to `len` when > 0);
   // undefined unless every part has it.
@@ -49,7 +51,8 @@ Condition Condition::Cat(const std::vector<Condition>& parts) {
   return {cat(&Condition::tokens, lc),        cat(&Condition::mask, lc),
           cat(&Condition::text, 0),           cat(&Condition::similarity_logits, ns),
           cat(&Condition::joint_change, 0),   cat(&Condition::source_frames, 0),
-          cat(&Condition::words, lw),         cat(&Condition::words_mask, lw)};
+          cat(&Condition::words, lw),         cat(&Condition::words_mask, lw),
+          cat(&Condition::aligned_source, na)};
 }
 
 EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::TextEncoderImpl> text_encoder)
@@ -89,8 +92,11 @@ EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::Te
   if (config.lambda_text_family > 0)
     text_family_ = register_module(
         "text_family", torch::nn::Linear(text_encoder_->output_dim(), static_cast<int64_t>(data::AllEditFamilies().size())));
+  // After it, for the same reason.
+  if (config.source_input) source_in_ = register_module("source_in", torch::nn::Linear(motion::kFeatureDims, d));
   torch::NoGradGuard no_grad;
-  for (auto* lin : {&final_ada_, &out_}) {
+  for (auto* lin : {&final_ada_, &out_, &source_in_}) {
+    if (!*lin) continue;
     (*lin)->weight.zero_();
     (*lin)->bias.zero_();
   }
@@ -149,6 +155,11 @@ Condition EditModelImpl::EncodeCondition(const torch::Tensor& source, const torc
   c.tokens = c.tokens + cond_type_;
   c.mask = mask;
   c.text = tp;
+  if (config_.source_input) {
+    torch::Tensor keep = source_mask.unsqueeze(-1).to(source.dtype());
+    if (drop_source.defined()) keep = keep * (~drop_source).view({b, 1, 1}).to(source.dtype());
+    c.aligned_source = source * keep;
+  }
   if (config_.word_attention) {
     TORCH_CHECK(states.words.defined() && states.mask.defined() && states.words.size(0) == b,
                 "word attention: the text states have no word states for ", b, " rows");
@@ -170,6 +181,7 @@ Condition EditModelImpl::NullCondition(int64_t batch, int64_t source_frames) {
   c.mask = torch::ones({batch, 1}, torch::TensorOptions().dtype(torch::kBool).device(null_source_.device()));
   c.text = text_proj_(null_text_.unsqueeze(0)).expand({batch, -1}).contiguous();
   c.source_frames = torch::zeros({batch}, null_source_.options());
+  if (config_.source_input) c.aligned_source = torch::zeros({batch, 1, motion::kFeatureDims}, null_source_.options());
   if (config_.word_attention) {  // the null word alone, padded as EncodeCondition pads
     const int64_t lw = config_.text.max_tokens + 1;
     c.words = torch::zeros({batch, lw, null_word_.size(0)}, null_word_.options());
@@ -193,6 +205,12 @@ torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tens
     index = torch::arange(nt, x_t.options().dtype(torch::kFloat)).unsqueeze(0) * scale.unsqueeze(1);
   }
   auto target = target_embed_->forward(x_t, target_mask, index, rowwise) + target_type_;
+  if (source_in_) {
+    TORCH_CHECK(cond.aligned_source.defined(), "source_input: the condition has no aligned source");
+    torch::Tensor a = cond.aligned_source.to(x_t.device());
+    a = a.size(1) >= nt ? a.narrow(1, 0, nt) : PadTo(a, nt);
+    target = target + RowLinear(source_in_, a, rowwise);
+  }
   auto sep = (config_.separator_text ? sep_ + RowLinear(sep_text_, cond.text, rowwise) : sep_.expand({b, sep_.size(0)}))
                  .unsqueeze(1);
   auto seq = torch::cat({cond.tokens, sep, target}, 1);

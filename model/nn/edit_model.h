@@ -44,6 +44,10 @@ struct Condition {
   // dropped), padded to the config's text.max_tokens + 1.
   torch::Tensor words;              // [B, Lw, D]
   torch::Tensor words_mask;         // [B, Lw] bool, true = valid
+  // source_input only (undefined otherwise): the source on the target's time
+  // axis, zeros on padded frames and where the source is dropped (the null
+  // condition: one frame of zeros); Denoise pads or cuts it to the target.
+  torch::Tensor aligned_source;     // [B, Ns, 207]
 
   // Rows `index` of every tensor (used to slice and to batch conditions).
   Condition Select(const torch::Tensor& index) const;
@@ -103,7 +107,7 @@ class EditModelImpl : public torch::nn::Module {
   std::shared_ptr<text::TextEncoderImpl> text_encoder_;
   torch::Tensor null_text_, null_source_, sep_, cond_type_, target_type_, null_word_;
   torch::nn::Linear text_proj_{nullptr}, sep_text_{nullptr}, text_joints_{nullptr}, word_proj_{nullptr},
-      text_family_{nullptr};
+      text_family_{nullptr}, source_in_{nullptr};  // source_in_: source_input, starts at zero
   torch::nn::ModuleList word_attn_{nullptr};  // one WordAttention per DiT block (word_attention)
   std::unique_ptr<ConditionEncoder> condition_;  // per architecture (condition_encoder.h)
   FrameEmbedding target_embed_{nullptr};

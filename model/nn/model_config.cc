@@ -109,6 +109,8 @@ absl::Status ValidateModelConfig(const ModelConfig& c) {
   if (c.joint_head && c.architecture != Architecture::kFusion) return bad("joint_head needs the fusion architecture");
   if (c.source_residual && !c.retime_source)
     return bad("source_residual needs retime_source (the source on the target's time axis)");
+  if (c.source_input && !c.retime_source)
+    return bad("source_input needs retime_source (the source on the target's time axis)");
   if (!OneOf(c.text.kind, {"learned", "clip"})) return bad(absl::StrFormat("text.kind '%s' is not learned or clip", c.text.kind));
   return absl::OkStatus();
 }
@@ -130,6 +132,7 @@ std::string ModelConfigToJson(const ModelConfig& c) {
   if (c.lambda_text_joints > 0) j["lambda_text_joints"] = c.lambda_text_joints;
   if (c.lambda_text_family > 0) j["lambda_text_family"] = c.lambda_text_family;  // likewise
   if (c.word_attention) j["word_attention"] = true;  // likewise: absent means off
+  if (c.source_input) j["source_input"] = true;      // likewise
   return j.dump(2);
 }
 
@@ -147,7 +150,8 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
         "preset", "name", "architecture", "d_model", "heads", "ff_mult", "dropout", "time_layers", "joint_layers",
         "cond_layers", "fusion_layers", "dit_layers", "max_frames", "relative_time", "target_on_source_time", "retime_source", "separator_text", "source_residual", "text", "prediction", "timesteps",
         "similarity_head", "similarity_on", "joint_head", "joint_target", "sdtw_mode", "lambda_sim", "lambda_aux",
-        "lambda_traj", "lambda_text_joints", "lambda_text_family", "word_attention", "guidance_text", "guidance_motion"};
+        "lambda_traj", "lambda_text_joints", "lambda_text_family", "word_attention", "source_input", "guidance_text",
+        "guidance_motion"};
     for (const auto& [key, value] : j.items())
       if (std::find(kKnown.begin(), kKnown.end(), key) == kKnown.end())
         return absl::InvalidArgumentError(absl::StrFormat("model config: unknown key '%s'", key));
@@ -172,6 +176,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
     c.retime_source = j.value("retime_source", c.retime_source);
     c.separator_text = j.value("separator_text", c.separator_text);
     c.source_residual = j.value("source_residual", c.source_residual);
+    c.source_input = j.value("source_input", c.source_input);
     if (j.contains("text")) {
       const auto& t = j["text"];
       c.text.kind = t.value("kind", c.text.kind);

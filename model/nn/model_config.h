@@ -75,6 +75,15 @@ struct ModelConfig {
   // from the condition does not change the variable. false = the target
   // itself (the paper).
   bool source_residual = false;
+  // Not in the paper (docs/model.md, "Source input"): the denoiser's target
+  // tokens also see the source frame they stand on (the source on the
+  // target's time axis, so this needs retime_source), through a projection
+  // that starts at zero — as an image editor concatenates the source image to
+  // its noisy input. An edit that must undo the source frame by frame (hold a
+  // swinging arm still) needs the source's per-frame values, which the
+  // condition tokens carry only as attention targets. A dropped source gives
+  // zeros. false = the paper (the source only in the condition tokens).
+  bool source_input = false;
   text::TextEncoderConfig text;
   // Diffusion.
   // "epsilon" (the paper) or "x0" (reference code) in JSON.

@@ -266,6 +266,13 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
       added.push_back(name);
       continue;
     }
+    // The source-input projection starts at zero: the model starts as the
+    // checkpoint's, exactly.
+    if (it == from.end() && config_.model.source_input && !ck->model->config().source_input &&
+        absl::StartsWith(name, "source_in.")) {
+      added.push_back(name);
+      continue;
+    }
     if (it == from.end())
       return absl::FailedPreconditionError(
           absl::StrFormat("init_from %s: the checkpoint has no tensor '%s' (another architecture?)", dir, name));
@@ -293,7 +300,8 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
     std::cerr << "init_from " << dir << ": a plain checkpoint for a source_residual model; the output layer starts at zero\n";
   if (!added.empty())
     std::cerr << "init_from " << dir << ": " << added.size()
-              << " tensors are new (relative-time and word-attention projections start at zero, the text heads as drawn): "
+              << " tensors are new (relative-time, word-attention and source-input projections start at zero, the text heads "
+                 "as drawn): "
               << absl::StrJoin(added, ", ") << "\n";
   return absl::OkStatus();
 }
