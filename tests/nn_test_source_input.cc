@@ -9,6 +9,7 @@
 #include "model/nn/edit_model.h"
 #include "model/nn/model_config.h"
 #include "tests/nn_test_fake_text.h"
+#include "tests/nn_test_util.h"
 
 namespace motionedit::nn {
 namespace {
@@ -21,18 +22,13 @@ ModelConfig Tiny(bool source_input) {
   return c;
 }
 
-// adaLN-Zero and the zero output layer make a fresh model silent; perturb
-// them (and, when asked, the source-input projection) so a test sees the
-// whole network.
+using testing::MaxDiff;
+
+// The silent parts, and with source_in_too the source-input projection.
 void Perturb(EditModel& m, bool source_in_too) {
-  torch::NoGradGuard g;
-  for (auto& p : m->named_parameters()) {
-    const std::string& k = p.key();
-    const bool source_in = k.rfind("source_in.", 0) == 0;
-    if ((!source_in && (k.find("ada") != std::string::npos || k.rfind("out.", 0) == 0)) ||
-        (source_in && source_in_too))
-      p.value().normal_(0, 0.05);
-  }
+  testing::PerturbParameters(m, [&](const std::string& k) {
+    return k.rfind("source_in.", 0) == 0 ? source_in_too : testing::IsAdaOrOutput(k);
+  });
 }
 
 Condition Encode(EditModel& m, const torch::Tensor& src, const torch::Tensor& mask, const torch::Tensor& drop_text = {},
@@ -41,8 +37,6 @@ Condition Encode(EditModel& m, const torch::Tensor& src, const torch::Tensor& ma
   EXPECT_TRUE(text.ok()) << text.status();
   return m->EncodeCondition(src, mask, *text, drop_text, drop_source);
 }
-
-float MaxDiff(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<float>(); }
 
 TEST(SourceInputTest, ConfigKeyRoundTripsNeedsRetimingAndIsAbsentWhenOff) {
   EXPECT_FALSE(PresetConfig("paper")->source_input);

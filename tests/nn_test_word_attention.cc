@@ -9,6 +9,7 @@
 #include "model/nn/edit_model.h"
 #include "model/nn/model_config.h"
 #include "tests/nn_test_fake_text.h"
+#include "tests/nn_test_util.h"
 
 namespace motionedit::nn {
 namespace {
@@ -20,17 +21,14 @@ ModelConfig Tiny(bool words) {
   return c;
 }
 
-// adaLN-Zero, the zero output layer and the zero word-attention outputs make
-// a fresh model's parts silent; perturb them so a test sees the whole network.
+using testing::MaxDiff;
+
+// The silent parts, and with word_attention_too the word attentions' outputs.
 void Perturb(EditModel& m, bool word_attention_too) {
-  torch::NoGradGuard g;
-  for (auto& p : m->named_parameters()) {
-    const std::string& k = p.key();
+  testing::PerturbParameters(m, [&](const std::string& k) {
     const bool words = k.rfind("word_attn.", 0) == 0;
-    if ((!words && (k.find("ada") != std::string::npos || k.rfind("out.", 0) == 0)) ||
-        (words && word_attention_too && k.find(".attn.out.") != std::string::npos))
-      p.value().normal_(0, 0.05);
-  }
+    return words ? word_attention_too && k.find(".attn.out.") != std::string::npos : testing::IsAdaOrOutput(k);
+  });
 }
 
 text::TextStates States(EditModel& m, const std::vector<std::string>& texts) {
@@ -38,8 +36,6 @@ text::TextStates States(EditModel& m, const std::vector<std::string>& texts) {
   EXPECT_TRUE(s.ok()) << s.status();
   return *s;
 }
-
-float MaxDiff(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<float>(); }
 
 TEST(WordAttentionTest, ConfigKeyRoundTripsAndIsAbsentWhenOff) {
   EXPECT_FALSE(PresetConfig("paper")->word_attention);

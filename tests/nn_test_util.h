@@ -1,0 +1,33 @@
+// Helpers shared by the network tests. Header-only; no state.
+#ifndef MOTIONEDIT_TESTS_NN_TEST_UTIL_H_
+#define MOTIONEDIT_TESTS_NN_TEST_UTIL_H_
+
+#include <torch/torch.h>
+
+#include <functional>
+#include <string>
+
+#include "model/nn/edit_model.h"
+
+namespace motionedit::testing {
+
+// adaLN-Zero, the zero output layer and the zero-started projections make a
+// fresh model's parts silent: draws N(0, 0.05) into every parameter whose
+// name `perturb` accepts, so that a test sees the whole network.
+inline void PerturbParameters(nn::EditModel& m, const std::function<bool(const std::string&)>& perturb) {
+  torch::NoGradGuard g;
+  for (auto& p : m->named_parameters())
+    if (perturb(p.key())) p.value().normal_(0, 0.05);
+}
+
+// An adaLN modulation or the output layer: the parameters that start at zero
+// in every model.
+inline bool IsAdaOrOutput(const std::string& name) {
+  return name.find("ada") != std::string::npos || name.rfind("out.", 0) == 0;
+}
+
+inline float MaxDiff(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<float>(); }
+
+}  // namespace motionedit::testing
+
+#endif  // MOTIONEDIT_TESTS_NN_TEST_UTIL_H_
