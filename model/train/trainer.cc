@@ -8,12 +8,14 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <random>
 #include <set>
 #include <sstream>
 #include <thread>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -238,38 +240,30 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
     o << t.sizes();
     return o.str();
   };
-  // The relative-time projections start at zero (a no-op): a checkpoint
-  // without them is a valid start for a model with them.
+  // The parts a model may have that its checkpoint lacks: each starts as a
+  // no-op (relative time, word attention and source input project from zero)
+  // or is a head the sampler never reads (text joints, text family), so the
+  // start computes what the checkpoint computed. A part's tensors are new
+  // only where the checkpoint's config is without it.
+  const nn::ModelConfig &now = config_.model, &was = ck->model->config();
+  const auto prefix = [](std::string p) { return [p](const std::string& n) { return absl::StartsWith(n, p); }; };
+  const std::vector<std::pair<bool, std::function<bool(const std::string&)>>> parts = {
+      {now.word_attention && !was.word_attention,
+       [](const std::string& n) {
+         return n == "null_word" || absl::StartsWith(n, "word_proj.") || absl::StartsWith(n, "word_attn.");
+       }},
+      {now.relative_time && !was.relative_time, [](const std::string& n) { return absl::StrContains(n, ".rel_time."); }},
+      {now.lambda_text_joints > 0 && !(was.lambda_text_joints > 0), prefix("text_joints.")},
+      {now.lambda_text_family > 0 && !(was.lambda_text_family > 0), prefix("text_family.")},
+      {now.source_input && !was.source_input, prefix("source_in.")},
+  };
+  const auto is_new_part = [&parts](const std::string& name) {
+    return std::any_of(parts.begin(), parts.end(), [&name](const auto& p) { return p.first && p.second(name); });
+  };
   std::vector<std::string> added;
-  // Likewise the text-joints head: the sampler never reads it; and word
-  // attention, whose output projections start at zero.
-  const bool add_words = config_.model.word_attention && !ck->model->config().word_attention;
   for (const auto& [name, tensor] : to) {
     auto it = from.find(name);
-    if (it == from.end() && add_words &&
-        (name == "null_word" || absl::StartsWith(name, "word_proj.") || absl::StartsWith(name, "word_attn."))) {
-      added.push_back(name);
-      continue;
-    }
-    if (it == from.end() && config_.model.relative_time && !ck->model->config().relative_time &&
-        absl::StrContains(name, ".rel_time.")) {
-      added.push_back(name);
-      continue;
-    }
-    if (it == from.end() && config_.model.lambda_text_joints > 0 && !(ck->model->config().lambda_text_joints > 0) &&
-        absl::StartsWith(name, "text_joints.")) {
-      added.push_back(name);
-      continue;
-    }
-    if (it == from.end() && config_.model.lambda_text_family > 0 && !(ck->model->config().lambda_text_family > 0) &&
-        absl::StartsWith(name, "text_family.")) {
-      added.push_back(name);
-      continue;
-    }
-    // The source-input projection starts at zero: the model starts as the
-    // checkpoint's, exactly.
-    if (it == from.end() && config_.model.source_input && !ck->model->config().source_input &&
-        absl::StartsWith(name, "source_in.")) {
+    if (it == from.end() && is_new_part(name)) {
       added.push_back(name);
       continue;
     }
