@@ -56,6 +56,7 @@ struct DatasetMeta {
   bool same_length_tempo = false;  // tempo edits keep the source's length (sources)
   bool loop_tempo = false;         // a faster edit continues a clip that ends too soon by its last cycle (sources)
   double min_arm_rise = 0.0;       // least wrist move of a generator arm edit, m (SynthOptions)
+  bool shared_squat_depth = false; // generator squat edits share one source-depth range (SynthOptions)
   double side_pairs = 0.0;         // share of operator arm edits made for both sides (sources; SynthOptions)
   double contrast_pairs = 0.0;     // share of operator edits made with their opposite (sources; SynthOptions)
   double whole_clips = 0.0;        // share of operator triplets on a whole clip's window (sources; SynthOptions)

@@ -29,6 +29,15 @@ bool ArmEditLargeEnough(const std::string& family, const EditInstance& edit, con
   return (raise ? ops::WristRise(s, t, side) : ops::WristRise(t, s, side)) >= min_rise;
 }
 
+// With shared_squat_depth: a squat edit's source depth drawn again from the
+// one range, its target keeping the drawn change.
+void ShareSquatDepth(const std::string& family, EditInstance* edit, Rng& rng) {
+  if (family != "squat_deeper" && family != "squat_shallower") return;
+  const double change = edit->target.squat_depth - edit->source.squat_depth;
+  edit->source.squat_depth = rng.Uniform(kSharedSquatDepth[0], kSharedSquatDepth[1]);
+  edit->target.squat_depth = edit->source.squat_depth + change;
+}
+
 }  // namespace
 
 int GeneratorFamily(int index) { return index % static_cast<int>(AllEditFamilies().size()); }
@@ -51,8 +60,10 @@ absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index) 
   const bool varied =
       Rng::For(options.seed, /*stream=*/2, static_cast<uint64_t>(index)).Chance(options.variety_share);
   Rng variety_rng = Rng::For(options.seed, /*stream=*/3, static_cast<uint64_t>(index));
+  Rng depth_rng = Rng::For(options.seed, /*stream=*/4, static_cast<uint64_t>(index));
   for (int attempt = 0;; ++attempt) {
     edit = MakeEdit(family, held_out, rng, options.extra_phrasings);
+    if (options.shared_squat_depth) ShareSquatDepth(families[family].name, &edit, depth_rng);
     Style style = Style::Random(rng);
     if (varied) {
       style.AddPoseVariety(options.pose_variety, variety_rng);

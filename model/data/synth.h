@@ -17,6 +17,9 @@
 
 namespace motionedit::data {
 
+// The knee flexion (rad) a shared_squat_depth source squats to, drawn uniformly.
+inline constexpr double kSharedSquatDepth[2] = {1.25, 1.75};
+
 struct SynthOptions {
   int pairs = 1000;
   uint64_t seed = 1;
@@ -55,6 +58,13 @@ struct SynthOptions {
   // ask 0.15 m of their own; 0 (the default) keeps the generator's edits as
   // they were, some of which move the wrist only a few centimetres.
   double min_arm_rise = 0.0;
+  // Generator squat edits (squat_deeper, squat_shallower) draw their source's
+  // squat depth from one range for both directions (kSharedSquatDepth, knee
+  // flexion at the bottom) and keep their drawn change, so the source's depth
+  // does not tell which of the two was asked for; drawn on a stream of its
+  // own. false (the default): deeper edits start from shallower squats than
+  // shallower ones do (0.9-1.7 rad against 1.5-2.3), as before.
+  bool shared_squat_depth = false;
   // With sources: share of operator arm edits (raise_arm, lower_arm), in
   // [0, 1], made as side pairs (ops::ApplySidePair): the edit for both arms
   // from one source window, the second written right after the first as

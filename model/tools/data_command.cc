@@ -47,6 +47,9 @@ ABSL_FLAG(bool, loop_tempo, false,
 ABSL_FLAG(double, min_arm_rise, 0.0,
           "data synth: the least a generator arm edit (raise_arm, lower_arm) moves its wrist, metres (75th "
           "percentile of its height above the pelvis); a draw that moves it less is drawn again. 0 = as drawn");
+ABSL_FLAG(bool, shared_squat_depth, false,
+          "data synth: generator squat edits (deeper, shallower) start from squats of one depth range, so the "
+          "source's depth does not tell the direction (docs/dataset.md)");
 ABSL_FLAG(double, side_pairs, 0.0,
           "data synth --sources: share of operator arm edits, 0..1, made for both arms from one source window "
           "(a second triplet '<id>-pair' each), so only the instruction's side word tells them apart");
@@ -79,7 +82,7 @@ ABSL_FLAG(bool, progress, true, "show a progress bar on long work");
 namespace motionedit::tools {
 
 const char kDataUsage[] =
-    "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--min_arm_rise M] [--phrasings FILE] [--gamma G] [--threads T]\n"
+    "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--min_arm_rise M] [--shared_squat_depth] [--phrasings FILE] [--gamma G] [--threads T]\n"
     "      generate the synthetic edit dataset\n"
     "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]] [--same_length_tempo [--loop_tempo]] [--side_pairs S] [--contrast_pairs S] [--whole_clips S]\n"
     "      make edit triplets from any folder of motions with the edit operators\n"
@@ -120,6 +123,7 @@ int Synth() {
   opt.min_arm_rise = absl::GetFlag(FLAGS_min_arm_rise);
   if (!(opt.min_arm_rise >= 0 && opt.min_arm_rise <= 1))
     return Usage("--min_arm_rise must be in [0, 1] metres");
+  opt.shared_squat_depth = absl::GetFlag(FLAGS_shared_squat_depth);
   opt.num_threads = absl::GetFlag(FLAGS_threads);
   data::ExtraPhrasings extra;
   const std::string phrasings = absl::GetFlag(FLAGS_phrasings);
@@ -162,9 +166,10 @@ int Synth() {
     if (!(opt.contrast_pairs >= 0 && opt.contrast_pairs <= 1)) return Usage("--contrast_pairs must be in [0, 1]");
     opt.whole_clips = absl::GetFlag(FLAGS_whole_clips);
     if (!(opt.whole_clips >= 0 && opt.whole_clips <= 1)) return Usage("--whole_clips must be in [0, 1]");
-    if (opt.generator_share == 0 && (opt.pose_variety != 0 || opt.gait_variety != 0 || opt.variety_share != 1))
-      return Usage("--pose_variety, --gait_variety and --variety_share shape the procedural generator; with "
-                   "--sources they need --generator_share > 0");
+    if (opt.generator_share == 0 &&
+        (opt.pose_variety != 0 || opt.gait_variety != 0 || opt.variety_share != 1 || opt.shared_squat_depth))
+      return Usage("--pose_variety, --gait_variety, --variety_share and --shared_squat_depth shape the procedural "
+                   "generator; with --sources they need --generator_share > 0");
     auto folder = data::LoadSourceFolder(sources, opt.fps);
     if (!folder.ok()) return Fail(folder.status());
     for (const std::string& why : folder->skipped) std::fprintf(stderr, "skipped %s\n", why.c_str());
@@ -191,6 +196,7 @@ int Synth() {
   meta.gait_variety = opt.gait_variety;
   meta.variety_share = opt.variety_share;
   meta.min_arm_rise = opt.min_arm_rise;
+  meta.shared_squat_depth = opt.shared_squat_depth;
   meta.softdtw_gamma = opt.softdtw_gamma;
   meta.extra_phrasings = phrasings;
   if (absl::Status s = data::WriteDataset(out, *triplets, meta); !s.ok()) return Fail(s);
