@@ -286,7 +286,7 @@ TEST(PoseVarietyTest, OutOfRangeIsAnErrorNamingTheFlag) {
   std::string out;
   EXPECT_EQ(testing::RunCommand(tool + " data synth --out " + dir + "/x --pairs 2 --pose_variety 2 --progress=false",
                                 &out),
-            1);
+            2);  // a usage error
   EXPECT_THAT(out, HasSubstr("must be between 0 and 1, got 2"));
   ASSERT_EQ(testing::RunCommand(tool + " data synth --out " + dir + "/y --pairs 4 --pose_variety 1 --progress=false",
                                 &out),

@@ -352,6 +352,16 @@ TEST(SourcesTest, DataSynthSourcesWritesADataset) {
             2)
       << log;
   EXPECT_NE(log.find("--side_pairs"), std::string::npos) << log;
+  // A share out of [0, 1] is named before any folder is read (this one does not exist).
+  for (const char* flag : {"--side_pairs 2", "--contrast_pairs -1", "--whole_clips 1.5", "--generator_share 3"}) {
+    ASSERT_EQ(testing::RunCommand(testing::BinaryPath("motionedit-train") + " data synth --sources " + dir +
+                                      "/absent --out " + out + "5 --pairs 4 " + flag,
+                                  &log),
+              2)
+        << flag << ": " << log;
+    EXPECT_NE(log.find(std::string(flag).substr(0, std::string(flag).find(' '))), std::string::npos) << log;
+    EXPECT_NE(log.find("between 0 and 1"), std::string::npos) << log;
+  }
   ASSERT_EQ(testing::RunCommand(testing::BinaryPath("motionedit-train") + " data synth --sources " + dir + " --out " +
                                     out + "4 --pairs 19 --seed 2 --side_pairs 1 --progress=false",
                                 &log),

@@ -79,27 +79,13 @@ absl::StatusOr<SourceFolder> LoadSourceFolder(const std::string& dir, double fps
 absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<SourceClip>& clips,
                                                             const SynthOptions& options) {
   if (clips.empty()) return absl::InvalidArgumentError("no source clips");
-  if (options.pairs <= 0)
-    return absl::InvalidArgumentError(absl::StrFormat("--pairs must be > 0, got %d", options.pairs));
-  if (options.max_frames < 30) return absl::InvalidArgumentError("max_frames must be at least 30");
-  if (!(options.generator_share >= 0 && options.generator_share <= 1))
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "generator share (--generator_share) must be between 0 and 1, got %g", options.generator_share));
+  if (absl::Status s = CheckSynthOptions(options); !s.ok()) return s;
   const motion::Skeleton& skeleton = options.skeleton ? *options.skeleton : motion::Skeleton::Default();
   const auto& families = AllEditFamilies();
   const int num_families = static_cast<int>(families.size());
   std::vector<std::string> splits(clips.size());
   for (size_t c = 0; c < clips.size(); ++c) splits[c] = clips[c].split.empty() ? SplitOf(clips[c].name, options.seed) : clips[c].split;
 
-  if (!(options.side_pairs >= 0 && options.side_pairs <= 1))
-    return absl::InvalidArgumentError(
-        absl::StrFormat("side-pair share (--side_pairs) must be between 0 and 1, got %g", options.side_pairs));
-  if (!(options.whole_clips >= 0 && options.whole_clips <= 1))
-    return absl::InvalidArgumentError(
-        absl::StrFormat("whole-clip share (--whole_clips) must be between 0 and 1, got %g", options.whole_clips));
-  if (!(options.contrast_pairs >= 0 && options.contrast_pairs <= 1))
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "contrast-pair share (--contrast_pairs) must be between 0 and 1, got %g", options.contrast_pairs));
   std::vector<Triplet> out(options.pairs);
   std::vector<std::optional<Triplet>> partners(options.pairs);  // triplet i's other side or opposite edit
   std::vector<absl::Status> errors(options.pairs);

@@ -137,20 +137,29 @@ absl::Status AddSoftDtwTargets(std::vector<Triplet>* triplets, double gamma, int
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::vector<Triplet>> GenerateTriplets(const SynthOptions& options) {
+absl::Status CheckSynthOptions(const SynthOptions& options) {
   if (options.pairs <= 0)
     return absl::InvalidArgumentError(absl::StrFormat("--pairs must be > 0, got %d", options.pairs));
   if (!(options.fps > 0)) return absl::InvalidArgumentError("fps must be > 0");
   if (options.max_frames < 30) return absl::InvalidArgumentError("max_frames must be at least 30");
-  if (!(options.pose_variety >= 0 && options.pose_variety <= 1))
-    return absl::InvalidArgumentError(
-        absl::StrFormat("pose variety (--pose_variety) must be between 0 and 1, got %g", options.pose_variety));
-  if (!(options.gait_variety >= 0 && options.gait_variety <= 1))
-    return absl::InvalidArgumentError(
-        absl::StrFormat("gait variety (--gait_variety) must be between 0 and 1, got %g", options.gait_variety));
-  if (!(options.variety_share >= 0 && options.variety_share <= 1))
-    return absl::InvalidArgumentError(
-        absl::StrFormat("variety share (--variety_share) must be between 0 and 1, got %g", options.variety_share));
+  const std::pair<const char*, double> shares[] = {
+      {"pose variety (--pose_variety)", options.pose_variety},
+      {"gait variety (--gait_variety)", options.gait_variety},
+      {"variety share (--variety_share)", options.variety_share},
+      {"generator share (--generator_share)", options.generator_share},
+      {"side-pair share (--side_pairs)", options.side_pairs},
+      {"contrast-pair share (--contrast_pairs)", options.contrast_pairs},
+      {"whole-clip share (--whole_clips)", options.whole_clips},
+      {"least arm rise (--min_arm_rise, metres)", options.min_arm_rise},
+  };
+  for (const auto& [what, value] : shares)
+    if (!(value >= 0 && value <= 1))
+      return absl::InvalidArgumentError(absl::StrFormat("%s must be between 0 and 1, got %g", what, value));
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::vector<Triplet>> GenerateTriplets(const SynthOptions& options) {
+  if (absl::Status s = CheckSynthOptions(options); !s.ok()) return s;
   std::vector<Triplet> out(options.pairs);
   std::vector<absl::Status> errors(options.pairs);
   std::atomic<int> next{0}, done{0};

@@ -106,6 +106,12 @@ absl::StatusOr<Triplet> GenerateTriplet(const SynthOptions& options, int index);
 // `index`, known before it is generated: families in turn.
 int GeneratorFamily(int index);
 
+// InvalidArgument naming the flag of the first option out of its range
+// (pairs, fps, max_frames, the varieties and every share in [0, 1],
+// min_arm_rise in [0, 1] m). GenerateTriplets and GenerateSourceTriplets
+// call it; `data synth` calls it before it reads a source folder.
+absl::Status CheckSynthOptions(const SynthOptions& options);
+
 // All samples, with Soft-DTW targets when options.compute_softdtw.
 absl::StatusOr<std::vector<Triplet>> GenerateTriplets(const SynthOptions& options);
 

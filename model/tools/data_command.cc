@@ -121,8 +121,6 @@ int Synth() {
   opt.gait_variety = absl::GetFlag(FLAGS_gait_variety);
   opt.variety_share = absl::GetFlag(FLAGS_variety_share);
   opt.min_arm_rise = absl::GetFlag(FLAGS_min_arm_rise);
-  if (!(opt.min_arm_rise >= 0 && opt.min_arm_rise <= 1))
-    return Usage("--min_arm_rise must be in [0, 1] metres");
   opt.shared_squat_depth = absl::GetFlag(FLAGS_shared_squat_depth);
   opt.num_threads = absl::GetFlag(FLAGS_threads);
   data::ExtraPhrasings extra;
@@ -152,20 +150,21 @@ int Synth() {
     return Usage(
         "--generator_share, --same_length_tempo, --loop_tempo, --side_pairs, --contrast_pairs and --whole_clips "
         "apply to triplets from --sources DIR");
-  absl::StatusOr<std::vector<data::Triplet>> triplets;
-  data::DatasetMeta meta;
   if (!sources.empty()) {
     opt.generator_share = absl::GetFlag(FLAGS_generator_share);
     opt.same_length_tempo = absl::GetFlag(FLAGS_same_length_tempo);
     opt.loop_tempo = absl::GetFlag(FLAGS_loop_tempo);
+    opt.side_pairs = absl::GetFlag(FLAGS_side_pairs);
+    opt.contrast_pairs = absl::GetFlag(FLAGS_contrast_pairs);
+    opt.whole_clips = absl::GetFlag(FLAGS_whole_clips);
+  }
+  // A value out of range is a usage error, named before a large folder is read.
+  if (absl::Status s = data::CheckSynthOptions(opt); !s.ok()) return Usage(std::string(s.message()));
+  absl::StatusOr<std::vector<data::Triplet>> triplets;
+  data::DatasetMeta meta;
+  if (!sources.empty()) {
     if (opt.loop_tempo && !opt.same_length_tempo)
       return Usage("--loop_tempo continues clips for same-length tempo edits; it needs --same_length_tempo");
-    opt.side_pairs = absl::GetFlag(FLAGS_side_pairs);
-    if (!(opt.side_pairs >= 0 && opt.side_pairs <= 1)) return Usage("--side_pairs must be in [0, 1]");
-    opt.contrast_pairs = absl::GetFlag(FLAGS_contrast_pairs);
-    if (!(opt.contrast_pairs >= 0 && opt.contrast_pairs <= 1)) return Usage("--contrast_pairs must be in [0, 1]");
-    opt.whole_clips = absl::GetFlag(FLAGS_whole_clips);
-    if (!(opt.whole_clips >= 0 && opt.whole_clips <= 1)) return Usage("--whole_clips must be in [0, 1]");
     if (opt.generator_share == 0 &&
         (opt.pose_variety != 0 || opt.gait_variety != 0 || opt.variety_share != 1 || opt.shared_squat_depth))
       return Usage("--pose_variety, --gait_variety, --variety_share and --shared_squat_depth shape the procedural "
