@@ -332,12 +332,12 @@ namespace {
 
 // The bundled model on the probe set, one seed per case, as `probe --seeds 1`
 // runs it. Issue 26's target is 0.8 of the cases (0.9 for a bundle); this
-// floor sits under what the bundled model, r3o, reaches (38 of 70;
-// docs/model-card.md "Probes"): at least 35, so a few cases may flip with
+// floor sits under what the bundled model, r3y, reaches (40 of 70;
+// docs/model-card.md "Probes"): at least 38, so two cases may flip with
 // another machine's floating-point order, while a bundle or a pipeline that
-// does worse (r3p passes 34, r3j 32, r3h 26) is caught. Raise it with every
-// bundle that does better.
-constexpr double kBundledProbeFloor = 0.50;
+// does worse (r3s passes 37, r3w 36, r3p 34, r3h 26) is caught. Raise it
+// with every bundle that does better.
+constexpr double kBundledProbeFloor = 0.54;
 
 TEST(ProbeBundledTest, TheBundledModelHoldsItsProbeFloor) {
   ProbeOptions o;
