@@ -230,6 +230,13 @@ TEST(TrainConfigTest, RootWeightRoundTripsAndMustBePositive) {
   auto bad_sum = ParseTrainConfig(R"({"lambda_heading": -1})");
   ASSERT_FALSE(bad_sum.ok());
   EXPECT_NE(std::string(bad_sum.status().message()).find("lambda_heading"), std::string::npos);
+  EXPECT_EQ(ParseTrainConfig("{}")->lambda_velocity, 0.0);
+  auto bad_velocity = ParseTrainConfig(R"({"lambda_velocity": -0.5})");
+  ASSERT_FALSE(bad_velocity.ok());
+  EXPECT_NE(std::string(bad_velocity.status().message()).find("lambda_velocity"), std::string::npos);
+  auto v = ParseTrainConfig(TrainConfigToJson(*ParseTrainConfig(R"({"lambda_velocity": 3})")));
+  ASSERT_TRUE(v.ok()) << v.status();
+  EXPECT_DOUBLE_EQ(v->lambda_velocity, 3.0);
   auto bad_heading = ParseTrainConfig(R"({"heading_weight": 0})");
   ASSERT_FALSE(bad_heading.ok());
   EXPECT_NE(std::string(bad_heading.status().message()).find("heading_weight"), std::string::npos);
@@ -352,6 +359,28 @@ TEST(LossesTest, TrajectoryLossGrowsWithDriftNotWithJitter) {
   EXPECT_NEAR(MaskedMse(bias, target, mask).item<double>(), MaskedMse(jitter, target, mask).item<double>(), 1e-7);
   EXPECT_EQ(TrajectoryLoss(target, target, mask).item<double>(), 0.0);
   EXPECT_EQ(TrajectoryLoss(bias, target, torch::zeros({1, 5}, torch::kBool)).item<double>(), 0.0);
+}
+
+TEST(LossesTest, VelocityLossSeesASwingNotAnOffset) {
+  // Four real frames and a padding frame, 3 channels. An offset of 0.1 on
+  // every frame changes no frame-to-frame step; a swing of the same size
+  // (+0.1, -0.1, ...) changes each of the three real steps by 0.2 on one
+  // channel: 3 x 0.04 over 3 pairs x 3 channels. The padding frame, far off
+  // in the target, is not a pair.
+  torch::Tensor target = torch::zeros({1, 5, 3});
+  target[0][4] = 100.0;
+  const torch::Tensor mask = torch::tensor({true, true, true, true, false}).view({1, 5});
+  torch::Tensor offset = target.clone(), swing = target.clone();
+  swing[0][4] = 0.0;
+  for (int f = 0; f < 4; ++f) {
+    offset[0][f] = 0.1;
+    swing[0][f][0] = f % 2 == 0 ? 0.1 : -0.1;
+  }
+  EXPECT_NEAR(VelocityLoss(offset, target, mask).item<double>(), 0.0, 1e-9);
+  EXPECT_NEAR(VelocityLoss(swing, target, mask).item<double>(), 0.12 / 9, 1e-7);
+  EXPECT_GT(MaskedMse(offset, target, mask).item<double>(), MaskedMse(swing, target, mask).item<double>());
+  EXPECT_EQ(VelocityLoss(swing, target, torch::zeros({1, 5}, torch::kBool)).item<double>(), 0.0);
+  EXPECT_EQ(VelocityLoss(swing.narrow(1, 0, 1), target.narrow(1, 0, 1), mask.narrow(1, 0, 1)).item<double>(), 0.0);
 }
 
 TEST(LossesTest, TextJointLossIsTheCrossEntropyOfTheKeptRows) {
@@ -548,6 +577,21 @@ TEST(TrainerTest, LossTermsFollowTheHeads) {
     EXPECT_FALSE(l->trajectory.defined());
     EXPECT_NEAR(l->diffusion.item<double>(), l0->diffusion.item<double>(), 1e-6);
     EXPECT_NEAR(l->total.item<double>(), l0->total.item<double>() + 2.0 * l->heading.item<double>(), 1e-5)
+        << prediction;
+    // The velocity term likewise, on the body channels of the same x0.
+    TrainConfig v = d;
+    v.lambda_heading = 0;
+    v.lambda_velocity = 3.0;
+    auto tv = MakeTrainer(v, root + "/vel-" + prediction);
+    ASSERT_TRUE(tv);
+    auto lv = tv->ComputeLoss(*tv->NextBatch(), 1);
+    ASSERT_TRUE(lv.ok()) << lv.status();
+    ASSERT_TRUE(Finite(lv->velocity)) << prediction;
+    EXPECT_GT(lv->velocity.item<double>(), 0.0);
+    EXPECT_FALSE(lv->heading.defined());
+    EXPECT_FALSE(l0->velocity.defined());
+    EXPECT_NEAR(lv->diffusion.item<double>(), l0->diffusion.item<double>(), 1e-6);
+    EXPECT_NEAR(lv->total.item<double>(), l0->total.item<double>() + 3.0 * lv->velocity.item<double>(), 1e-5)
         << prediction;
   }
   {
@@ -1106,6 +1150,37 @@ TEST(TrainerTest, InitFromACheckpointWithoutSourceInputAddsItAtZero) {
     EXPECT_TRUE(torch::equal(tensor, want.at(name))) << name;
   }
   EXPECT_EQ(added, 2);  // weight and bias
+}
+
+// Turning separator_text off in a fine-tune leaves the separator's text
+// projection behind and keeps every other tensor; turning it on from a
+// checkpoint without it is refused, naming the tensor.
+TEST(TrainerTest, InitFromTurnsSeparatorTextOffLeavingItsProjection) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-init-sep", &frames);
+  const std::string root = testing::MakeTempDir("train-init-sep-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.steps = 2;
+  ASSERT_TRUE(c.model.separator_text);
+  const auto want = TrainedTensors(c, root);
+  ASSERT_EQ(want.count("sep_text.weight"), 1u);
+  TrainConfig off = c;
+  off.model.separator_text = false;
+  off.init_from = root + "/a/checkpoint";
+  auto b = MakeTrainer(off, root + "/b");
+  ASSERT_TRUE(b);
+  const auto got = nn::CheckpointTensors(b->model());
+  for (const auto& [name, tensor] : got) {
+    ASSERT_TRUE(want.count(name)) << name;
+    EXPECT_TRUE(torch::equal(tensor, want.at(name))) << name;
+  }
+  EXPECT_EQ(got.size() + 2, want.size());  // sep_text's weight and bias
+  EXPECT_EQ(got.count("sep_text.weight"), 0u);
+  ASSERT_TRUE(b->Run().ok());
+  TrainConfig on = c;
+  on.init_from = root + "/b/checkpoint";
+  const std::string refused = RefusalOf(on, root + "/c");
+  EXPECT_NE(refused.find("sep_text"), std::string::npos) << refused;
 }
 
 TEST(TrainerTest, EmaWarmsUp) {

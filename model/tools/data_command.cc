@@ -157,18 +157,18 @@ int Synth() {
     opt.side_pairs = absl::GetFlag(FLAGS_side_pairs);
     opt.contrast_pairs = absl::GetFlag(FLAGS_contrast_pairs);
     opt.whole_clips = absl::GetFlag(FLAGS_whole_clips);
-  }
-  // A value out of range is a usage error, named before a large folder is read.
-  if (absl::Status s = data::CheckSynthOptions(opt); !s.ok()) return Usage(std::string(s.message()));
-  absl::StatusOr<std::vector<data::Triplet>> triplets;
-  data::DatasetMeta meta;
-  if (!sources.empty()) {
     if (opt.loop_tempo && !opt.same_length_tempo)
       return Usage("--loop_tempo continues clips for same-length tempo edits; it needs --same_length_tempo");
     if (opt.generator_share == 0 &&
         (opt.pose_variety != 0 || opt.gait_variety != 0 || opt.variety_share != 1 || opt.shared_squat_depth))
       return Usage("--pose_variety, --gait_variety, --variety_share and --shared_squat_depth shape the procedural "
                    "generator; with --sources they need --generator_share > 0");
+  }
+  // A value out of range is a usage error, named before a large folder is read.
+  if (absl::Status s = data::CheckSynthOptions(opt); !s.ok()) return Usage(std::string(s.message()));
+  absl::StatusOr<std::vector<data::Triplet>> triplets;
+  data::DatasetMeta meta;
+  if (!sources.empty()) {
     auto folder = data::LoadSourceFolder(sources, opt.fps);
     if (!folder.ok()) return Fail(folder.status());
     for (const std::string& why : folder->skipped) std::fprintf(stderr, "skipped %s\n", why.c_str());

@@ -78,6 +78,18 @@ torch::Tensor TrajectoryLoss(const torch::Tensor& pred, const torch::Tensor& tar
   return (diff.pow(2).sum(-1, true) * m).sum() / count;
 }
 
+torch::Tensor VelocityLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask) {
+  const int64_t n = pred.size(1);
+  if (n < 2) return pred.sum() * 0.0;
+  const torch::Tensor m = mask.to(pred.device(), pred.scalar_type());
+  const torch::Tensor pair = (m.narrow(1, 1, n - 1) * m.narrow(1, 0, n - 1)).unsqueeze(-1);  // [B, N-1, 1]
+  const torch::Tensor count = pair.sum() * pred.size(2);
+  if (count.item<double>() == 0.0) return pred.sum() * 0.0;
+  const torch::Tensor d = pred - target.to(pred.device(), pred.scalar_type());
+  const torch::Tensor dv = d.narrow(1, 1, n - 1) - d.narrow(1, 0, n - 1);  // velocity error per pair
+  return (dv.pow(2) * pair).sum() / count;
+}
+
 torch::Tensor HeadingChangeAngles(const torch::Tensor& six) {
   const torch::Tensor c = six.narrow(-1, 0, 1) + six.narrow(-1, 4, 1);
   const torch::Tensor s = six.narrow(-1, 3, 1) - six.narrow(-1, 1, 1);

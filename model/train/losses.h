@@ -57,6 +57,15 @@ torch::Tensor JointRegressionLoss(const torch::Tensor& pred, const torch::Tensor
 // per frame, which the diffusion loss barely sees, grows into drift here.
 torch::Tensor TrajectoryLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask);
 
+// Velocity loss (not in the paper; docs/training.md): pred/target [B, N, D]
+// are the x0 estimate's and the target's channels to compare, mask [B, N]
+// bool. Each frame's change from the previous frame is compared, over the
+// pairs of consecutive valid frames: the mean of the squared differences
+// over those pairs x D. A constant offset costs nothing here; a motion that
+// swings where the target holds still (or at another pace) costs its
+// swing. 0 (with a graph to pred) when no pair is valid.
+torch::Tensor VelocityLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask);
+
 // The turn angle (radians, about world z) of each frame's heading change:
 // six [B, N, 6] de-standardised channels [9:15], the 6D of Rz(a) (its first
 // two rows, c -s 0 s c 0) -> [B, N, 1] a = atan2(s, c), with s and c each the

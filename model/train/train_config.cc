@@ -98,6 +98,7 @@ const std::vector<Field>& Fields() {
       Value("root_weight", &C::root_weight),
       Value("heading_weight", &C::heading_weight),
       Value("lambda_heading", &C::lambda_heading),
+      Value("lambda_velocity", &C::lambda_velocity),
       Value("edit_weight", &C::edit_weight),
       Value("edit_threshold", &C::edit_threshold),
   };
@@ -132,6 +133,7 @@ absl::Status Validate(const TrainConfig& c) {
   if (!(c.root_weight > 0)) return bad("root_weight must be > 0");
   if (!(c.heading_weight > 0)) return bad("heading_weight must be > 0");
   if (!(c.lambda_heading >= 0)) return bad("lambda_heading must be >= 0");
+  if (!(c.lambda_velocity >= 0)) return bad("lambda_velocity must be >= 0");
   if (!(c.edit_weight > 0)) return bad("edit_weight must be > 0");
   if (!(c.edit_threshold > 0)) return bad("edit_threshold must be > 0");
   if (c.edit_weight != 1.0 && !c.model.retime_source)

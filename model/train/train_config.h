@@ -80,6 +80,12 @@ struct TrainConfig {
   // of the target, turned into angles and summed over time, must agree, as
   // L_traj asks of the translation. 0 = off.
   double lambda_heading = 0.0;
+  // Weight of the velocity loss L_vel (not in the paper; docs/training.md):
+  // the frame-to-frame change of the x0 estimate's body channels [15:207]
+  // (local rotations and joint positions, standardised) must match the
+  // target's, so a swing the edit stops, or a pace it changes, counts by
+  // its size rather than by its small share of L_diff. 0 = off.
+  double lambda_velocity = 0.0;
   // Edit weight (not in the paper; docs/training.md): L_diff's squared
   // errors on the elements (frame x channel) where the target differs from
   // the source on the target's time axis by more than `edit_threshold`

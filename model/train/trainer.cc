@@ -52,6 +52,7 @@ nlohmann::ordered_json LogToJsonObject(const StepLog& l) {
   if (l.aux >= 0) j["aux"] = l.aux;
   if (l.trajectory >= 0) j["trajectory"] = l.trajectory;
   if (l.heading >= 0) j["heading"] = l.heading;
+  if (l.velocity >= 0) j["velocity"] = l.velocity;
   if (l.text_joints >= 0) j["text_joints"] = l.text_joints;
   if (l.text_family >= 0) j["text_family"] = l.text_family;
   j["lr"] = l.lr;
@@ -70,6 +71,7 @@ StepLog LogFromJson(const json& j) {
   l.aux = j.value("aux", -1.0);
   l.trajectory = j.value("trajectory", -1.0);
   l.heading = j.value("heading", -1.0);
+  l.velocity = j.value("velocity", -1.0);
   l.text_joints = j.value("text_joints", -1.0);
   l.text_family = j.value("text_family", -1.0);
   l.lr = j.value("lr", 0.0);
@@ -260,7 +262,16 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
   const auto is_new_part = [&parts](const std::string& name) {
     return std::any_of(parts.begin(), parts.end(), [&name](const auto& p) { return p.first && p.second(name); });
   };
-  std::vector<std::string> added;
+  // The parts a checkpoint may have that its model lacks: the separator's
+  // text projection, when a fine-tune turns `separator_text` off (the paired
+  // run of docs/training.md). Its tensors are left behind; the separator
+  // keeps its learned token.
+  const auto is_dropped_part = [&](const std::string& name) {
+    return was.separator_text && !now.separator_text && absl::StartsWith(name, "sep_text.");
+  };
+  std::vector<std::string> added, dropped;
+  for (const auto& [name, tensor] : from)
+    if (!to.count(name) && is_dropped_part(name)) dropped.push_back(name);
   for (const auto& [name, tensor] : to) {
     auto it = from.find(name);
     if (it == from.end() && is_new_part(name)) {
@@ -275,7 +286,7 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
           "init_from %s: tensor '%s' is %s there, %s in this model", dir, name,
           shape(it->second), shape(tensor)));
   }
-  if (from.size() + added.size() != to.size())
+  if (from.size() - dropped.size() + added.size() != to.size())
     return absl::FailedPreconditionError(
         absl::StrFormat("init_from %s: the checkpoint has %d tensors, this model %d", dir, from.size(), to.size()));
   // A source-residual model started from a plain one predicts target −
@@ -292,6 +303,9 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
   }
   if (reset_out)
     std::cerr << "init_from " << dir << ": a plain checkpoint for a source_residual model; the output layer starts at zero\n";
+  if (!dropped.empty())
+    std::cerr << "init_from " << dir << ": " << dropped.size()
+              << " tensors are left behind (separator_text is off here): " << absl::StrJoin(dropped, ", ") << "\n";
   if (!added.empty())
     std::cerr << "init_from " << dir << ": " << added.size()
               << " tensors are new (relative-time, word-attention and source-input projections start at zero, the text heads "
@@ -439,7 +453,7 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
     out.text_family = TextFamilyLoss(model_->TextFamilyLogits(text->pooled), batch.families, ~drop_text);
     out.total = out.total + config_.model.lambda_text_family * out.text_family;
   }
-  if (config_.model.lambda_traj > 0 || config_.lambda_heading > 0) {
+  if (config_.model.lambda_traj > 0 || config_.lambda_heading > 0 || config_.lambda_velocity > 0) {
     torch::Tensor x0_hat =
         prediction_ == diffusion::Prediction::kX0 ? pred : diffusion::X0FromEpsilon(*schedule_, xt, t, pred);
     if (config_.model.source_residual) x0_hat = x0_hat + src;
@@ -451,6 +465,12 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
       // The summed turn, rad^2: what decoding integrates into the heading.
       out.heading = TrajectoryLoss(HeadingChange(x0_hat), HeadingChange(target), tmask);
       out.total = out.total + config_.lambda_heading * out.heading;
+    }
+    if (config_.lambda_velocity > 0) {
+      // The body channels [15:207]: local rotations and joint positions.
+      const int64_t body = motion::kLocalRotOffset, dims = x0_hat.size(2) - body;
+      out.velocity = VelocityLoss(x0_hat.narrow(2, body, dims), target.narrow(2, body, dims), tmask);
+      out.total = out.total + config_.lambda_velocity * out.velocity;
     }
   }
   return out;
@@ -508,6 +528,7 @@ absl::StatusOr<StepLog> Trainer::Step() {
   if (loss->aux.defined()) l.aux = loss->aux.item<double>();
   if (loss->trajectory.defined()) l.trajectory = loss->trajectory.item<double>();
   if (loss->heading.defined()) l.heading = loss->heading.item<double>();
+  if (loss->velocity.defined()) l.velocity = loss->velocity.item<double>();
   if (loss->text_joints.defined()) l.text_joints = loss->text_joints.item<double>();
   if (loss->text_family.defined()) l.text_family = loss->text_family.item<double>();
   l.lr = lr;
@@ -553,28 +574,27 @@ absl::Status Trainer::Run() {
 }
 
 absl::Status Trainer::PlotHistory() const {
-  // OUT/loss.png: every logged loss term against the step.
-  CurveSeries total{"total", {}}, diffusion{"diffusion", {}}, similarity{"similarity", {}}, aux{"aux", {}},
-      trajectory{"trajectory", {}}, heading{"summed heading", {}}, text_joints{"text joints", {}},
-      text_family{"text family", {}};
+  // OUT/loss.png: every logged loss term against the step; a term the run
+  // does not have (logged as -1) draws no curve.
+  static constexpr std::pair<const char*, double StepLog::*> kOptional[] = {
+      {"similarity", &StepLog::similarity},   {"aux", &StepLog::aux},
+      {"trajectory", &StepLog::trajectory},   {"summed heading", &StepLog::heading},
+      {"velocity", &StepLog::velocity},       {"text joints", &StepLog::text_joints},
+      {"text family", &StepLog::text_family},
+  };
+  CurveSeries total{"total", {}}, diffusion{"diffusion", {}};
+  std::vector<CurveSeries> optional;
+  for (const auto& [name, field] : kOptional) optional.push_back({name, {}});
   for (const StepLog& l : history_) {
     total.points.push_back({double(l.step), l.loss});
     diffusion.points.push_back({double(l.step), l.diffusion});
-    if (l.similarity >= 0) similarity.points.push_back({double(l.step), l.similarity});
-    if (l.aux >= 0) aux.points.push_back({double(l.step), l.aux});
-    if (l.trajectory >= 0) trajectory.points.push_back({double(l.step), l.trajectory});
-    if (l.heading >= 0) heading.points.push_back({double(l.step), l.heading});
-    if (l.text_joints >= 0) text_joints.points.push_back({double(l.step), l.text_joints});
-    if (l.text_family >= 0) text_family.points.push_back({double(l.step), l.text_family});
+    for (size_t i = 0; i < optional.size(); ++i)
+      if (l.*kOptional[i].second >= 0) optional[i].points.push_back({double(l.step), l.*kOptional[i].second});
   }
   if (total.points.empty()) return absl::OkStatus();
   std::vector<CurveSeries> series = {total, diffusion};
-  if (!similarity.points.empty()) series.push_back(similarity);
-  if (!aux.points.empty()) series.push_back(aux);
-  if (!trajectory.points.empty()) series.push_back(trajectory);
-  if (!heading.points.empty()) series.push_back(heading);
-  if (!text_joints.points.empty()) series.push_back(text_joints);
-  if (!text_family.points.empty()) series.push_back(text_family);
+  for (CurveSeries& c : optional)
+    if (!c.points.empty()) series.push_back(std::move(c));
   PlotOptions po;
   po.title = "training loss (" + config_.model.name + ")";
   return PlotCurves((fs::path(options_.out_dir) / "loss.png").string(), series, po);
