@@ -214,35 +214,36 @@ TEST(WordDropoutTest, DropsWordsInOrderAtTheRateAndNeverEmpties) {
 }
 
 TEST(TrainConfigTest, RootWeightRoundTripsAndMustBePositive) {
-  EXPECT_DOUBLE_EQ(ParseTrainConfig("{}")->root_weight, 1.0) << "the plain MSE by default";
-  for (const char* bad : {R"({"root_weight": 0})", R"({"root_weight": -2})"}) {
-    auto c = ParseTrainConfig(bad);
-    ASSERT_FALSE(c.ok()) << bad;
-    EXPECT_NE(std::string(c.status().message()).find("root_weight"), std::string::npos) << c.status();
-  }
-  auto c = ParseTrainConfig(R"({"root_weight": 8})");
-  ASSERT_TRUE(c.ok()) << c.status();
-  auto round = ParseTrainConfig(TrainConfigToJson(*c));
-  ASSERT_TRUE(round.ok()) << round.status();
-  EXPECT_DOUBLE_EQ(round->root_weight, 8.0);
-  EXPECT_DOUBLE_EQ(ParseTrainConfig("{}")->heading_weight, 1.0);
-  EXPECT_EQ(ParseTrainConfig("{}")->lambda_heading, 0.0);
-  auto bad_sum = ParseTrainConfig(R"({"lambda_heading": -1})");
-  ASSERT_FALSE(bad_sum.ok());
-  EXPECT_NE(std::string(bad_sum.status().message()).find("lambda_heading"), std::string::npos);
-  EXPECT_EQ(ParseTrainConfig("{}")->lambda_velocity, 0.0);
-  auto bad_velocity = ParseTrainConfig(R"({"lambda_velocity": -0.5})");
-  ASSERT_FALSE(bad_velocity.ok());
-  EXPECT_NE(std::string(bad_velocity.status().message()).find("lambda_velocity"), std::string::npos);
-  auto v = ParseTrainConfig(TrainConfigToJson(*ParseTrainConfig(R"({"lambda_velocity": 3})")));
-  ASSERT_TRUE(v.ok()) << v.status();
-  EXPECT_DOUBLE_EQ(v->lambda_velocity, 3.0);
-  auto bad_heading = ParseTrainConfig(R"({"heading_weight": 0})");
-  ASSERT_FALSE(bad_heading.ok());
-  EXPECT_NE(std::string(bad_heading.status().message()).find("heading_weight"), std::string::npos);
-  auto h = ParseTrainConfig(TrainConfigToJson(*ParseTrainConfig(R"({"heading_weight": 4})")));
+  // A value out of range is refused naming its key; a good one round-trips.
+  auto refused = [](const char* text, const char* key) {
+    auto c = ParseTrainConfig(text);
+    ASSERT_FALSE(c.ok()) << text;
+    EXPECT_NE(std::string(c.status().message()).find(key), std::string::npos) << c.status();
+  };
+  auto round = [](const char* text) {
+    auto c = ParseTrainConfig(text);
+    EXPECT_TRUE(c.ok()) << c.status();
+    return c.ok() ? ParseTrainConfig(TrainConfigToJson(*c)) : c;
+  };
+  const TrainConfig defaults = *ParseTrainConfig("{}");
+  EXPECT_DOUBLE_EQ(defaults.root_weight, 1.0) << "the plain MSE by default";
+  EXPECT_DOUBLE_EQ(defaults.heading_weight, 1.0);
+  EXPECT_EQ(defaults.lambda_heading, 0.0);
+  EXPECT_EQ(defaults.lambda_velocity, 0.0);
+  refused(R"({"root_weight": 0})", "root_weight");
+  refused(R"({"root_weight": -2})", "root_weight");
+  refused(R"({"heading_weight": 0})", "heading_weight");
+  refused(R"({"lambda_heading": -1})", "lambda_heading");
+  refused(R"({"lambda_velocity": -0.5})", "lambda_velocity");
+  auto r = round(R"({"root_weight": 8})");
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_DOUBLE_EQ(r->root_weight, 8.0);
+  auto h = round(R"({"heading_weight": 4})");
   ASSERT_TRUE(h.ok()) << h.status();
   EXPECT_DOUBLE_EQ(h->heading_weight, 4.0);
+  auto v = round(R"({"lambda_velocity": 3})");
+  ASSERT_TRUE(v.ok()) << v.status();
+  EXPECT_DOUBLE_EQ(v->lambda_velocity, 3.0);
 }
 
 TEST(TrainConfigTest, EditWeightRoundTripsAndNeedsTheRetimedSource) {
