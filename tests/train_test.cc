@@ -484,6 +484,26 @@ TEST(TrainerTest, EditWeightWeighsWhatTheEditChanges) {
   EXPECT_NEAR(l->diffusion.item<double>(), plain + 4.0 * in_edit, 1e-5 * std::max(1.0, plain + 4.0 * in_edit));
 }
 
+// `term` of the loss l is finite and positive, and l's total is the paper's
+// terms (for c's weights) plus weight x term.
+void ExpectTermAddsToThePaperLoss(const LossTerms& l, const TrainConfig& c, torch::Tensor LossTerms::*term,
+                                  double weight) {
+  ASSERT_TRUE(Finite(l.*term));
+  EXPECT_GT((l.*term).item<double>(), 0.0);
+  const double rest =
+      l.diffusion.item<double>() + c.model.lambda_sim * l.similarity.item<double>() + c.model.lambda_aux * l.aux.item<double>();
+  EXPECT_NEAR(l.total.item<double>() - rest, weight * (l.*term).item<double>(), 1e-5);
+}
+
+// The loss terms of a new trainer for `c` (in `out`) on its first batch.
+absl::StatusOr<LossTerms> FirstBatchLoss(const TrainConfig& c, const std::string& out) {
+  auto t = MakeTrainer(c, out);
+  if (!t) return absl::InternalError("no trainer");
+  auto b = t->NextBatch();
+  if (!b.ok()) return b.status();
+  return t->ComputeLoss(*b, 1);
+}
+
 TEST(TrainerTest, LossTermsFollowTheHeads) {
   int frames = 0;
   const std::string ds = MakeDataset("train-terms", &frames);
@@ -515,15 +535,9 @@ TEST(TrainerTest, LossTermsFollowTheHeads) {
     auto round = nn::ParseModelConfig(nn::ModelConfigToJson(d.model));
     ASSERT_TRUE(round.ok()) << round.status();
     EXPECT_EQ(round->lambda_traj, 0.5);
-    auto t = MakeTrainer(d, root + "/traj-" + prediction);
-    ASSERT_TRUE(t);
-    auto l = t->ComputeLoss(*t->NextBatch(), 1);
+    auto l = FirstBatchLoss(d, root + "/traj-" + prediction);
     ASSERT_TRUE(l.ok()) << l.status();
-    ASSERT_TRUE(Finite(l->trajectory)) << prediction;
-    EXPECT_GT(l->trajectory.item<double>(), 0.0);
-    const double expect = l->diffusion.item<double>() + d.model.lambda_sim * l->similarity.item<double>() +
-                          d.model.lambda_aux * l->aux.item<double>() + 0.5 * l->trajectory.item<double>();
-    EXPECT_NEAR(l->total.item<double>(), expect, 1e-5) << prediction;
+    ExpectTermAddsToThePaperLoss(*l, d, &LossTerms::trajectory, 0.5);
   }
   {
     // root_weight > 1 adds (w - 1) x the root channels' share to L_diff only.
@@ -583,17 +597,12 @@ TEST(TrainerTest, LossTermsFollowTheHeads) {
     TrainConfig v = d;
     v.lambda_heading = 0;
     v.lambda_velocity = 3.0;
-    auto tv = MakeTrainer(v, root + "/vel-" + prediction);
-    ASSERT_TRUE(tv);
-    auto lv = tv->ComputeLoss(*tv->NextBatch(), 1);
+    auto lv = FirstBatchLoss(v, root + "/vel-" + prediction);
     ASSERT_TRUE(lv.ok()) << lv.status();
-    ASSERT_TRUE(Finite(lv->velocity)) << prediction;
-    EXPECT_GT(lv->velocity.item<double>(), 0.0);
+    ExpectTermAddsToThePaperLoss(*lv, v, &LossTerms::velocity, 3.0);
     EXPECT_FALSE(lv->heading.defined());
     EXPECT_FALSE(l0->velocity.defined());
-    EXPECT_NEAR(lv->diffusion.item<double>(), l0->diffusion.item<double>(), 1e-6);
-    EXPECT_NEAR(lv->total.item<double>(), l0->total.item<double>() + 3.0 * lv->velocity.item<double>(), 1e-5)
-        << prediction;
+    EXPECT_NEAR(lv->diffusion.item<double>(), l0->diffusion.item<double>(), 1e-6) << prediction;
   }
   {
     TrainConfig d = c;
@@ -772,17 +781,6 @@ void ExpectInitFromAdds(Trainer& from, const std::map<std::string, torch::Tensor
     EXPECT_TRUE(torch::equal(tensor, plain.at(name))) << name;
   }
   EXPECT_EQ(n, added) << prefix;
-}
-
-// `term` of the loss l is finite and positive, and l's total is the paper's
-// terms (for c's weights) plus weight x term.
-void ExpectTermAddsToThePaperLoss(const LossTerms& l, const TrainConfig& c, torch::Tensor LossTerms::*term,
-                                  double weight) {
-  ASSERT_TRUE(Finite(l.*term));
-  EXPECT_GT((l.*term).item<double>(), 0.0);
-  const double rest =
-      l.diffusion.item<double>() + c.model.lambda_sim * l.similarity.item<double>() + c.model.lambda_aux * l.aux.item<double>();
-  EXPECT_NEAR(l.total.item<double>() - rest, weight * (l.*term).item<double>(), 1e-5);
 }
 
 // The loss term `term` of a trainer for `c` with every instruction dropped.
