@@ -264,7 +264,7 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
   };
   // The parts a checkpoint may have that its model lacks: the separator's
   // text projection, when a fine-tune turns `separator_text` off (the paired
-  // run of docs/training.md). Its tensors are left behind; the separator
+  // run of docs/model.md, "DiT"). Its tensors are left behind; the separator
   // keeps its learned token.
   const auto is_dropped_part = [&](const std::string& name) {
     return was.separator_text && !now.separator_text && absl::StartsWith(name, "sep_text.");
