@@ -1121,8 +1121,9 @@ TEST(TrainerTest, InitFromAPlainCheckpointZeroesTheResidualOutput) {
   EXPECT_EQ(zeroed, 2);  // weight and bias
 }
 
-// A source_input model started from a checkpoint without it keeps every
-// tensor; the source-input projection is new and starts at zero.
+// A source_input and source_gate model started from a checkpoint without
+// them keeps every tensor; the source-input and gate projections are new and
+// start at zero.
 TEST(TrainerTest, InitFromACheckpointWithoutSourceInputAddsItAtZero) {
   int frames = 0;
   const std::string ds = MakeDataset("train-init-srcin", &frames);
@@ -1131,16 +1132,17 @@ TEST(TrainerTest, InitFromACheckpointWithoutSourceInputAddsItAtZero) {
   c.steps = 2;
   c.model.retime_source = true;
   c.model.source_residual = true;
+  c.model.prediction = diffusion::Prediction::kX0;  // source_gate needs it
   const auto want = TrainedTensors(c, root);
   ASSERT_FALSE(want.empty());
   TrainConfig in = c;
-  in.model.source_input = true;
+  in.model.source_input = in.model.source_gate = true;
   in.init_from = root + "/a/checkpoint";
   auto b = MakeTrainer(in, root + "/b");
   ASSERT_TRUE(b);
   int added = 0;
   for (const auto& [name, tensor] : nn::CheckpointTensors(b->model())) {
-    if (name.rfind("source_in.", 0) == 0) {
+    if (name.rfind("source_in.", 0) == 0 || name.rfind("source_gate.", 0) == 0) {
       ++added;
       EXPECT_EQ(tensor.abs().max().item<float>(), 0.0f) << name;
       continue;
@@ -1148,7 +1150,7 @@ TEST(TrainerTest, InitFromACheckpointWithoutSourceInputAddsItAtZero) {
     ASSERT_TRUE(want.count(name)) << name;
     EXPECT_TRUE(torch::equal(tensor, want.at(name))) << name;
   }
-  EXPECT_EQ(added, 2);  // weight and bias
+  EXPECT_EQ(added, 4);  // two weights and two biases
 }
 
 // Turning separator_text off in a fine-tune leaves the separator's text

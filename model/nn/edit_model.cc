@@ -94,8 +94,10 @@ EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::Te
         "text_family", torch::nn::Linear(text_encoder_->output_dim(), static_cast<int64_t>(data::AllEditFamilies().size())));
   // After it, for the same reason.
   if (config.source_input) source_in_ = register_module("source_in", torch::nn::Linear(motion::kFeatureDims, d));
+  // After it, for the same reason.
+  if (config.source_gate) source_gate_ = register_module("source_gate", torch::nn::Linear(d, motion::kFeatureDims));
   torch::NoGradGuard no_grad;
-  for (auto* lin : {&final_ada_, &out_, &source_in_}) {
+  for (auto* lin : {&final_ada_, &out_, &source_in_, &source_gate_}) {
     if (!*lin) continue;
     (*lin)->weight.zero_();
     (*lin)->bias.zero_();
@@ -205,11 +207,12 @@ torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tens
     index = torch::arange(nt, x_t.options().dtype(torch::kFloat)).unsqueeze(0) * scale.unsqueeze(1);
   }
   auto target = target_embed_->forward(x_t, target_mask, index, rowwise) + target_type_;
+  torch::Tensor aligned;  // source_input: the source frame each target frame stands on
   if (source_in_) {
     TORCH_CHECK(cond.aligned_source.defined(), "source_input: the condition has no aligned source");
-    torch::Tensor a = cond.aligned_source.to(x_t.device());
-    a = a.size(1) >= nt ? a.narrow(1, 0, nt) : PadTo(a, nt);
-    target = target + RowLinear(source_in_, a, rowwise);
+    aligned = cond.aligned_source.to(x_t.device());
+    aligned = aligned.size(1) >= nt ? aligned.narrow(1, 0, nt) : PadTo(aligned, nt);
+    target = target + RowLinear(source_in_, aligned, rowwise);
   }
   auto sep = (config_.separator_text ? sep_ + RowLinear(sep_text_, cond.text, rowwise) : sep_.expand({b, sep_.size(0)}))
                  .unsqueeze(1);
@@ -227,7 +230,10 @@ torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tens
   }
   auto out = seq.narrow(1, lc + 1, nt);
   auto mod = RowLinear(final_ada_, torch::silu(c), rowwise).unsqueeze(1).chunk(2, -1);
-  return RowLinear(out_, final_norm_(out) * (1 + mod[1]) + mod[0], rowwise);
+  const auto hidden = final_norm_(out) * (1 + mod[1]) + mod[0];
+  auto x = RowLinear(out_, hidden, rowwise);
+  if (source_gate_) x = x + RowLinear(source_gate_, hidden, rowwise) * aligned;  // z ⊙ s (ModelConfig::source_gate)
+  return x;
 }
 
 absl::StatusOr<EditModel> MakeEditModel(const ModelConfig& config, std::shared_ptr<text::TextEncoderImpl> text) {

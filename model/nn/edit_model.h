@@ -107,7 +107,8 @@ class EditModelImpl : public torch::nn::Module {
   std::shared_ptr<text::TextEncoderImpl> text_encoder_;
   torch::Tensor null_text_, null_source_, sep_, cond_type_, target_type_, null_word_;
   torch::nn::Linear text_proj_{nullptr}, sep_text_{nullptr}, text_joints_{nullptr}, word_proj_{nullptr},
-      text_family_{nullptr}, source_in_{nullptr};  // source_in_: source_input, starts at zero
+      text_family_{nullptr}, source_in_{nullptr},
+      source_gate_{nullptr};  // source_in_, source_gate_: source_input, source_gate; start at zero
   torch::nn::ModuleList word_attn_{nullptr};  // one WordAttention per DiT block (word_attention)
   std::unique_ptr<ConditionEncoder> condition_;  // per architecture (condition_encoder.h)
   FrameEmbedding target_embed_{nullptr};

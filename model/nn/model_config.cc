@@ -111,6 +111,9 @@ absl::Status ValidateModelConfig(const ModelConfig& c) {
     return bad("source_residual needs retime_source (the source on the target's time axis)");
   if (c.source_input && !c.retime_source)
     return bad("source_input needs retime_source (the source on the target's time axis)");
+  if (c.source_gate && !c.source_input) return bad("source_gate needs source_input (the source on the target's time axis)");
+  if (c.source_gate && c.prediction != diffusion::Prediction::kX0)
+    return bad("source_gate needs prediction x0 (it adds a share of the source to the x0 estimate)");
   if (!OneOf(c.text.kind, {"learned", "clip"})) return bad(absl::StrFormat("text.kind '%s' is not learned or clip", c.text.kind));
   return absl::OkStatus();
 }
@@ -133,6 +136,7 @@ std::string ModelConfigToJson(const ModelConfig& c) {
   if (c.lambda_text_family > 0) j["lambda_text_family"] = c.lambda_text_family;  // likewise
   if (c.word_attention) j["word_attention"] = true;  // likewise: absent means off
   if (c.source_input) j["source_input"] = true;      // likewise
+  if (c.source_gate) j["source_gate"] = true;        // likewise
   return j.dump(2);
 }
 
@@ -150,7 +154,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
         "preset", "name", "architecture", "d_model", "heads", "ff_mult", "dropout", "time_layers", "joint_layers",
         "cond_layers", "fusion_layers", "dit_layers", "max_frames", "relative_time", "target_on_source_time", "retime_source", "separator_text", "source_residual", "text", "prediction", "timesteps",
         "similarity_head", "similarity_on", "joint_head", "joint_target", "sdtw_mode", "lambda_sim", "lambda_aux",
-        "lambda_traj", "lambda_text_joints", "lambda_text_family", "word_attention", "source_input", "guidance_text",
+        "lambda_traj", "lambda_text_joints", "lambda_text_family", "word_attention", "source_input", "source_gate", "guidance_text",
         "guidance_motion"};
     for (const auto& [key, value] : j.items())
       if (std::find(kKnown.begin(), kKnown.end(), key) == kKnown.end())
@@ -177,6 +181,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
     c.separator_text = j.value("separator_text", c.separator_text);
     c.source_residual = j.value("source_residual", c.source_residual);
     c.source_input = j.value("source_input", c.source_input);
+    c.source_gate = j.value("source_gate", c.source_gate);
     if (j.contains("text")) {
       const auto& t = j["text"];
       c.text.kind = t.value("kind", c.text.kind);

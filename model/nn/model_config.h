@@ -84,6 +84,14 @@ struct ModelConfig {
   // condition tokens carry only as attention targets. A dropped source gives
   // zeros. false = the paper (the source only in the condition tokens).
   bool source_input = false;
+  // Not in the paper (docs/model.md, "Source gate"): the denoiser's x0
+  // estimate also gets z ⊙ s, the aligned source s times a coefficient z the
+  // network computes per frame and channel from its last hidden state
+  // through a projection that starts at zero. With source_residual, z = −1
+  // replaces the source on a channel (hold a swinging arm still: the
+  // residual is then a pose, not the swing's negative frame by frame). Needs
+  // source_input (the aligned source) and x0 prediction. false = the paper.
+  bool source_gate = false;
   text::TextEncoderConfig text;
   // Diffusion.
   // "epsilon" (the paper) or "x0" (reference code) in JSON.

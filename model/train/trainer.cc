@@ -258,6 +258,7 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
       {now.lambda_text_joints > 0 && !(was.lambda_text_joints > 0), prefix("text_joints.")},
       {now.lambda_text_family > 0 && !(was.lambda_text_family > 0), prefix("text_family.")},
       {now.source_input && !was.source_input, prefix("source_in.")},
+      {now.source_gate && !was.source_gate, prefix("source_gate.")},
   };
   const auto is_new_part = [&parts](const std::string& name) {
     return std::any_of(parts.begin(), parts.end(), [&name](const auto& p) { return p.first && p.second(name); });
@@ -308,8 +309,8 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
               << " tensors are left behind (separator_text is off here): " << absl::StrJoin(dropped, ", ") << "\n";
   if (!added.empty())
     std::cerr << "init_from " << dir << ": " << added.size()
-              << " tensors are new (relative-time, word-attention and source-input projections start at zero, the text heads "
-                 "as drawn): "
+              << " tensors are new (relative-time, word-attention, source-input and source-gate projections start at zero, "
+                 "the text heads as drawn): "
               << absl::StrJoin(added, ", ") << "\n";
   return absl::OkStatus();
 }

@@ -1,0 +1,95 @@
+// Source gate (ModelConfig::source_gate): a new model computes what the
+// model without it computes (its projection starts at zero); the denoiser's
+// x0 estimate then moves by z ⊙ s, the aligned source times the gate's
+// coefficient — so z = −1 takes the source out of a channel — and a dropped
+// source moves nothing.
+#include <torch/torch.h>
+
+#include "gtest/gtest.h"
+#include "model/nn/checkpoint.h"
+#include "model/nn/edit_model.h"
+#include "model/nn/model_config.h"
+#include "tests/nn_test_fake_text.h"
+#include "tests/nn_test_util.h"
+
+namespace motionedit::nn {
+namespace {
+
+ModelConfig Tiny(bool source_gate) {
+  ModelConfig c = *PresetConfig("tiny");
+  c.max_frames = 40;
+  c.prediction = diffusion::Prediction::kX0;
+  c.retime_source = c.source_residual = c.source_input = true;
+  c.source_gate = source_gate;
+  return c;
+}
+
+using testing::MaxDiff;
+
+Condition Encode(EditModel& m, const torch::Tensor& src, const torch::Tensor& mask, const torch::Tensor& drop_source = {}) {
+  absl::StatusOr<torch::Tensor> text = m->EncodeText(std::vector<std::string>(src.size(0), "keep your arms still"));
+  EXPECT_TRUE(text.ok()) << text.status();
+  return m->EncodeCondition(src, mask, *text, {}, drop_source);
+}
+
+void ExpectRefused(ModelConfig c, const std::string& why) {
+  const absl::Status s = ValidateModelConfig(c);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find(why), std::string::npos) << s;
+}
+
+TEST(SourceGateTest, ConfigKeyRoundTripsAndNeedsSourceInputAndX0) {
+  EXPECT_FALSE(PresetConfig("paper")->source_gate);
+  EXPECT_FALSE(PresetConfig("small")->source_gate);
+  EXPECT_EQ(ModelConfigToJson(Tiny(false)).find("source_gate"), std::string::npos);
+  auto on = ParseModelConfig(ModelConfigToJson(Tiny(true)));
+  ASSERT_TRUE(on.ok()) << on.status();
+  EXPECT_TRUE(on->source_gate);
+  ModelConfig no_input = Tiny(true);
+  no_input.source_input = false;
+  ExpectRefused(no_input, "source_gate needs source_input");
+  ModelConfig eps = Tiny(true);
+  eps.prediction = diffusion::Prediction::kEpsilon;
+  ExpectRefused(eps, "source_gate needs prediction x0");
+}
+
+TEST(SourceGateTest, TheEstimateMovesByTheGateTimesTheSourceFromZero) {
+  torch::manual_seed(11);
+  auto text = std::make_shared<testing::FakeTextEncoder>();
+  auto without = *MakeEditModel(Tiny(false), text);
+  auto with = *MakeEditModel(Tiny(true), text);
+  without->eval();
+  with->eval();
+  testing::PerturbParameters(without, [](const std::string&) { return true; });
+  const auto from = CheckpointTensors(without);
+  auto to = CheckpointTensors(with);
+  EXPECT_EQ(to.size(), from.size() + 2);  // source_gate's weight and bias
+  torch::NoGradGuard g;
+  for (auto& [name, t] : to) {
+    if (name.rfind("source_gate.", 0) == 0) {
+      EXPECT_EQ(t.abs().max().item<float>(), 0.0f) << name << " starts at zero";
+      continue;
+    }
+    ASSERT_TRUE(from.count(name)) << name;
+    t.copy_(from.at(name));
+  }
+  auto src = torch::randn({2, 9, 207});
+  auto sm = torch::ones({2, 9}, torch::kBool);
+  auto x = torch::randn({2, 9, 207});
+  const auto t = torch::tensor({40, 7});
+  const auto plain = without->Denoise(x, sm, t, Encode(without, src, sm));
+  EXPECT_GT(plain.abs().max().item<float>(), 1e-3);
+  EXPECT_LT(MaxDiff(plain, with->Denoise(x, sm, t, Encode(with, src, sm))), 1e-6) << "a new gate changes nothing";
+
+  // z = −1 on every channel (bias −1, no weight): the estimate loses the
+  // source exactly; a dropped source (row 1) gives the gate nothing to move.
+  to.at("source_gate.bias").fill_(-1.0);
+  const auto drop = torch::tensor({false, true});
+  const auto base = without->Denoise(x, sm, t, Encode(without, src, sm, drop));
+  const auto gated = with->Denoise(x, sm, t, Encode(with, src, sm, drop));
+  EXPECT_LT(MaxDiff(gated[0], base[0] - src[0]), 1e-5);
+  EXPECT_LT(MaxDiff(gated[1], base[1]), 1e-6);
+}
+
+}  // namespace
+}  // namespace motionedit::nn
