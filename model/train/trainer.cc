@@ -42,19 +42,33 @@ constexpr const char* kStateFormat = "motionedit-trainer-state";
 constexpr int kHeadingDims = motion::kLocalRotOffset - motion::kHeadingDeltaOffset;
 constexpr size_t kHistoryTail = 100;
 
+// The loss terms a run may lack, in log order: the JSON key, the plot's
+// label, the LossTerms tensor (undefined when absent) and the StepLog value
+// (-1 when absent).
+struct OptionalTerm {
+  const char* key;
+  const char* label;
+  torch::Tensor LossTerms::*term;
+  double StepLog::*log;
+};
+const OptionalTerm kOptionalTerms[] = {
+    {"similarity", "similarity", &LossTerms::similarity, &StepLog::similarity},
+    {"aux", "aux", &LossTerms::aux, &StepLog::aux},
+    {"trajectory", "trajectory", &LossTerms::trajectory, &StepLog::trajectory},
+    {"heading", "summed heading", &LossTerms::heading, &StepLog::heading},
+    {"velocity", "velocity", &LossTerms::velocity, &StepLog::velocity},
+    {"text_joints", "text joints", &LossTerms::text_joints, &StepLog::text_joints},
+    {"text_family", "text family", &LossTerms::text_family, &StepLog::text_family},
+};
+
 nlohmann::ordered_json LogToJsonObject(const StepLog& l) {
   nlohmann::ordered_json j;
   j["step"] = l.step;
   j["epoch"] = l.epoch;
   j["loss"] = l.loss;
   j["diffusion"] = l.diffusion;
-  if (l.similarity >= 0) j["similarity"] = l.similarity;
-  if (l.aux >= 0) j["aux"] = l.aux;
-  if (l.trajectory >= 0) j["trajectory"] = l.trajectory;
-  if (l.heading >= 0) j["heading"] = l.heading;
-  if (l.velocity >= 0) j["velocity"] = l.velocity;
-  if (l.text_joints >= 0) j["text_joints"] = l.text_joints;
-  if (l.text_family >= 0) j["text_family"] = l.text_family;
+  for (const OptionalTerm& o : kOptionalTerms)
+    if (l.*o.log >= 0) j[o.key] = l.*o.log;
   j["lr"] = l.lr;
   j["samples_per_s"] = l.samples_per_s;
   j["elapsed_s"] = l.elapsed_s;
@@ -67,13 +81,7 @@ StepLog LogFromJson(const json& j) {
   l.epoch = j.value("epoch", int64_t{0});
   l.loss = j.value("loss", 0.0);
   l.diffusion = j.value("diffusion", 0.0);
-  l.similarity = j.value("similarity", -1.0);
-  l.aux = j.value("aux", -1.0);
-  l.trajectory = j.value("trajectory", -1.0);
-  l.heading = j.value("heading", -1.0);
-  l.velocity = j.value("velocity", -1.0);
-  l.text_joints = j.value("text_joints", -1.0);
-  l.text_family = j.value("text_family", -1.0);
+  for (const OptionalTerm& o : kOptionalTerms) l.*o.log = j.value(o.key, -1.0);
   l.lr = j.value("lr", 0.0);
   l.samples_per_s = j.value("samples_per_s", 0.0);
   l.elapsed_s = j.value("elapsed_s", 0.0);
@@ -525,13 +533,8 @@ absl::StatusOr<StepLog> Trainer::Step() {
   l.epoch = epoch_;
   l.loss = loss->total.item<double>();
   l.diffusion = loss->diffusion.item<double>();
-  if (loss->similarity.defined()) l.similarity = loss->similarity.item<double>();
-  if (loss->aux.defined()) l.aux = loss->aux.item<double>();
-  if (loss->trajectory.defined()) l.trajectory = loss->trajectory.item<double>();
-  if (loss->heading.defined()) l.heading = loss->heading.item<double>();
-  if (loss->velocity.defined()) l.velocity = loss->velocity.item<double>();
-  if (loss->text_joints.defined()) l.text_joints = loss->text_joints.item<double>();
-  if (loss->text_family.defined()) l.text_family = loss->text_family.item<double>();
+  for (const OptionalTerm& o : kOptionalTerms)
+    if (const torch::Tensor& term = (*loss).*o.term; term.defined()) l.*o.log = term.item<double>();
   l.lr = lr;
   const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   l.elapsed_s = elapsed_before_ + run_s;
@@ -577,20 +580,14 @@ absl::Status Trainer::Run() {
 absl::Status Trainer::PlotHistory() const {
   // OUT/loss.png: every logged loss term against the step; a term the run
   // does not have (logged as -1) draws no curve.
-  static constexpr std::pair<const char*, double StepLog::*> kOptional[] = {
-      {"similarity", &StepLog::similarity},   {"aux", &StepLog::aux},
-      {"trajectory", &StepLog::trajectory},   {"summed heading", &StepLog::heading},
-      {"velocity", &StepLog::velocity},       {"text joints", &StepLog::text_joints},
-      {"text family", &StepLog::text_family},
-  };
   CurveSeries total{"total", {}}, diffusion{"diffusion", {}};
   std::vector<CurveSeries> optional;
-  for (const auto& [name, field] : kOptional) optional.push_back({name, {}});
+  for (const OptionalTerm& o : kOptionalTerms) optional.push_back({o.label, {}});
   for (const StepLog& l : history_) {
     total.points.push_back({double(l.step), l.loss});
     diffusion.points.push_back({double(l.step), l.diffusion});
     for (size_t i = 0; i < optional.size(); ++i)
-      if (l.*kOptional[i].second >= 0) optional[i].points.push_back({double(l.step), l.*kOptional[i].second});
+      if (l.*kOptionalTerms[i].log >= 0) optional[i].points.push_back({double(l.step), l.*kOptionalTerms[i].log});
   }
   if (total.points.empty()) return absl::OkStatus();
   std::vector<CurveSeries> series = {total, diffusion};
