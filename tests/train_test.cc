@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -752,6 +753,59 @@ std::string RefusalOf(const TrainConfig& c, const std::string& out) {
   return t.ok() ? "" : std::string(t.status().message());
 }
 
+// An init_from pair: the tiny config of dataset `name` (edited by `base`)
+// trained into root/a, and a trainer in root/b of that config edited by
+// `next`, started from root/a's checkpoint (null if either failed).
+struct InitFromRun {
+  TrainConfig base, next;
+  std::string root;
+  std::map<std::string, torch::Tensor> want;  // root/a's checkpoint
+  std::unique_ptr<Trainer> b;
+};
+InitFromRun StartFrom(const std::string& name, const std::function<void(TrainConfig&)>& base,
+                      const std::function<void(TrainConfig&)>& next, std::vector<StepLog>* logs = nullptr) {
+  InitFromRun r;
+  int frames = 0;
+  const std::string ds = MakeDataset(name, &frames);
+  r.root = testing::MakeTempDir(name + "-out");
+  r.base = TinyConfig(ds, frames);
+  base(r.base);
+  r.want = TrainedTensors(r.base, r.root);
+  EXPECT_FALSE(r.want.empty());
+  r.next = r.base;
+  r.next.init_from = r.root + "/a/checkpoint";
+  next(r.next);
+  if (!r.want.empty()) r.b = MakeTrainer(r.next, r.root + "/b", false, logs);
+  return r;
+}
+
+// Every tensor of t's model equals want's, but those `is_new` names, each
+// handed to `check_new`; returns how many those are.
+int ExpectCopiedBut(Trainer& t, const std::map<std::string, torch::Tensor>& want,
+                    const std::function<bool(const std::string&)>& is_new,
+                    const std::function<void(const std::string&, const torch::Tensor&)>& check_new) {
+  int n = 0;
+  for (const auto& [name, tensor] : nn::CheckpointTensors(t.model())) {
+    if (is_new(name)) {
+      ++n;
+      check_new(name, tensor);
+      continue;
+    }
+    const auto it = want.find(name);
+    EXPECT_TRUE(it != want.end()) << name;
+    if (it != want.end()) {
+      EXPECT_TRUE(torch::equal(tensor, it->second)) << name;
+    }
+  }
+  return n;
+}
+
+void ExpectZero(const std::string& name, const torch::Tensor& t) {
+  EXPECT_EQ(t.abs().max().item<float>(), 0.0f) << name << " starts at zero";
+}
+
+bool Nothing(const std::string&) { return false; }
+
 // After a backward pass: each named parameter of t's model has a gradient
 // that is not all zero.
 void ExpectGradientsReach(Trainer& t, std::initializer_list<const char*> names) {
@@ -841,23 +895,15 @@ TEST(TrainerTest, FamilyRepeatOversamplesANamedFamily) {
 }
 
 TEST(TrainerTest, InitFromStartsANewRunFromACheckpoint) {
-  int frames = 0;
-  const std::string ds = MakeDataset("train-init", &frames);
-  const std::string root = testing::MakeTempDir("train-init-out");
-  TrainConfig c = TinyConfig(ds, frames);
-  const auto want = TrainedTensors(c, root);
-  ASSERT_FALSE(want.empty());
-
-  TrainConfig fine = c;
-  fine.init_from = root + "/a/checkpoint";
-  fine.warmup_steps = 4;
   std::vector<StepLog> logs;
-  auto b = MakeTrainer(fine, root + "/b", false, &logs);
-  ASSERT_TRUE(b);
+  auto r = StartFrom("train-init", [](TrainConfig&) {}, [](TrainConfig& n) { n.warmup_steps = 4; }, &logs);
+  ASSERT_TRUE(r.b);
+  const TrainConfig &c = r.base, &fine = r.next;
+  const std::string& root = r.root;
+  auto& b = r.b;
   EXPECT_EQ(b->step(), 0) << "a new run: the step count starts again";
-  const auto got = nn::CheckpointTensors(b->model());
-  ASSERT_EQ(got.size(), want.size());
-  for (const auto& [name, tensor] : want) EXPECT_TRUE(torch::equal(tensor, got.at(name))) << name;
+  EXPECT_EQ(nn::CheckpointTensors(b->model()).size(), r.want.size());
+  EXPECT_EQ(ExpectCopiedBut(*b, r.want, Nothing, ExpectZero), 0);
   ASSERT_TRUE(b->Run().ok());
   ASSERT_EQ(logs.size(), 8u);
   EXPECT_NEAR(logs[0].lr, c.lr / 4, 1e-12) << "warm-up starts at lr / warmup_steps";
@@ -877,31 +923,14 @@ TEST(TrainerTest, InitFromStartsANewRunFromACheckpoint) {
 }
 
 TEST(TrainerTest, InitFromAddsRelativeTimeToACheckpointWithoutIt) {
-  int frames = 0;
-  const std::string ds = MakeDataset("train-init-rel", &frames);
-  const std::string root = testing::MakeTempDir("train-init-rel-out");
-  TrainConfig c = TinyConfig(ds, frames);
-  c.steps = 2;
-  const auto want = TrainedTensors(c, root);
-  ASSERT_FALSE(want.empty());
-
-  TrainConfig rel = c;
-  rel.model.relative_time = true;
-  rel.init_from = root + "/a/checkpoint";
-  auto b = MakeTrainer(rel, root + "/b");
-  ASSERT_TRUE(b);
-  const auto got = nn::CheckpointTensors(b->model());
-  int added = 0;
-  for (const auto& [name, tensor] : got) {
-    if (name.find(".rel_time.") != std::string::npos) {
-      ++added;
-      EXPECT_EQ(tensor.abs().max().item<float>(), 0.0f) << name << " starts at zero";
-    } else {
-      ASSERT_TRUE(want.count(name)) << name;
-      EXPECT_TRUE(torch::equal(tensor, want.at(name))) << name;
-    }
-  }
-  EXPECT_EQ(added, 4);
+  auto r = StartFrom("train-init-rel", [](TrainConfig& c) { c.steps = 2; },
+                     [](TrainConfig& n) { n.model.relative_time = true; });
+  ASSERT_TRUE(r.b);
+  const TrainConfig& c = r.base;
+  const std::string& root = r.root;
+  auto& b = r.b;
+  const auto rel_time = [](const std::string& name) { return name.find(".rel_time.") != std::string::npos; };
+  EXPECT_EQ(ExpectCopiedBut(*b, r.want, rel_time, ExpectZero), 4);
   ASSERT_TRUE(b->Run().ok());
   auto cb = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
   ASSERT_TRUE(cb.ok()) << cb.status();
@@ -922,32 +951,16 @@ TEST(TrainerTest, InitFromAddsRelativeTimeToACheckpointWithoutIt) {
 // tensors are the only ones not copied, the output projections at zero), and
 // training opens the word attention's outputs.
 TEST(TrainerTest, InitFromAddsWordAttentionToACheckpointWithoutIt) {
-  int frames = 0;
-  const std::string ds = MakeDataset("train-init-words", &frames);
-  const std::string root = testing::MakeTempDir("train-init-words-out");
-  TrainConfig c = TinyConfig(ds, frames);
-  c.steps = 2;
-  const auto want = TrainedTensors(c, root);
-  ASSERT_FALSE(want.empty());
-
-  TrainConfig words = c;
-  words.model.word_attention = true;
-  words.init_from = root + "/a/checkpoint";
-  auto b = MakeTrainer(words, root + "/b");
-  ASSERT_TRUE(b);
-  int added = 0;
-  for (const auto& [name, tensor] : nn::CheckpointTensors(b->model())) {
-    if (name == "null_word" || name.rfind("word_", 0) == 0) {
-      ++added;
-      if (name.find(".attn.out.") != std::string::npos) {
-        EXPECT_EQ(tensor.abs().max().item<float>(), 0.0f) << name << " starts at zero";
-      }
-    } else {
-      ASSERT_TRUE(want.count(name)) << name;
-      EXPECT_TRUE(torch::equal(tensor, want.at(name))) << name;
-    }
-  }
-  EXPECT_EQ(added, 3 + 8 * c.model.dit_layers);
+  auto r = StartFrom("train-init-words", [](TrainConfig& c) { c.steps = 2; },
+                     [](TrainConfig& n) { n.model.word_attention = true; });
+  ASSERT_TRUE(r.b);
+  const std::string& root = r.root;
+  auto& b = r.b;
+  const auto words = [](const std::string& name) { return name == "null_word" || name.rfind("word_", 0) == 0; };
+  const auto outputs_zero = [](const std::string& name, const torch::Tensor& t) {
+    if (name.find(".attn.out.") != std::string::npos) ExpectZero(name, t);
+  };
+  EXPECT_EQ(ExpectCopiedBut(*b, r.want, words, outputs_zero), 3 + 8 * r.base.model.dit_layers);
   ASSERT_TRUE(b->Run().ok());
   auto cb = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
   ASSERT_TRUE(cb.ok()) << cb.status();
@@ -1094,87 +1107,56 @@ TEST(TrainerTest, TextFamilyHeadNamesTheEditFromTheInstruction) {
 // A source_residual model started from a plain checkpoint keeps every tensor
 // but the output layer, which starts at zero: "no change".
 TEST(TrainerTest, InitFromAPlainCheckpointZeroesTheResidualOutput) {
-  int frames = 0;
-  const std::string ds = MakeDataset("train-init-res", &frames);
-  const std::string root = testing::MakeTempDir("train-init-res-out");
-  TrainConfig c = TinyConfig(ds, frames);
-  c.steps = 2;
-  c.model.retime_source = true;
-  const auto want = TrainedTensors(c, root);
-  ASSERT_FALSE(want.empty());
-  TrainConfig res = c;
-  res.model.source_residual = true;
-  res.init_from = root + "/a/checkpoint";
-  auto b = MakeTrainer(res, root + "/b");
-  ASSERT_TRUE(b);
-  int zeroed = 0;
-  for (const auto& [name, tensor] : nn::CheckpointTensors(b->model())) {
+  auto r = StartFrom("train-init-res",
+                     [](TrainConfig& c) {
+                       c.steps = 2;
+                       c.model.retime_source = true;
+                     },
+                     [](TrainConfig& n) { n.model.source_residual = true; });
+  ASSERT_TRUE(r.b);
+  const auto& want = r.want;
+  const auto output = [](const std::string& name) { return name.rfind("out.", 0) == 0; };
+  const auto trained_then_zero = [&want](const std::string& name, const torch::Tensor& t) {
     ASSERT_TRUE(want.count(name)) << name;
-    if (name.rfind("out.", 0) == 0) {
-      ++zeroed;
-      EXPECT_GT(want.at(name).abs().max().item<float>(), 0.0f) << name << " was trained";
-      EXPECT_EQ(tensor.abs().max().item<float>(), 0.0f) << name;
-    } else {
-      EXPECT_TRUE(torch::equal(tensor, want.at(name))) << name;
-    }
-  }
-  EXPECT_EQ(zeroed, 2);  // weight and bias
+    EXPECT_GT(want.at(name).abs().max().item<float>(), 0.0f) << name << " was trained";
+    ExpectZero(name, t);
+  };
+  EXPECT_EQ(ExpectCopiedBut(*r.b, want, output, trained_then_zero), 2);  // weight and bias
 }
 
 // A source_input and source_gate model started from a checkpoint without
 // them keeps every tensor; the source-input and gate projections are new and
 // start at zero.
 TEST(TrainerTest, InitFromACheckpointWithoutSourceInputAddsItAtZero) {
-  int frames = 0;
-  const std::string ds = MakeDataset("train-init-srcin", &frames);
-  const std::string root = testing::MakeTempDir("train-init-srcin-out");
-  TrainConfig c = TinyConfig(ds, frames);
-  c.steps = 2;
-  c.model.retime_source = true;
-  c.model.source_residual = true;
-  c.model.prediction = diffusion::Prediction::kX0;  // source_gate needs it
-  const auto want = TrainedTensors(c, root);
-  ASSERT_FALSE(want.empty());
-  TrainConfig in = c;
-  in.model.source_input = in.model.source_gate = true;
-  in.init_from = root + "/a/checkpoint";
-  auto b = MakeTrainer(in, root + "/b");
-  ASSERT_TRUE(b);
-  int added = 0;
-  for (const auto& [name, tensor] : nn::CheckpointTensors(b->model())) {
-    if (name.rfind("source_in.", 0) == 0 || name.rfind("source_gate.", 0) == 0) {
-      ++added;
-      EXPECT_EQ(tensor.abs().max().item<float>(), 0.0f) << name;
-      continue;
-    }
-    ASSERT_TRUE(want.count(name)) << name;
-    EXPECT_TRUE(torch::equal(tensor, want.at(name))) << name;
-  }
-  EXPECT_EQ(added, 4);  // two weights and two biases
+  auto r = StartFrom("train-init-srcin",
+                     [](TrainConfig& c) {
+                       c.steps = 2;
+                       c.model.retime_source = c.model.source_residual = true;
+                       c.model.prediction = diffusion::Prediction::kX0;  // source_gate needs it
+                     },
+                     [](TrainConfig& n) { n.model.source_input = n.model.source_gate = true; });
+  ASSERT_TRUE(r.b);
+  const auto source_parts = [](const std::string& name) {
+    return name.rfind("source_in.", 0) == 0 || name.rfind("source_gate.", 0) == 0;
+  };
+  EXPECT_EQ(ExpectCopiedBut(*r.b, r.want, source_parts, ExpectZero), 4);  // two weights and two biases
 }
 
 // Turning separator_text off in a fine-tune leaves the separator's text
 // projection behind and keeps every other tensor; turning it on from a
 // checkpoint without it is refused, naming the tensor.
 TEST(TrainerTest, InitFromTurnsSeparatorTextOffLeavingItsProjection) {
-  int frames = 0;
-  const std::string ds = MakeDataset("train-init-sep", &frames);
-  const std::string root = testing::MakeTempDir("train-init-sep-out");
-  TrainConfig c = TinyConfig(ds, frames);
-  c.steps = 2;
-  ASSERT_TRUE(c.model.separator_text);
-  const auto want = TrainedTensors(c, root);
+  auto r = StartFrom("train-init-sep", [](TrainConfig& c) { c.steps = 2; },
+                     [](TrainConfig& n) { n.model.separator_text = false; });
+  ASSERT_TRUE(r.b);
+  ASSERT_TRUE(r.base.model.separator_text);
+  const TrainConfig& c = r.base;
+  const std::string& root = r.root;
+  const auto& want = r.want;
+  auto& b = r.b;
   ASSERT_EQ(want.count("sep_text.weight"), 1u);
-  TrainConfig off = c;
-  off.model.separator_text = false;
-  off.init_from = root + "/a/checkpoint";
-  auto b = MakeTrainer(off, root + "/b");
-  ASSERT_TRUE(b);
+  EXPECT_EQ(ExpectCopiedBut(*b, want, Nothing, ExpectZero), 0);
   const auto got = nn::CheckpointTensors(b->model());
-  for (const auto& [name, tensor] : got) {
-    ASSERT_TRUE(want.count(name)) << name;
-    EXPECT_TRUE(torch::equal(tensor, want.at(name))) << name;
-  }
   EXPECT_EQ(got.size() + 2, want.size());  // sep_text's weight and bias
   EXPECT_EQ(got.count("sep_text.weight"), 0u);
   ASSERT_TRUE(b->Run().ok());
