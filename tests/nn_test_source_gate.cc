@@ -61,18 +61,8 @@ TEST(SourceGateTest, TheEstimateMovesByTheGateTimesTheSourceFromZero) {
   without->eval();
   with->eval();
   testing::PerturbParameters(without, [](const std::string&) { return true; });
-  const auto from = CheckpointTensors(without);
-  auto to = CheckpointTensors(with);
-  EXPECT_EQ(to.size(), from.size() + 2);  // source_gate's weight and bias
+  EXPECT_EQ(testing::CopyIntoWithNewAtZero(without, with, "source_gate."), 2);  // its weight and bias
   torch::NoGradGuard g;
-  for (auto& [name, t] : to) {
-    if (name.rfind("source_gate.", 0) == 0) {
-      EXPECT_EQ(t.abs().max().item<float>(), 0.0f) << name << " starts at zero";
-      continue;
-    }
-    ASSERT_TRUE(from.count(name)) << name;
-    t.copy_(from.at(name));
-  }
   auto src = torch::randn({2, 9, 207});
   auto sm = torch::ones({2, 9}, torch::kBool);
   auto x = torch::randn({2, 9, 207});
@@ -83,7 +73,7 @@ TEST(SourceGateTest, TheEstimateMovesByTheGateTimesTheSourceFromZero) {
 
   // z = −1 on every channel (bias −1, no weight): the estimate loses the
   // source exactly; a dropped source (row 1) gives the gate nothing to move.
-  to.at("source_gate.bias").fill_(-1.0);
+  CheckpointTensors(with).at("source_gate.bias").fill_(-1.0);
   const auto drop = torch::tensor({false, true});
   const auto base = without->Denoise(x, sm, t, Encode(without, src, sm, drop));
   const auto gated = with->Denoise(x, sm, t, Encode(with, src, sm, drop));

@@ -60,18 +60,8 @@ TEST(SourceInputTest, ANewModelComputesWhatTheModelWithoutComputes) {
   without->eval();
   with->eval();
   Perturb(without, false);
-  const auto from = CheckpointTensors(without);
-  auto to = CheckpointTensors(with);
-  EXPECT_EQ(to.size(), from.size() + 2);  // source_in's weight and bias
+  EXPECT_EQ(testing::CopyIntoWithNewAtZero(without, with, "source_in."), 2);  // its weight and bias
   torch::NoGradGuard g;
-  for (auto& [name, t] : to) {
-    if (name.rfind("source_in.", 0) == 0) {
-      EXPECT_EQ(t.abs().max().item<float>(), 0.0f) << name << " starts at zero";
-      continue;
-    }
-    ASSERT_TRUE(from.count(name)) << name;
-    t.copy_(from.at(name));
-  }
   auto src = torch::randn({2, 9, 207});
   auto sm = torch::ones({2, 9}, torch::kBool);
   auto x = torch::randn({2, 9, 207});

@@ -7,6 +7,8 @@
 #include <functional>
 #include <string>
 
+#include "gtest/gtest.h"
+#include "model/nn/checkpoint.h"
 #include "model/nn/edit_model.h"
 
 namespace motionedit::testing {
@@ -24,6 +26,27 @@ inline void PerturbParameters(nn::EditModel& m, const std::function<bool(const s
 // in every model.
 inline bool IsAdaOrOutput(const std::string& name) {
   return name.find("ada") != std::string::npos || name.rfind("out.", 0) == 0;
+}
+
+// Copies every tensor of `from` into `to`, which holds them all plus new
+// ones whose names start with `prefix`: those must be zero (a new part that
+// starts silent). Returns how many new tensors `to` has.
+inline int CopyIntoWithNewAtZero(nn::EditModel& from, nn::EditModel& to, const std::string& prefix) {
+  const auto have = nn::CheckpointTensors(from);
+  auto into = nn::CheckpointTensors(to);
+  torch::NoGradGuard g;
+  int added = 0;
+  for (auto& [name, t] : into) {
+    if (name.rfind(prefix, 0) == 0) {
+      ++added;
+      EXPECT_EQ(t.abs().max().item<float>(), 0.0f) << name << " starts at zero";
+      continue;
+    }
+    EXPECT_EQ(have.count(name), 1u) << name;
+    if (have.count(name)) t.copy_(have.at(name));
+  }
+  EXPECT_EQ(into.size(), have.size() + added);
+  return added;
 }
 
 inline float MaxDiff(const torch::Tensor& a, const torch::Tensor& b) { return (a - b).abs().max().item<float>(); }
