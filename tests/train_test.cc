@@ -825,16 +825,8 @@ void ExpectGradientsReach(Trainer& t, std::initializer_list<const char*> names) 
 // plain's, unchanged, but the `added` new ones whose names start with prefix.
 void ExpectInitFromAdds(Trainer& from, const std::map<std::string, torch::Tensor>& plain, const std::string& prefix,
                         int added) {
-  int n = 0;
-  for (const auto& [name, tensor] : nn::CheckpointTensors(from.model())) {
-    if (name.rfind(prefix, 0) == 0) {
-      ++n;
-      continue;
-    }
-    ASSERT_TRUE(plain.count(name)) << name;
-    EXPECT_TRUE(torch::equal(tensor, plain.at(name))) << name;
-  }
-  EXPECT_EQ(n, added) << prefix;
+  const auto is_new = [&prefix](const std::string& name) { return name.rfind(prefix, 0) == 0; };
+  EXPECT_EQ(ExpectCopiedBut(from, plain, is_new, [](const std::string&, const torch::Tensor&) {}), added) << prefix;
 }
 
 // The loss term `term` of a trainer for `c` with every instruction dropped.
