@@ -129,6 +129,48 @@ TEST(EditOperatorTest, RaiseArmLiftsThatWristAndLeavesTheOther) {
   EXPECT_EQ(checked, 6);
 }
 
+// Lowering brings an arm towards a hang: a hand held at chest height by a
+// bent elbow, upper arm hanging, is lowered in place (the clip itself is the
+// source, not a raised copy) and its elbow straightens. Before, such an arm
+// was only ever raised first and the raise undone.
+TEST(EditOperatorTest, LowerArmStraightensABentArmWhoseUpperArmHangs) {
+  const Motion stand = Generate(Action::kStand, 3);
+  Motion bent = stand;
+  for (int f = 0; f < bent.num_frames; ++f) {
+    bent.SetRotation(f, 18, {0, -2.0, 0});  // left elbow: forearm forward and up
+    bent.SetRotation(f, 19, {0, 2.0, 0});   // right elbow
+  }
+  for (int wrist : {20, 21})
+    ASSERT_GE(Q75(WristHeights(bent, wrist)) - Q75(WristHeights(stand, wrist)), 0.25) << "the test's pose";
+  int lowered = 0;
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    auto r = Apply("lower_arm", bent, seed);
+    if (!r.ok()) {  // a draw whose lowering would move the wrist under 0.15 m
+      EXPECT_EQ(r.status().code(), absl::StatusCode::kFailedPrecondition) << r.status();
+      continue;
+    }
+    if (r->source.poses != bent.poses) {  // a draw too brief to move the wrist in place: a raise undone
+      EXPECT_EQ(r->target.poses, bent.poses) << "seed " << seed;
+      continue;
+    }
+    const int wrist = r->side == 0 ? 20 : 21, elbow = r->side == 0 ? 18 : 19;
+    EXPECT_LE(Q75(WristHeights(r->target, wrist)) - Q75(WristHeights(r->source, wrist)), -0.15) << "seed " << seed;
+    double before = 0, after = 0;
+    for (int f = 0; f < bent.num_frames; ++f) {
+      before += r->source.Rotation(f, elbow).Norm();
+      after += r->target.Rotation(f, elbow).Norm();
+    }
+    EXPECT_LT(after, 0.7 * before) << "seed " << seed << ": the elbow straightens";
+    ++lowered;
+  }
+  EXPECT_GE(lowered, 6) << "of 10 draws lowered in place";
+  // A straight hanging arm has nothing to lower: its lowering is a raise undone.
+  auto hang = Apply("lower_arm", stand, 1);
+  ASSERT_TRUE(hang.ok()) << hang.status();
+  EXPECT_NE(hang->source.poses, stand.poses);
+  EXPECT_EQ(hang->target.poses, stand.poses);
+}
+
 // Side pairs: one source, each arm's edit, the other arm untouched.
 TEST(EditOperatorTest, SidePairsEditEachArmFromOneSource) {
   const Motion stand = Generate(Action::kStand, 3);

@@ -70,12 +70,40 @@ bool ArmIsUp(const PosedMotion& m, int side) {
   return Quantile(elev, 0.75) > 60 * kDeg;
 }
 
-// Lowers an arm towards `floor` radians of elevation by `share` of the way,
-// within the envelope.
-void LowerArm(PosedMotion& m, int side, const std::vector<double>& env, double floor, double share) {
-  std::vector<double> delta(m.num_frames());
-  for (int f = 0; f < m.num_frames(); ++f) delta[f] = -env[f] * share * std::max(0.0, ArmElevation(m, f, side) - floor);
+// How an arm is lowered: towards `floor` radians of elevation by `share`
+// of the way, and the elbow straightened by `straighten` of its bend, both
+// within the envelope (a lowered arm hangs, so a bent one straightens too).
+struct Lowering {
+  double floor, share, straighten;
+  static Lowering Draw(Rng& rng) {
+    Lowering l;
+    l.floor = rng.Uniform(8, 25) * kDeg;
+    l.share = rng.Uniform(0.75, 1.0);
+    l.straighten = rng.Uniform(0.6, 0.95);
+    return l;
+  }
+};
+
+void LowerArm(PosedMotion& m, int side, const std::vector<double>& env, const Lowering& l) {
+  std::vector<double> delta(m.num_frames()), elbow(m.num_frames());
+  for (int f = 0; f < m.num_frames(); ++f) {
+    delta[f] = -env[f] * l.share * std::max(0.0, ArmElevation(m, f, side) - l.floor);
+    elbow[f] = 1.0 - env[f] * l.straighten;
+  }
+  ScaleElbow(m.motion, side, elbow);
+  m.Refresh();
   Elevate(m, side, delta);
+}
+
+// Whether an arm is lowered where it is rather than raised first (its
+// lowering is then that raise undone): it is up, or its upper arm hangs but
+// a bent elbow holds the hand 0.15 m above where the lowering puts it (a
+// gesture at chest height, a jog's carriage).
+bool LowersInPlace(const PosedMotion& src, int side, const std::vector<double>& env, const Lowering& l) {
+  if (ArmIsUp(src, side)) return true;
+  PosedMotion out = src;
+  LowerArm(out, side, env, l);
+  return WristRise(out, src, side) >= 0.15;
 }
 
 // A user calls an arm edit done when the wrist moves a good deal (0.2 m at
@@ -99,21 +127,23 @@ absl::StatusOr<OperatorResult> RaiseOrLowerArm(const OpContext& c, bool raise, R
   OperatorResult r;
   r.side = side;
   r.limb = "arm";
-  if (raise || !ArmIsUp(src, side)) {
-    // A raise; a lowering of an arm that hangs is the raise played backwards
-    // (the raised arm is the source, the clip as it is the target).
-    auto raised = RaiseArm(src, side, env, rng, family);
-    if (!raised.ok()) return raised.status();
-    r.source = raise ? src.motion : *raised;
-    r.target = raise ? *std::move(raised) : src.motion;
-  } else {
-    const double floor = rng.Uniform(8, 25) * kDeg;
-    const double share = rng.Uniform(0.75, 1.0);
-    PosedMotion out = src;
-    LowerArm(out, side, env, floor, share);
-    r.source = src.motion;
-    r.target = out.motion;
+  if (!raise) {
+    const Lowering lowering = Lowering::Draw(rng);
+    if (LowersInPlace(src, side, env, lowering)) {
+      PosedMotion out = src;
+      LowerArm(out, side, env, lowering);
+      r.source = src.motion;
+      r.target = out.motion;
+      if (absl::Status s = CheckWristMoves(r, false, c.skeleton, family, "the wrist"); !s.ok()) return s;
+      return r;
+    }
   }
+  // A raise; a lowering of an arm that already hangs is the raise played
+  // backwards (the raised arm is the source, the clip as it is the target).
+  auto raised = RaiseArm(src, side, env, rng, family);
+  if (!raised.ok()) return raised.status();
+  r.source = raise ? src.motion : *raised;
+  r.target = raise ? *std::move(raised) : src.motion;
   if (absl::Status s = CheckWristMoves(r, raise, c.skeleton, family, "the wrist"); !s.ok()) return s;
   return r;
 }
@@ -143,26 +173,26 @@ absl::StatusOr<std::array<OperatorResult, 2>> RaiseOrLowerArmPair(const OpContex
       out[side].target = *std::move(raised);
     }
   } else {
-    // The source has both arms up: an arm that hangs in the clip is raised
-    // first (its lowering is that raise undone), one that is up is lowered.
+    // The source has both arms up or bent: an arm that hangs straight in the
+    // clip is raised first (its lowering is that raise undone), any other is
+    // lowered where it is.
+    const Lowering lowering = Lowering::Draw(rng);
     bool up[2];
     motion::Motion both = src.motion;
     for (int side = 0; side < 2; ++side) {
-      up[side] = ArmIsUp(src, side);
+      up[side] = LowersInPlace(src, side, env, lowering);
       if (up[side]) continue;
       auto raised = raise_side(src, side);
       if (!raised.ok()) return raised.status();
       copy_arm(*raised, both, side);
     }
     const PosedMotion source(both, c.skeleton);
-    const double floor = rng.Uniform(8, 25) * kDeg;
-    const double share = rng.Uniform(0.75, 1.0);
     for (int side = 0; side < 2; ++side) {
       PosedMotion target = source;
       if (!up[side]) {
         copy_arm(src.motion, target.motion, side);
       } else {
-        LowerArm(target, side, env, floor, share);
+        LowerArm(target, side, env, lowering);
       }
       out[side].source = source.motion;
       out[side].target = std::move(target.motion);
