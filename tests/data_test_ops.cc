@@ -33,10 +33,11 @@ Motion Generate(Action action, uint64_t seed, void (*tweak)(ActionParams&) = nul
 }
 
 absl::StatusOr<ops::OperatorResult> Apply(const std::string& family, const Motion& clip, uint64_t seed,
-                                          int frames = 0) {
+                                          int frames = 0, bool lower_to_hang = false) {
   OperatorInput in;
   in.clip = &clip;
   in.frames = frames;
+  in.lower_to_hang = lower_to_hang;
   Rng rng(seed);
   return ops::ApplyOperator(family, in, rng);
 }
@@ -131,8 +132,8 @@ TEST(EditOperatorTest, RaiseArmLiftsThatWristAndLeavesTheOther) {
 
 // Lowering brings an arm towards a hang: a hand held at chest height by a
 // bent elbow, upper arm hanging, is lowered in place (the clip itself is the
-// source, not a raised copy) and its elbow straightens. Before, such an arm
-// was only ever raised first and the raise undone.
+// source, not a raised copy) and its elbow straightens, with lower_to_hang.
+// Without it such an arm is only ever raised first and the raise undone.
 TEST(EditOperatorTest, LowerArmStraightensABentArmWhoseUpperArmHangs) {
   const Motion stand = Generate(Action::kStand, 3);
   Motion bent = stand;
@@ -144,7 +145,7 @@ TEST(EditOperatorTest, LowerArmStraightensABentArmWhoseUpperArmHangs) {
     ASSERT_GE(Q75(WristHeights(bent, wrist)) - Q75(WristHeights(stand, wrist)), 0.25) << "the test's pose";
   int lowered = 0;
   for (uint64_t seed = 1; seed <= 10; ++seed) {
-    auto r = Apply("lower_arm", bent, seed);
+    auto r = Apply("lower_arm", bent, seed, 0, /*lower_to_hang=*/true);
     if (!r.ok()) {  // a draw whose lowering would move the wrist under 0.15 m
       EXPECT_EQ(r.status().code(), absl::StatusCode::kFailedPrecondition) << r.status();
       continue;
@@ -165,10 +166,18 @@ TEST(EditOperatorTest, LowerArmStraightensABentArmWhoseUpperArmHangs) {
   }
   EXPECT_GE(lowered, 6) << "of 10 draws lowered in place";
   // A straight hanging arm has nothing to lower: its lowering is a raise undone.
-  auto hang = Apply("lower_arm", stand, 1);
+  auto hang = Apply("lower_arm", stand, 1, 0, true);
   ASSERT_TRUE(hang.ok()) << hang.status();
   EXPECT_NE(hang->source.poses, stand.poses);
   EXPECT_EQ(hang->target.poses, stand.poses);
+  // Without the option (datasets made before it), the bent arm is raised
+  // first every time.
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    auto r = Apply("lower_arm", bent, seed);
+    if (!r.ok()) continue;
+    EXPECT_NE(r->source.poses, bent.poses) << "seed " << seed;
+    EXPECT_EQ(r->target.poses, bent.poses) << "seed " << seed;
+  }
 }
 
 // Side pairs: one source, each arm's edit, the other arm untouched.

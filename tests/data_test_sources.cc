@@ -539,6 +539,7 @@ TEST(SourceMakerTest, DataSourcesWritesClipsThatSynthReads) {
   EXPECT_DOUBLE_EQ(ds->meta().generator_share, 0.5);  // the manifest records how it was made
   EXPECT_FALSE(ds->meta().same_length_tempo);
   EXPECT_FALSE(ds->meta().loop_tempo);
+  EXPECT_FALSE(ds->meta().lower_to_hang);
   EXPECT_EQ(ds->meta().sources, dir);
   int generated = 0;
   SynthOptions plain;
@@ -559,7 +560,7 @@ TEST(SourceMakerTest, DataSourcesWritesClipsThatSynthReads) {
   EXPECT_GT(generated, 4);
   EXPECT_LT(generated, 20);
   // The switches of source triplets without --sources: a usage error, not ignored.
-  for (const std::string flag : {"--generator_share 0.5", "--same_length_tempo", "--loop_tempo"}) {
+  for (const std::string flag : {"--generator_share 0.5", "--same_length_tempo", "--loop_tempo", "--lower_to_hang"}) {
     EXPECT_EQ(testing::RunCommand(tool + " data synth --out " + out + "3 --pairs 4 --seed 1 " + flag, &log), 2) << flag;
     EXPECT_NE(log.find("--sources"), std::string::npos) << log;
   }
@@ -569,7 +570,7 @@ TEST(SourceMakerTest, DataSourcesWritesClipsThatSynthReads) {
             2);
   EXPECT_NE(log.find("needs --same_length_tempo"), std::string::npos) << log;
   ASSERT_EQ(testing::RunCommand(tool + " data synth --sources " + dir + " --out " + out +
-                                    "5 --pairs 8 --seed 1 --same_length_tempo --loop_tempo --progress=false",
+                                    "5 --pairs 8 --seed 1 --same_length_tempo --loop_tempo --lower_to_hang --progress=false",
                                 &log),
             0)
       << log;
@@ -577,6 +578,7 @@ TEST(SourceMakerTest, DataSourcesWritesClipsThatSynthReads) {
   ASSERT_TRUE(looped.ok()) << looped.status();
   EXPECT_TRUE(looped->meta().same_length_tempo);
   EXPECT_TRUE(looped->meta().loop_tempo);
+  EXPECT_TRUE(looped->meta().lower_to_hang);
   ASSERT_EQ(testing::RunCommand(tool + " data sources --out " + dir + "2 --clips 0", &log), 1) << log;
   EXPECT_NE(log.find("--clips"), std::string::npos) << log;
 }

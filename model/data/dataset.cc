@@ -126,6 +126,7 @@ absl::Status WriteDataset(const std::string& dir, const std::vector<Triplet>& tr
       {"pose_variety", meta.pose_variety}, {"gait_variety", meta.gait_variety},
       {"variety_share", meta.variety_share}, {"generator_share", meta.generator_share},
       {"same_length_tempo", meta.same_length_tempo}, {"loop_tempo", meta.loop_tempo},
+      {"lower_to_hang", meta.lower_to_hang},
       {"min_arm_rise", meta.min_arm_rise}, {"shared_squat_depth", meta.shared_squat_depth},
       {"side_pairs", meta.side_pairs}, {"contrast_pairs", meta.contrast_pairs}, {"whole_clips", meta.whole_clips}, {"sources", meta.sources},
       {"extra_phrasings", meta.extra_phrasings},
@@ -172,6 +173,7 @@ absl::StatusOr<Dataset> Dataset::Load(const std::string& dir) {
     d.meta_.generator_share = m.value("generator_share", 0.0);
     d.meta_.same_length_tempo = m.value("same_length_tempo", false);
     d.meta_.loop_tempo = m.value("loop_tempo", false);
+    d.meta_.lower_to_hang = m.value("lower_to_hang", false);
     d.meta_.min_arm_rise = m.value("min_arm_rise", 0.0);
     d.meta_.shared_squat_depth = m.value("shared_squat_depth", false);
     d.meta_.side_pairs = m.value("side_pairs", 0.0);

@@ -55,6 +55,7 @@ struct DatasetMeta {
   double generator_share = 0.0;    // share of generator triplets mixed into source triplets (sources)
   bool same_length_tempo = false;  // tempo edits keep the source's length (sources)
   bool loop_tempo = false;         // a faster edit continues a clip that ends too soon by its last cycle (sources)
+  bool lower_to_hang = false;      // lower_arm straightens the elbow and lowers a bent arm in place (sources)
   double min_arm_rise = 0.0;       // least wrist move of a generator arm edit, m (SynthOptions)
   bool shared_squat_depth = false; // generator squat edits share one source-depth range (SynthOptions)
   double side_pairs = 0.0;         // share of operator arm edits made for both sides (sources; SynthOptions)

@@ -134,6 +134,7 @@ absl::StatusOr<std::vector<Triplet>> GenerateSourceTriplets(const std::vector<So
         in.max_frames = options.max_frames;
         in.same_length_tempo = options.same_length_tempo;
         in.loop_tempo = options.loop_tempo;
+        in.lower_to_hang = options.lower_to_hang;
         const std::string& name = families[family].name;
         // Labels a result of family `fam`; the phrasing's draws come from `phrase_rng`.
         auto label = [&](const ops::OperatorResult& r, Rng phrase_rng, const std::string& id,

@@ -52,6 +52,9 @@ struct SynthOptions {
   // the clip by its last cycle (ops::OperatorInput::loop_tempo) instead of
   // refusing the window.
   bool loop_tempo = false;
+  // With sources: lower_arm brings the arm towards a hang, elbow straightened,
+  // and lowers a bent arm where it is (ops::OperatorInput::lower_to_hang).
+  bool lower_to_hang = false;
   // The least an arm edit of the generator (raise_arm, lower_arm) must move
   // its wrist, metres (the 75th percentile of its height above the pelvis,
   // ops::WristRise): a draw that moves it less is drawn again. The operators

@@ -44,6 +44,9 @@ ABSL_FLAG(bool, same_length_tempo, false,
 ABSL_FLAG(bool, loop_tempo, false,
           "data synth --sources --same_length_tempo: a faster edit whose clip ends too soon continues the clip by its "
           "own last cycle instead of drawing another window");
+ABSL_FLAG(bool, lower_to_hang, false,
+          "data synth --sources: lower_arm brings the arm towards a hang (the elbow straightens 60-95 %) and lowers a "
+          "bent arm whose upper arm hangs where it is, instead of raising it first");
 ABSL_FLAG(double, min_arm_rise, 0.0,
           "data synth: the least a generator arm edit (raise_arm, lower_arm) moves its wrist, metres (75th "
           "percentile of its height above the pelvis); a draw that moves it less is drawn again. 0 = as drawn");
@@ -84,7 +87,7 @@ namespace motionedit::tools {
 const char kDataUsage[] =
     "  data synth --out DIR --pairs N --seed S [--pose_variety V] [--gait_variety V] [--variety_share S] [--min_arm_rise M] [--shared_squat_depth] [--phrasings FILE] [--gamma G] [--threads T]\n"
     "      generate the synthetic edit dataset\n"
-    "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]] [--same_length_tempo [--loop_tempo]] [--side_pairs S] [--contrast_pairs S] [--whole_clips S]\n"
+    "  data synth --sources DIR --out DIR --pairs N --seed S [--generator_share S [--pose_variety V ...]] [--same_length_tempo [--loop_tempo]] [--lower_to_hang] [--side_pairs S] [--contrast_pairs S] [--whole_clips S]\n"
     "      make edit triplets from any folder of motions with the edit operators\n"
     "  data sources --out DIR --clips N --seed S [--free_arms S] [--joint_variety V] [--threads T]\n"
     "      write varied source clips (layered actions, resting angles, drifting speed, jitter, mirrors)\n"
@@ -145,15 +148,18 @@ int Synth() {
   };
   const std::string sources = absl::GetFlag(FLAGS_sources);
   if (sources.empty() && (absl::GetFlag(FLAGS_generator_share) != 0 || absl::GetFlag(FLAGS_same_length_tempo) ||
-                          absl::GetFlag(FLAGS_loop_tempo) || absl::GetFlag(FLAGS_side_pairs) != 0 ||
+                          absl::GetFlag(FLAGS_loop_tempo) || absl::GetFlag(FLAGS_lower_to_hang) ||
+                          absl::GetFlag(FLAGS_side_pairs) != 0 ||
                           absl::GetFlag(FLAGS_contrast_pairs) != 0 || absl::GetFlag(FLAGS_whole_clips) != 0))
     return Usage(
-        "--generator_share, --same_length_tempo, --loop_tempo, --side_pairs, --contrast_pairs and --whole_clips "
+        "--generator_share, --same_length_tempo, --loop_tempo, --lower_to_hang, --side_pairs, --contrast_pairs and "
+        "--whole_clips "
         "apply to triplets from --sources DIR");
   if (!sources.empty()) {
     opt.generator_share = absl::GetFlag(FLAGS_generator_share);
     opt.same_length_tempo = absl::GetFlag(FLAGS_same_length_tempo);
     opt.loop_tempo = absl::GetFlag(FLAGS_loop_tempo);
+    opt.lower_to_hang = absl::GetFlag(FLAGS_lower_to_hang);
     opt.side_pairs = absl::GetFlag(FLAGS_side_pairs);
     opt.contrast_pairs = absl::GetFlag(FLAGS_contrast_pairs);
     opt.whole_clips = absl::GetFlag(FLAGS_whole_clips);
@@ -180,6 +186,7 @@ int Synth() {
     meta.generator_share = opt.generator_share;
     meta.same_length_tempo = opt.same_length_tempo;
     meta.loop_tempo = opt.loop_tempo;
+    meta.lower_to_hang = opt.lower_to_hang;
     meta.side_pairs = opt.side_pairs;
     meta.contrast_pairs = opt.contrast_pairs;
     meta.whole_clips = opt.whole_clips;

@@ -71,15 +71,18 @@ bool ArmIsUp(const PosedMotion& m, int side) {
 }
 
 // How an arm is lowered: towards `floor` radians of elevation by `share`
-// of the way, and the elbow straightened by `straighten` of its bend, both
-// within the envelope (a lowered arm hangs, so a bent one straightens too).
+// of the way, both within the envelope. With `to_hang` (OperatorInput::
+// lower_to_hang) the elbow is straightened by `straighten` of its bend too,
+// since a lowered arm hangs; without it the elbow keeps its bend.
 struct Lowering {
-  double floor, share, straighten;
-  static Lowering Draw(Rng& rng) {
+  double floor = 0, share = 0, straighten = 0;
+  bool to_hang = false;
+  static Lowering Draw(Rng& rng, bool to_hang) {
     Lowering l;
     l.floor = rng.Uniform(8, 25) * kDeg;
     l.share = rng.Uniform(0.75, 1.0);
-    l.straighten = rng.Uniform(0.6, 0.95);
+    l.to_hang = to_hang;
+    if (to_hang) l.straighten = rng.Uniform(0.6, 0.95);
     return l;
   }
 };
@@ -96,11 +99,12 @@ void LowerArm(PosedMotion& m, int side, const std::vector<double>& env, const Lo
 }
 
 // Whether an arm is lowered where it is rather than raised first (its
-// lowering is then that raise undone): it is up, or its upper arm hangs but
-// a bent elbow holds the hand 0.15 m above where the lowering puts it (a
-// gesture at chest height, a jog's carriage).
+// lowering is then that raise undone): it is up, or (to_hang) its upper arm
+// hangs but a bent elbow holds the hand 0.15 m above where the lowering puts
+// it (a gesture at chest height, a jog's carriage).
 bool LowersInPlace(const PosedMotion& src, int side, const std::vector<double>& env, const Lowering& l) {
   if (ArmIsUp(src, side)) return true;
+  if (!l.to_hang) return false;
   PosedMotion out = src;
   LowerArm(out, side, env, l);
   return WristRise(out, src, side) >= 0.15;
@@ -127,8 +131,8 @@ absl::StatusOr<OperatorResult> RaiseOrLowerArm(const OpContext& c, bool raise, R
   OperatorResult r;
   r.side = side;
   r.limb = "arm";
-  if (!raise) {
-    const Lowering lowering = Lowering::Draw(rng);
+  if (!raise && (c.lower_to_hang || ArmIsUp(src, side))) {
+    const Lowering lowering = Lowering::Draw(rng, c.lower_to_hang);
     if (LowersInPlace(src, side, env, lowering)) {
       PosedMotion out = src;
       LowerArm(out, side, env, lowering);
@@ -173,10 +177,10 @@ absl::StatusOr<std::array<OperatorResult, 2>> RaiseOrLowerArmPair(const OpContex
       out[side].target = *std::move(raised);
     }
   } else {
-    // The source has both arms up or bent: an arm that hangs straight in the
-    // clip is raised first (its lowering is that raise undone), any other is
-    // lowered where it is.
-    const Lowering lowering = Lowering::Draw(rng);
+    // The source has both arms up: an arm that hangs in the clip (with
+    // lower_to_hang: hangs straight) is raised first (its lowering is that
+    // raise undone), any other is lowered where it is.
+    const Lowering lowering = Lowering::Draw(rng, c.lower_to_hang);
     bool up[2];
     motion::Motion both = src.motion;
     for (int side = 0; side < 2; ++side) {

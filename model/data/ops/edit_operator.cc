@@ -62,7 +62,8 @@ absl::StatusOr<OpContext> ContextOf(const OperatorInput& in) {
     return absl::InvalidArgumentError(
         absl::StrFormat("edit operator: a %d-frame window is longer than max_frames %d", frames, in.max_frames));
   const motion::Skeleton& skeleton = in.skeleton ? *in.skeleton : motion::Skeleton::Default();
-  return OpContext{*in.clip, in.start, frames, skeleton, in.max_frames, in.same_length_tempo, in.loop_tempo};
+  return OpContext{*in.clip, in.start, frames, skeleton, in.max_frames, in.same_length_tempo, in.loop_tempo,
+                   in.lower_to_hang};
 }
 
 // What every operator's result must satisfy.

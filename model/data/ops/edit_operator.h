@@ -41,6 +41,12 @@ struct OperatorInput {
   // its last cycle repeats (a walk walks on); only a clip whose tail repeats
   // no cycle refuses.
   bool loop_tempo = false;
+  // lower_arm brings the arm towards a hang: the elbow straightens with the
+  // shoulder's lowering, and a bent arm whose upper arm hangs (a hand held at
+  // chest height) is lowered where it is. false: the elbow keeps its bend and
+  // only an arm that is up is lowered in place (any other's lowering is a
+  // raise undone), as before session 35.
+  bool lower_to_hang = false;
 };
 
 struct OperatorResult {

@@ -20,6 +20,7 @@ struct OpContext {
   int max_frames;
   bool same_length_tempo = false;  // OperatorInput::same_length_tempo
   bool loop_tempo = false;         // OperatorInput::loop_tempo
+  bool lower_to_hang = false;      // OperatorInput::lower_to_hang
   motion::Motion Window() const;
 };
 
