@@ -177,15 +177,16 @@ absl::StatusOr<std::array<OperatorResult, 2>> RaiseOrLowerArmPair(const OpContex
       out[side].target = *std::move(raised);
     }
   } else {
-    // The source has both arms up: an arm that hangs in the clip (with
-    // lower_to_hang: hangs straight) is raised first (its lowering is that
-    // raise undone), any other is lowered where it is.
+    // The pair's source has both arms up (or, with lower_to_hang, bent): an
+    // arm that hangs in the clip (with lower_to_hang: hangs straight) is
+    // raised first (its lowering is that raise undone), any other is lowered
+    // where it is.
     const Lowering lowering = Lowering::Draw(rng, c.lower_to_hang);
-    bool up[2];
+    bool in_place[2];
     motion::Motion both = src.motion;
     for (int side = 0; side < 2; ++side) {
-      up[side] = LowersInPlace(src, side, env, lowering);
-      if (up[side]) continue;
+      in_place[side] = LowersInPlace(src, side, env, lowering);
+      if (in_place[side]) continue;
       auto raised = raise_side(src, side);
       if (!raised.ok()) return raised.status();
       copy_arm(*raised, both, side);
@@ -193,7 +194,7 @@ absl::StatusOr<std::array<OperatorResult, 2>> RaiseOrLowerArmPair(const OpContex
     const PosedMotion source(both, c.skeleton);
     for (int side = 0; side < 2; ++side) {
       PosedMotion target = source;
-      if (!up[side]) {
+      if (!in_place[side]) {
         copy_arm(src.motion, target.motion, side);
       } else {
         LowerArm(target, side, env, lowering);
