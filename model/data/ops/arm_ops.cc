@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 
 #include "absl/strings/str_format.h"
 #include "model/data/ops/ops_internal.h"
@@ -98,16 +99,19 @@ void LowerArm(PosedMotion& m, int side, const std::vector<double>& env, const Lo
   Elevate(m, side, delta);
 }
 
-// Whether an arm is lowered where it is rather than raised first (its
-// lowering is then that raise undone): it is up, or (to_hang) its upper arm
-// hangs but a bent elbow holds the hand 0.15 m above where the lowering puts
-// it (a gesture at chest height, a jog's carriage).
-bool LowersInPlace(const PosedMotion& src, int side, const std::vector<double>& env, const Lowering& l) {
-  if (ArmIsUp(src, side)) return true;
-  if (!l.to_hang) return false;
+// The arm lowered where it is, or nullopt where it is raised first instead
+// (its lowering is then that raise undone): it is lowered in place when it is
+// up, or (to_hang) when its upper arm hangs but a bent elbow holds the hand
+// 0.15 m above where the lowering puts it (a gesture at chest height, a jog's
+// carriage).
+std::optional<PosedMotion> LoweredInPlace(const PosedMotion& src, int side, const std::vector<double>& env,
+                                          const Lowering& l) {
+  const bool up = ArmIsUp(src, side);
+  if (!up && !l.to_hang) return std::nullopt;
   PosedMotion out = src;
   LowerArm(out, side, env, l);
-  return WristRise(out, src, side) >= 0.15;
+  if (!up && WristRise(out, src, side) < 0.15) return std::nullopt;
+  return out;
 }
 
 // A user calls an arm edit done when the wrist moves a good deal (0.2 m at
@@ -133,11 +137,9 @@ absl::StatusOr<OperatorResult> RaiseOrLowerArm(const OpContext& c, bool raise, R
   r.limb = "arm";
   if (!raise && (c.lower_to_hang || ArmIsUp(src, side))) {
     const Lowering lowering = Lowering::Draw(rng, c.lower_to_hang);
-    if (LowersInPlace(src, side, env, lowering)) {
-      PosedMotion out = src;
-      LowerArm(out, side, env, lowering);
+    if (std::optional<PosedMotion> out = LoweredInPlace(src, side, env, lowering)) {
       r.source = src.motion;
-      r.target = out.motion;
+      r.target = std::move(out->motion);
       if (absl::Status s = CheckWristMoves(r, false, c.skeleton, family, "the wrist"); !s.ok()) return s;
       return r;
     }
@@ -185,7 +187,7 @@ absl::StatusOr<std::array<OperatorResult, 2>> RaiseOrLowerArmPair(const OpContex
     bool in_place[2];
     motion::Motion both = src.motion;
     for (int side = 0; side < 2; ++side) {
-      in_place[side] = LowersInPlace(src, side, env, lowering);
+      in_place[side] = LoweredInPlace(src, side, env, lowering).has_value();
       if (in_place[side]) continue;
       auto raised = raise_side(src, side);
       if (!raised.ok()) return raised.status();
