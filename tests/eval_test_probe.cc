@@ -3,6 +3,8 @@
 // instruction), the probe set's cases, and probe runs through the engine.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -396,6 +398,20 @@ TEST(TextToolTest, SimilarityPrintsTheCosineMatrix) {
   ASSERT_NE(head, std::string::npos) << out;
   EXPECT_NE(out.find("\n 1 ", head), std::string::npos) << out;
   EXPECT_NE(out.find("\n 2 ", head), std::string::npos) << out;
+  EXPECT_THAT(out, Not(HasSubstr("text-side head")));
+  // One with the text-side head gives each instruction's two sides' chances.
+  const std::string sided = testing::WriteTinyCheckpoint(root + "/sided", 128, 3, 0.0, 0.0, 0.1);
+  ASSERT_EQ(testing::RunCommand(tool + " text similarity --model " + sided + " 'raise your left arm' 'walk faster'", &out), 0)
+      << out;
+  const size_t side = out.find("text-side head, the side an edit changes alone:\n");
+  ASSERT_NE(side, std::string::npos) << out;
+  for (const char* row : {"\n 1 left ", "\n 2 left "}) {
+    const size_t at = out.find(row, side);
+    ASSERT_NE(at, std::string::npos) << out;
+    double left = -1, right = -1;
+    ASSERT_EQ(std::sscanf(out.c_str() + at + std::strlen(row), "%lf, right %lf", &left, &right), 2) << out;
+    EXPECT_NEAR(left + right, 1.0, 0.011) << out;  // two decimals each
+  }
   EXPECT_EQ(testing::RunCommand(tool + " text similarity --model " + model + " 'only one'", &out), 2);
   EXPECT_THAT(out, HasSubstr("two or more instructions"));
   EXPECT_EQ(testing::RunCommand(tool + " text similarity --model " + root + "/missing a b", &out), 1);

@@ -71,7 +71,8 @@ TEST(ConfigTest, PresetsValidateAndRoundTrip) {
   // The text heads' weights: absent from a config without them, kept
   // through a round trip, and never negative.
   for (auto [key, field] : {std::pair{"lambda_text_joints", &ModelConfig::lambda_text_joints},
-                            std::pair{"lambda_text_family", &ModelConfig::lambda_text_family}}) {
+                            std::pair{"lambda_text_family", &ModelConfig::lambda_text_family},
+                            std::pair{"lambda_text_side", &ModelConfig::lambda_text_side}}) {
     const std::string k(key);
     EXPECT_EQ(ModelConfigToJson(*PresetConfig("small")).find(k), std::string::npos) << k;
     auto with = ParseModelConfig(R"({"preset":"small",")" + k + R"(":0.2})");

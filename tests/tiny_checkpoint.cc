@@ -14,7 +14,7 @@
 namespace motionedit::testing {
 
 std::string WriteTinyCheckpoint(const std::string& dir, int max_frames, unsigned seed, double lambda_text_joints,
-                                double lambda_text_family) {
+                                double lambda_text_family, double lambda_text_side) {
   std::vector<std::string> words = {"raise", "your", "left", "right", "arm", "higher", "walk", "faster", "slower",
                                     "do", "it", "turn", "squat", "deeper", "kick", "steps"};
   std::vector<float> vecs(words.size() * 8);
@@ -25,6 +25,7 @@ std::string WriteTinyCheckpoint(const std::string& dir, int max_frames, unsigned
   c.max_frames = max_frames;
   c.lambda_text_joints = lambda_text_joints;
   c.lambda_text_family = lambda_text_family;
+  c.lambda_text_side = lambda_text_side;
   auto enc = text::MakeLearnedTextEncoder(c.text, *table);
   EXPECT_TRUE(enc.ok()) << enc.status();
   torch::manual_seed(seed);

@@ -11,7 +11,8 @@ namespace motionedit::testing {
 // Writes the checkpoint to `dir` and returns `dir`. max_frames: the model's;
 // a lambda > 0 gives it that text head.
 std::string WriteTinyCheckpoint(const std::string& dir, int max_frames, unsigned seed = 3,
-                                double lambda_text_joints = 0.0, double lambda_text_family = 0.0);
+                                double lambda_text_joints = 0.0, double lambda_text_family = 0.0,
+                                double lambda_text_side = 0.0);
 
 }  // namespace motionedit::testing
 

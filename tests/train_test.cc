@@ -10,6 +10,7 @@
 #include <functional>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -332,15 +333,15 @@ TEST(LossesTest, HeadingChangeAnglesReadTheTurnOfEachFrame) {
   for (int f = 0; f < 5; ++f) EXPECT_NEAR(a[0][f][0].item<double>(), angles[f], 1e-6) << f;
 }
 
-TEST(LossesTest, TextFamilyLossCountsKeptRowsWithAFamily) {
+TEST(LossesTest, TextClassLossCountsKeptRowsWithALabel) {
   // Three rows: one kept with family 2, one kept without a family (-1), one
   // with family 0 whose text is dropped. Only the first counts.
   const torch::Tensor logits = torch::tensor({0.0, 1.0, 2.0, 5.0, 0.0, 0.0, 9.0, 0.0, 0.0}).view({3, 3});
   const torch::Tensor families = torch::tensor({int64_t{2}, int64_t{-1}, int64_t{0}});
   const torch::Tensor keep = torch::tensor({true, true, false});
   const double expect = -std::log(std::exp(2.0) / (1 + std::exp(1.0) + std::exp(2.0)));
-  EXPECT_NEAR(TextFamilyLoss(logits, families, keep).item<double>(), expect, 1e-5);
-  EXPECT_EQ(TextFamilyLoss(logits, families, torch::zeros({3}, torch::kBool)).item<double>(), 0.0);
+  EXPECT_NEAR(TextClassLoss(logits, families, keep).item<double>(), expect, 1e-5);
+  EXPECT_EQ(TextClassLoss(logits, families, torch::zeros({3}, torch::kBool)).item<double>(), 0.0);
 }
 
 TEST(LossesTest, TrajectoryLossGrowsWithDriftNotWithJitter) {
@@ -1094,6 +1095,55 @@ TEST(TrainerTest, TextFamilyHeadNamesTheEditFromTheInstruction) {
   std::string first;
   std::getline(log, first);
   EXPECT_NE(first.find("\"text_family\""), std::string::npos) << first;
+}
+
+// lambda_text_side: the batch names the side each triplet changes alone, a
+// head on the pooled text vector alone is trained to name it (its gradient
+// reaches the text encoder), rows without their instruction or a side count
+// nothing, and a checkpoint without the head is a valid start.
+TEST(TrainerTest, TextSideHeadNamesTheSideFromTheInstruction) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-text-side", &frames);
+  const std::string root = testing::MakeTempDir("train-text-side-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.steps = 2;
+  const auto plain = TrainedTensors(c, root);
+  ASSERT_FALSE(plain.empty());
+  EXPECT_EQ(plain.count("text_side.weight"), 0u);
+
+  TrainConfig ts = c;
+  ts.model.lambda_text_side = 0.5;
+  ts.drop_text = ts.drop_source = ts.drop_both = 0;
+  auto t = MakeTrainer(ts, root + "/loss");
+  ASSERT_TRUE(t);
+  // A batch with a one-sided edit: the term is the head's cross-entropy there.
+  std::optional<data::Batch> b;
+  for (int i = 0; i < 8 && !b; ++i) {
+    auto next = t->NextBatch();
+    ASSERT_TRUE(next.ok()) << next.status();
+    if ((next->sides >= 0).any().item<bool>()) b = *next;
+  }
+  ASSERT_TRUE(b) << "no batch of the 16-triplet set has a one-sided edit";
+  auto l = t->ComputeLoss(*b, 1);
+  ASSERT_TRUE(l.ok()) << l.status();
+  ExpectTermAddsToThePaperLoss(*l, ts, &LossTerms::text_side, 0.5);
+  l->text_side.backward();
+  ExpectGradientsReach(*t, {"text_side.weight", "text_encoder.table.weight"});
+  EXPECT_EQ(TermWithoutText(ts, root + "/dropped", &LossTerms::text_side), 0.0);
+
+  ts.init_from = root + "/a/checkpoint";
+  auto from = MakeTrainer(ts, root + "/b");
+  ASSERT_TRUE(from);
+  ExpectInitFromAdds(*from, plain, "text_side.", 2);
+  ASSERT_TRUE(from->Run().ok());
+  auto saved = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
+  ASSERT_TRUE(saved.ok()) << saved.status();
+  EXPECT_DOUBLE_EQ(saved->model->config().lambda_text_side, 0.5);
+  EXPECT_EQ(saved->model->TextSideLogits(torch::zeros({3, 16})).sizes(), (std::vector<int64_t>{3, 2}));
+  std::ifstream log(root + "/b/train_log.jsonl");
+  std::string first;
+  std::getline(log, first);
+  EXPECT_NE(first.find("\"text_side\""), std::string::npos) << first;
 }
 
 // A source_residual model started from a plain checkpoint keeps every tensor

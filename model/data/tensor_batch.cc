@@ -2,8 +2,10 @@
 
 #include <algorithm>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
 #include "model/data/edits.h"
+#include "model/motion/skeleton.h"
 
 namespace motionedit::data {
 namespace {
@@ -22,6 +24,17 @@ void Fill(const motion::Features& f, const FeatureStats& st, int64_t b, torch::T
 }
 
 }  // namespace
+
+int ChangedSide(const std::array<uint8_t, motion::kNumJoints>& changed_joints) {
+  bool left = false, right = false;
+  for (int j = 0; j < motion::kNumJoints; ++j) {
+    if (!changed_joints[j]) continue;
+    const absl::string_view name = motion::kJointNames[j];
+    left = left || absl::StartsWith(name, "left_");
+    right = right || absl::StartsWith(name, "right_");
+  }
+  return left == right ? -1 : left ? 0 : 1;
+}
 
 absl::StatusOr<Batch> Collate(const std::vector<const Triplet*>& triplets, const BatchOptions& options) {
   if (triplets.empty()) return absl::InvalidArgumentError("cannot collate an empty batch");
@@ -45,6 +58,7 @@ absl::StatusOr<Batch> Collate(const std::vector<const Triplet*>& triplets, const
   }
   if (sdtw) batch.sdtw = torch::zeros({b, motion::kNumRotationChannels});
   batch.families = torch::full({b}, -1, torch::kLong);
+  batch.sides = torch::full({b}, -1, torch::kLong);
   for (int64_t k = 0; k < b; ++k) {
     const Triplet& t = *triplets[k];
     Fill(t.source, *options.feature_stats, k, batch.source, batch.source_mask);
@@ -54,6 +68,7 @@ absl::StatusOr<Batch> Collate(const std::vector<const Triplet*>& triplets, const
     if (labels) {
       auto cj = batch.changed_joints.accessor<float, 2>();
       for (int j = 0; j < motion::kNumJoints; ++j) cj[k][j] = t.changed_joints[j];
+      batch.sides.accessor<int64_t, 1>()[k] = ChangedSide(t.changed_joints);
       auto sim = batch.similarity.accessor<int64_t, 2>();
       for (int i = 0; i < t.source.num_frames; ++i) sim[k][i] = t.frame_similarity[i];
     }

@@ -5,6 +5,8 @@
 #ifndef MOTIONEDIT_MODEL_DATA_TENSOR_BATCH_H_
 #define MOTIONEDIT_MODEL_DATA_TENSOR_BATCH_H_
 
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,7 @@ struct Batch {
   torch::Tensor changed_joints;  // [B, 22] float32 (empty if absent)
   torch::Tensor similarity;      // [B, Ns] int64 classes, -1 on padding (empty if absent)
   torch::Tensor families;         // [B] int64: the edit family's index in AllEditFamilies(), -1 unknown
+  torch::Tensor sides;            // [B] int64: ChangedSide of the triplet, -1 also when unlabelled
   std::vector<std::string> instructions;
 };
 
@@ -34,6 +37,11 @@ struct BatchOptions {
   const TargetStats* target_stats = nullptr;     // standardises sdtw when set
   softdtw::TargetMode mode = softdtw::TargetMode::kDivergence;
 };
+
+// The body side an edit changes alone: 0 when only left_* limb joints (and
+// no right_* one) change, 1 for the right likewise, -1 when both sides, or
+// neither, change (a squat, a turn, a lean). Joint sides follow kJointNames.
+int ChangedSide(const std::array<uint8_t, motion::kNumJoints>& changed_joints);
 
 absl::StatusOr<Batch> Collate(const std::vector<const Triplet*>& triplets, const BatchOptions& options);
 

@@ -96,6 +96,9 @@ EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::Te
   if (config.source_input) source_in_ = register_module("source_in", torch::nn::Linear(motion::kFeatureDims, d));
   // After it, for the same reason.
   if (config.source_gate) source_gate_ = register_module("source_gate", torch::nn::Linear(d, motion::kFeatureDims));
+  // After it, for the same reason.
+  if (config.lambda_text_side > 0)
+    text_side_ = register_module("text_side", torch::nn::Linear(text_encoder_->output_dim(), 2));
   torch::NoGradGuard no_grad;
   for (auto* lin : {&final_ada_, &out_, &source_in_, &source_gate_}) {
     if (!*lin) continue;
@@ -118,6 +121,10 @@ torch::Tensor EditModelImpl::TextJointLogits(const torch::Tensor& text) {
 
 torch::Tensor EditModelImpl::TextFamilyLogits(const torch::Tensor& text) {
   return text_family_ ? text_family_(text) : torch::Tensor();
+}
+
+torch::Tensor EditModelImpl::TextSideLogits(const torch::Tensor& text) {
+  return text_side_ ? text_side_(text) : torch::Tensor();
 }
 
 Condition EditModelImpl::EncodeCondition(const torch::Tensor& source, const torch::Tensor& source_mask,

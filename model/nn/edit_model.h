@@ -75,6 +75,10 @@ class EditModelImpl : public torch::nn::Module {
   // family (F = data::AllEditFamilies().size(), in that order), from the
   // pooled text vector alone (a training signal). Undefined without the head.
   torch::Tensor TextFamilyLogits(const torch::Tensor& text);
+  // With lambda_text_side > 0: logits [B, 2] (left, right) of the body side
+  // the edit changes alone (data::ChangedSide), from the pooled text vector
+  // alone (a training signal). Undefined without the head.
+  torch::Tensor TextSideLogits(const torch::Tensor& text);
 
   // source [B, Ns, 207] normalised features, source_mask [B, Ns];
   // text [B, text_dim] from EncodeText; drop_text / drop_source [B] bool
@@ -107,8 +111,8 @@ class EditModelImpl : public torch::nn::Module {
   std::shared_ptr<text::TextEncoderImpl> text_encoder_;
   torch::Tensor null_text_, null_source_, sep_, cond_type_, target_type_, null_word_;
   torch::nn::Linear text_proj_{nullptr}, sep_text_{nullptr}, text_joints_{nullptr}, word_proj_{nullptr},
-      text_family_{nullptr}, source_in_{nullptr},
-      source_gate_{nullptr};  // source_in_, source_gate_: source_input, source_gate; start at zero
+      text_family_{nullptr}, source_in_{nullptr}, source_gate_{nullptr},
+      text_side_{nullptr};  // source_in_, source_gate_: source_input, source_gate; start at zero
   torch::nn::ModuleList word_attn_{nullptr};  // one WordAttention per DiT block (word_attention)
   std::unique_ptr<ConditionEncoder> condition_;  // per architecture (condition_encoder.h)
   FrameEmbedding target_embed_{nullptr};

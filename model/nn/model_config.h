@@ -118,6 +118,11 @@ struct ModelConfig {
   // (data::AllEditFamilies), so opposite instructions ("faster" / "slower",
   // "deeper" / "shallower") must part in the text. 0 = no head.
   double lambda_text_family = 0.0;
+  // Not in the paper: weight of the text-side loss (docs/training.md) — a
+  // linear head on the pooled text vector alone names the body side the edit
+  // changes alone (data::ChangedSide; rows changing both sides or neither
+  // count nothing), so "left" and "right" must part in the text. 0 = no head.
+  double lambda_text_side = 0.0;
   // Not in the paper (docs/model.md, "Word attention"): after its
   // self-attention, every DiT block cross-attends to the instruction's word
   // states (the text encoder's per-token outputs, projected to d_model, plus a

@@ -86,6 +86,14 @@ int Similarity(const std::vector<std::string>& texts) {
                   families[tw[i][1]].name.c_str(), tp[i][1]);
     }
   }
+  // With the text-side head: the chance it gives the left side.
+  const torch::Tensor side_logits = ck->model->TextSideLogits(*v);
+  if (side_logits.defined()) {
+    const torch::Tensor p = torch::softmax(side_logits.to(torch::kFloat64), 1).contiguous();
+    const auto pa = p.accessor<double, 2>();
+    std::printf("text-side head, the side an edit changes alone:\n");
+    for (size_t i = 0; i < texts.size(); ++i) std::printf("%2zu left %.2f, right %.2f\n", i + 1, pa[i][0], pa[i][1]);
+  }
   return 0;
 }
 

@@ -99,6 +99,7 @@ int RunTrainCommand(const std::vector<std::string>& args) {
     if (l.heading >= 0) extra += absl::StrFormat(" heading %.4f", l.heading);
     if (l.text_joints >= 0) extra += absl::StrFormat(" tj %.4f", l.text_joints);
     if (l.text_family >= 0) extra += absl::StrFormat(" tf %.4f", l.text_family);
+    if (l.text_side >= 0) extra += absl::StrFormat(" ts %.4f", l.text_side);
     extra += absl::StrFormat(" %.1f samples/s", l.samples_per_s);
     bar.Update(l.step, total, extra);
   };

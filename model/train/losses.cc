@@ -62,8 +62,8 @@ torch::Tensor TextJointLoss(const torch::Tensor& logits, const torch::Tensor& ch
   return KeptRowMean(torch::binary_cross_entropy_with_logits(logits, y, {}, {}, at::Reduction::None).mean(1), keep);
 }
 
-torch::Tensor TextFamilyLoss(const torch::Tensor& logits, const torch::Tensor& families, const torch::Tensor& keep) {
-  const torch::Tensor y = families.to(logits.device(), torch::kLong);
+torch::Tensor TextClassLoss(const torch::Tensor& logits, const torch::Tensor& labels, const torch::Tensor& keep) {
+  const torch::Tensor y = labels.to(logits.device(), torch::kLong);
   const torch::Tensor per_row = torch::nn::functional::cross_entropy(
       logits, y.clamp_min(0), torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kNone));
   return KeptRowMean(per_row, keep.to(logits.device()) & (y >= 0));

@@ -38,11 +38,11 @@ torch::Tensor SimilarityLoss(const torch::Tensor& logits, const torch::Tensor& l
 // (with a graph to the logits) when none is kept.
 torch::Tensor TextJointLoss(const torch::Tensor& logits, const torch::Tensor& changed, const torch::Tensor& keep);
 
-// The text-family loss (not in the paper; docs/training.md): cross-entropy
-// of logits [B, F] against families [B] int64 (-1 = unknown), averaged over
-// the rows that keep their text (keep [B] bool) and have a family. 0 when
-// none does.
-torch::Tensor TextFamilyLoss(const torch::Tensor& logits, const torch::Tensor& families, const torch::Tensor& keep);
+// The text-family and text-side losses (not in the paper; docs/training.md):
+// cross-entropy of logits [B, C] against labels [B] int64 (the family, or
+// the side; -1 = none), averaged over the rows that keep their text (keep
+// [B] bool) and have a label. 0 when none does.
+torch::Tensor TextClassLoss(const torch::Tensor& logits, const torch::Tensor& labels, const torch::Tensor& keep);
 
 // Eq. 8: mean over the kept rows and the 126 channels of (pred - target)^2.
 // pred/target [B, 126]; keep [B] bool (undefined = all). 0 when none kept.

@@ -59,6 +59,7 @@ const OptionalTerm kOptionalTerms[] = {
     {"velocity", "velocity", &LossTerms::velocity, &StepLog::velocity},
     {"text_joints", "text joints", &LossTerms::text_joints, &StepLog::text_joints},
     {"text_family", "text family", &LossTerms::text_family, &StepLog::text_family},
+    {"text_side", "text side", &LossTerms::text_side, &StepLog::text_side},
 };
 
 nlohmann::ordered_json LogToJsonObject(const StepLog& l) {
@@ -252,7 +253,7 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
   };
   // The parts a model may have that its checkpoint lacks: each starts as a
   // no-op (relative time, word attention and source input project from zero)
-  // or is a head the sampler never reads (text joints, text family), so the
+  // or is a head the sampler never reads (text joints, family, side), so the
   // start computes what the checkpoint computed. A part's tensors are new
   // only where the checkpoint's config is without it.
   const nn::ModelConfig &now = config_.model, &was = ck->model->config();
@@ -267,6 +268,7 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
       {now.lambda_text_family > 0 && !(was.lambda_text_family > 0), prefix("text_family.")},
       {now.source_input && !was.source_input, prefix("source_in.")},
       {now.source_gate && !was.source_gate, prefix("source_gate.")},
+      {now.lambda_text_side > 0 && !(was.lambda_text_side > 0), prefix("text_side.")},
   };
   const auto is_new_part = [&parts](const std::string& name) {
     return std::any_of(parts.begin(), parts.end(), [&name](const auto& p) { return p.first && p.second(name); });
@@ -459,8 +461,13 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
   }
   if (config_.model.lambda_text_family > 0) {
     // From the instruction alone, likewise.
-    out.text_family = TextFamilyLoss(model_->TextFamilyLogits(text->pooled), batch.families, ~drop_text);
+    out.text_family = TextClassLoss(model_->TextFamilyLogits(text->pooled), batch.families, ~drop_text);
     out.total = out.total + config_.model.lambda_text_family * out.text_family;
+  }
+  if (config_.model.lambda_text_side > 0) {
+    // Likewise; rows whose edit changes both sides or neither count nothing.
+    out.text_side = TextClassLoss(model_->TextSideLogits(text->pooled), batch.sides, ~drop_text);
+    out.total = out.total + config_.model.lambda_text_side * out.text_side;
   }
   if (config_.model.lambda_traj > 0 || config_.lambda_heading > 0 || config_.lambda_velocity > 0) {
     torch::Tensor x0_hat =
