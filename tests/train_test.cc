@@ -1002,6 +1002,31 @@ TEST(TrainerTest, LrScaleGivesANamedPrefixItsOwnRate) {
       << refused.status();
 }
 
+// A run with a text head (lambda_KEY 0.5 in c) started with init_from from
+// the plain run's checkpoint in root/a: only the head's two tensors are new,
+// the saved model keeps the weight and has the head (`logits` of 3 pooled
+// vectors has `classes` columns), and the log reports the term `key`.
+void ExpectTextHeadAddedByInitFrom(TrainConfig c, const std::string& root,
+                                   const std::map<std::string, torch::Tensor>& plain, const std::string& key,
+                                   const std::function<torch::Tensor(nn::Checkpoint&, const torch::Tensor&)>& logits,
+                                   int64_t classes) {
+  c.init_from = root + "/a/checkpoint";
+  auto from = MakeTrainer(c, root + "/b");
+  ASSERT_TRUE(from);
+  ExpectInitFromAdds(*from, plain, key + ".", 2);
+  ASSERT_TRUE(from->Run().ok());
+  auto saved = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
+  ASSERT_TRUE(saved.ok()) << saved.status();
+  const std::string config = nn::ModelConfigToJson(saved->model->config());
+  EXPECT_NE(config.find("\"lambda_" + key + "\": 0.5"), std::string::npos) << "the saved config keeps the weight\n"
+                                                                          << config;
+  EXPECT_EQ(logits(*saved, torch::zeros({3, 16})).sizes(), (std::vector<int64_t>{3, classes}));
+  std::ifstream log(root + "/b/train_log.jsonl");
+  std::string first;
+  std::getline(log, first);
+  EXPECT_NE(first.find("\"" + key + "\""), std::string::npos) << first;
+}
+
 // lambda_text_joints: a head on the pooled text vector alone learns the
 // changed joints, its gradient reaches the text encoder, rows without their
 // instruction count nothing, and a checkpoint without the head is a valid
@@ -1030,19 +1055,9 @@ TEST(TrainerTest, TextJointsHeadReadsTheInstructionAlone) {
   ExpectGradientsReach(*t, {"text_joints.weight", "text_encoder.table.weight"});
   EXPECT_EQ(TermWithoutText(tj, root + "/dropped", &LossTerms::text_joints), 0.0);
 
-  tj.init_from = root + "/a/checkpoint";
-  auto from = MakeTrainer(tj, root + "/b");
-  ASSERT_TRUE(from);
-  ExpectInitFromAdds(*from, plain, "text_joints.", 2);
-  ASSERT_TRUE(from->Run().ok());
-  auto saved = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
-  ASSERT_TRUE(saved.ok()) << saved.status();
-  EXPECT_DOUBLE_EQ(saved->model->config().lambda_text_joints, 0.5) << "the saved config keeps the weight";
-  EXPECT_EQ(saved->model->TextJointLogits(torch::zeros({3, 16})).sizes(), (std::vector<int64_t>{3, 22}));
-  std::ifstream log(root + "/b/train_log.jsonl");
-  std::string first;
-  std::getline(log, first);
-  EXPECT_NE(first.find("\"text_joints\""), std::string::npos) << first;
+  ExpectTextHeadAddedByInitFrom(
+      tj, root, plain, "text_joints",
+      [](nn::Checkpoint& ck, const torch::Tensor& v) { return ck.model->TextJointLogits(v); }, 22);
   // The other way round drops a trained head: refused.
   c.init_from = root + "/b/checkpoint";
   EXPECT_NE(RefusalOf(c, root + "/c").find("tensors"), std::string::npos);
@@ -1081,20 +1096,10 @@ TEST(TrainerTest, TextFamilyHeadNamesTheEditFromTheInstruction) {
   ExpectGradientsReach(*t, {"text_family.weight", "text_encoder.table.weight"});
   EXPECT_EQ(TermWithoutText(tf, root + "/dropped", &LossTerms::text_family), 0.0);
 
-  tf.init_from = root + "/a/checkpoint";
-  auto from = MakeTrainer(tf, root + "/b");
-  ASSERT_TRUE(from);
-  ExpectInitFromAdds(*from, plain, "text_family.", 2);
-  ASSERT_TRUE(from->Run().ok());
-  auto saved = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
-  ASSERT_TRUE(saved.ok()) << saved.status();
-  EXPECT_DOUBLE_EQ(saved->model->config().lambda_text_family, 0.5);
-  EXPECT_EQ(saved->model->TextFamilyLogits(torch::zeros({3, 16})).sizes(),
-            (std::vector<int64_t>{3, static_cast<int64_t>(data::AllEditFamilies().size())}));
-  std::ifstream log(root + "/b/train_log.jsonl");
-  std::string first;
-  std::getline(log, first);
-  EXPECT_NE(first.find("\"text_family\""), std::string::npos) << first;
+  ExpectTextHeadAddedByInitFrom(
+      tf, root, plain, "text_family",
+      [](nn::Checkpoint& ck, const torch::Tensor& v) { return ck.model->TextFamilyLogits(v); },
+      static_cast<int64_t>(data::AllEditFamilies().size()));
 }
 
 // lambda_text_side: the batch names the side each triplet changes alone, a
@@ -1131,19 +1136,9 @@ TEST(TrainerTest, TextSideHeadNamesTheSideFromTheInstruction) {
   ExpectGradientsReach(*t, {"text_side.weight", "text_encoder.table.weight"});
   EXPECT_EQ(TermWithoutText(ts, root + "/dropped", &LossTerms::text_side), 0.0);
 
-  ts.init_from = root + "/a/checkpoint";
-  auto from = MakeTrainer(ts, root + "/b");
-  ASSERT_TRUE(from);
-  ExpectInitFromAdds(*from, plain, "text_side.", 2);
-  ASSERT_TRUE(from->Run().ok());
-  auto saved = nn::LoadCheckpoint(root + "/b/checkpoint", Text());
-  ASSERT_TRUE(saved.ok()) << saved.status();
-  EXPECT_DOUBLE_EQ(saved->model->config().lambda_text_side, 0.5);
-  EXPECT_EQ(saved->model->TextSideLogits(torch::zeros({3, 16})).sizes(), (std::vector<int64_t>{3, 2}));
-  std::ifstream log(root + "/b/train_log.jsonl");
-  std::string first;
-  std::getline(log, first);
-  EXPECT_NE(first.find("\"text_side\""), std::string::npos) << first;
+  ExpectTextHeadAddedByInitFrom(
+      ts, root, plain, "text_side",
+      [](nn::Checkpoint& ck, const torch::Tensor& v) { return ck.model->TextSideLogits(v); }, 2);
 }
 
 // A source_residual model started from a plain checkpoint keeps every tensor
