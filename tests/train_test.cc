@@ -1139,6 +1139,21 @@ TEST(TrainerTest, TextSideHeadNamesTheSideFromTheInstruction) {
   ExpectTextHeadAddedByInitFrom(
       ts, root, plain, "text_side",
       [](nn::Checkpoint& ck, const torch::Tensor& v) { return ck.model->TextSideLogits(v); }, 2);
+
+  // Without changed-joint labels (a MotionFix set) there is no side to name: refused.
+  data::SynthOptions opt;
+  opt.pairs = 4;
+  opt.seed = 3;
+  auto unlabelled = data::GenerateTriplets(opt);
+  ASSERT_TRUE(unlabelled.ok()) << unlabelled.status();
+  for (data::Triplet& tr : *unlabelled) tr.has_labels = false;
+  ASSERT_TRUE(data::WriteDataset(root + "/unlabelled", *unlabelled, {}).ok());
+  TrainConfig bare = ts;
+  bare.init_from.clear();
+  bare.dataset = root + "/unlabelled";
+  bare.model.similarity_head = false;
+  bare.model.joint_head = false;
+  EXPECT_NE(RefusalOf(bare, root + "/d").find("no changed-joint labels (needed by lambda_text_side)"), std::string::npos);
 }
 
 // A source_residual model started from a plain checkpoint keeps every tensor

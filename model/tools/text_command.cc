@@ -86,7 +86,7 @@ int Similarity(const std::vector<std::string>& texts) {
                   families[tw[i][1]].name.c_str(), tp[i][1]);
     }
   }
-  // With the text-side head: the chance it gives the left side.
+  // With the text-side head: the chance it gives each side.
   const torch::Tensor side_logits = ck->model->TextSideLogits(*v);
   if (side_logits.defined()) {
     const torch::Tensor p = torch::softmax(side_logits.to(torch::kFloat64), 1).contiguous();

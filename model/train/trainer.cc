@@ -144,9 +144,11 @@ absl::StatusOr<std::unique_ptr<Trainer>> Trainer::Create(const TrainConfig& conf
   if (config.model.similarity_head && config.model.architecture != nn::Architecture::kTmed && !t->dataset_->has_labels())
     return absl::FailedPreconditionError(
         absl::StrFormat("dataset %s has no frame labels (needed by the similarity head)", config.dataset));
-  if (config.model.lambda_text_joints > 0 && !t->dataset_->has_labels())
-    return absl::FailedPreconditionError(
-        absl::StrFormat("dataset %s has no changed-joint labels (needed by lambda_text_joints)", config.dataset));
+  for (const auto& [weight, name] : {std::pair{config.model.lambda_text_joints, "lambda_text_joints"},
+                                      std::pair{config.model.lambda_text_side, "lambda_text_side"}})
+    if (weight > 0 && !t->dataset_->has_labels())
+      return absl::FailedPreconditionError(
+          absl::StrFormat("dataset %s has no changed-joint labels (needed by %s)", config.dataset, name));
   t->prediction_ = config.model.prediction;
   diffusion::ScheduleOptions so;
   so.num_timesteps = config.model.timesteps;
