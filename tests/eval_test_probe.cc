@@ -17,6 +17,7 @@
 #include "absl/strings/str_format.h"
 #include "model/data/actions.h"
 #include "model/data/ops/edit_operator.h"
+#include "model/data/ops/posed.h"
 #include "model/eval/probe.h"
 #include "model/motion/features.h"
 #include "model/motion/motion_file.h"
@@ -122,6 +123,25 @@ TEST(ProbeJudgeTest, AnEditThatStopsAWalkFailsWhatItDidNotAskFor) {
   ASSERT_TRUE(k.ok());
   EXPECT_THAT(k->detail, HasSubstr("heading"));
   EXPECT_FALSE(k->pass);
+}
+
+// A squat "deeper" by more than the body can fold — the pelvis below the
+// feet — fails, however much lower its bottom is.
+TEST(ProbeJudgeTest, ASquatWhosePelvisEndsBelowTheFeetFails) {
+  const motion::Motion squat = Generate(data::Action::kSquat, 21, [](data::ActionParams& p) { p.squat_depth = 1.3; });
+  const auto deeper = Operate("squat_deeper", squat, 2);
+  ASSERT_TRUE(Passes(I::kSquatDeeper, -1, deeper.source, deeper.target));
+  // The same edit with both legs swung up over the pelvis at every frame.
+  motion::Motion folded = deeper.target;
+  for (int f = 0; f < folded.num_frames; ++f)
+    for (int hip : {data::ops::kLeftHip, data::ops::kRightHip})
+      folded.SetRotation(f, hip, motion::MatrixToAxisAngle(motion::RotX(M_PI) *
+                                                            motion::AxisAngleToMatrix(deeper.target.Rotation(f, hip))));
+  auto j = JudgeEdit(I::kSquatDeeper, -1, deeper.source, folded);
+  ASSERT_TRUE(j.ok());
+  EXPECT_FALSE(j->pass);
+  EXPECT_THAT(j->detail, HasSubstr("lower (>= +5);")) << j->detail;  // the depth alone would pass
+  EXPECT_THAT(j->detail, HasSubstr("above the feet at the bottom (> 0) FAIL"));
 }
 
 // A turn is 30 degrees to a half circle: a walk spun round further has not

@@ -178,6 +178,9 @@ absl::StatusOr<Judgement> JudgeEdit(ProbeIntent intent, int side, const motion::
       need(deeper ? j.value >= kSquat : j.value <= -kSquat,
            absl::StrFormat("bottom %+.0f cm lower (%s %+.0f)", 100 * j.value, deeper ? ">=" : "<=",
                            100 * (deeper ? kSquat : -kSquat)));
+      // A body whose pelvis ends below its feet has not squatted deeper: the
+      // legs have folded through themselves.
+      need(e.squat_bottom > 0, absl::StrFormat("pelvis %+.2f m above the feet at the bottom (> 0)", e.squat_bottom));
       break;
     }
     case I::kLeanForward:

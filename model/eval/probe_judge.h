@@ -7,7 +7,8 @@
 // percentile over frames, relative to the pelvis) by >= 0.20 m with the other
 // wrist within 0.15 m; tempo 1.2x faster / 0.83x slower in ground speed (or,
 // in place, in joint speed); steps 1.2x / 0.83x the ground covered; turns
-// >= 30 degrees the right way; a squat 5 cm deeper or shallower at its bottom;
+// >= 30 degrees the right way; a squat 5 cm deeper or shallower at its bottom,
+// with the pelvis still above the feet there (since session 37);
 // a lean 15 degrees more forward; still arms move at most half as much. An
 // edit that does not ask for tempo, steps or a turn keeps the pelvis travel
 // within 0.8-1.25x the source's (or within 0.3 m, in place) and the heading
