@@ -17,6 +17,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (array.ok()) FUZZ_CHECK(raw.ok());
     (void)npz->ReadString(key);
   }
-  FUZZ_CHECK(!npz->ReadBytes("no such key, surely").ok());
+  // A key the archive does not hold is an error, not a crash; the archive
+  // may hold this one too (fuzz_util.h).
+  if (!npz->Contains(motionedit::fuzz::kAbsentNpzKey))
+    FUZZ_CHECK(!npz->ReadBytes(motionedit::fuzz::kAbsentNpzKey).ok());
   return 0;
 }

@@ -24,6 +24,11 @@
 
 namespace motionedit::fuzz {
 
+// A key fuzz_npz asks for to check that a missing key is an error. An archive
+// may hold it too (the fuzzer writes any name; make_seeds writes one that
+// does), and then it is read like any other.
+inline constexpr std::string_view kAbsentNpzKey = "no such key, surely";
+
 inline std::string_view AsText(const uint8_t* data, size_t size) {
   return {reinterpret_cast<const char*>(data), size};
 }

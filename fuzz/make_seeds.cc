@@ -17,6 +17,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_replace.h"
+#include "fuzz/fuzz_util.h"
 #include "model/motion/amass_npz.h"
 #include "model/motion/bvh.h"
 #include "model/motion/features.h"
@@ -181,6 +182,8 @@ int main(int argc, char** argv) {
       {"dtypes.npz", NpzBytes({io::NpzMember::Raw("i2", npy["i2_be.npy"]), io::NpzMember::Raw("b1", npy["b1.npy"]),
                                io::NpzMember::Raw("fortran", npy["f4_fortran.npy"])},
                               false, "e.npz")},
+      {"absent_key_held.npz",
+       NpzBytes({io::NpzMember::Raw(std::string(motionedit::fuzz::kAbsentNpzKey), npy["scalar.npy"])}, false, "f.npz")},
   };
   for (const auto& [name, bytes] : npz) {
     Seed("npz", name, bytes);
