@@ -5,6 +5,11 @@
 // source moves nothing.
 #include <torch/torch.h>
 
+#include <cmath>
+#include <limits>
+#include <tuple>
+#include <vector>
+
 #include "gtest/gtest.h"
 #include "model/nn/checkpoint.h"
 #include "model/nn/edit_model.h"
@@ -79,6 +84,48 @@ TEST(SourceGateTest, TheEstimateMovesByTheGateTimesTheSourceFromZero) {
   const auto gated = with->Denoise(x, sm, t, Encode(with, src, sm, drop));
   EXPECT_LT(MaxDiff(gated[0], base[0] - src[0]), 1e-5);
   EXPECT_LT(MaxDiff(gated[1], base[1]), 1e-6);
+}
+
+TEST(SourceGateTest, TheGatesBoundRoundTripsAndNeedsTheGate) {
+  EXPECT_TRUE(std::isinf(Tiny(true).source_gate_max)) << "unbounded unless asked";
+  EXPECT_EQ(ModelConfigToJson(Tiny(true)).find("source_gate_max"), std::string::npos);
+  ModelConfig bounded = Tiny(true);
+  bounded.source_gate_max = 0;
+  auto back = ParseModelConfig(ModelConfigToJson(bounded));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_EQ(back->source_gate_max, 0.0);
+  ModelConfig no_gate = Tiny(false);
+  no_gate.source_gate_max = 0;
+  ExpectRefused(no_gate, "source_gate_max needs source_gate");
+  bounded.source_gate_max = -2;
+  ExpectRefused(bounded, "source_gate_max must be in [-1, 10]");
+}
+
+// A gate pushed to z = +2 on every channel amplifies the source; bounded at
+// 0.5 it adds half the source, bounded at 0 nothing; z = −1 stays −1.
+TEST(SourceGateTest, TheBoundClampsTheCoefficientFromAbove) {
+  torch::manual_seed(12);
+  auto text = std::make_shared<testing::FakeTextEncoder>();
+  auto without = *MakeEditModel(Tiny(false), text);
+  without->eval();
+  testing::PerturbParameters(without, [](const std::string&) { return true; });
+  torch::NoGradGuard g;
+  auto src = torch::randn({1, 9, 207});
+  auto sm = torch::ones({1, 9}, torch::kBool);
+  auto x = torch::randn({1, 9, 207});
+  const auto t = torch::tensor({25});
+  const auto base = without->Denoise(x, sm, t, Encode(without, src, sm));
+  for (const auto& [bound, bias, share] : std::vector<std::tuple<double, double, double>>{
+           {std::numeric_limits<double>::infinity(), 2.0, 2.0}, {0.5, 2.0, 0.5}, {0.0, 2.0, 0.0}, {0.0, -1.0, -1.0}}) {
+    ModelConfig c = Tiny(true);
+    c.source_gate_max = bound;
+    auto with = *MakeEditModel(c, text);
+    with->eval();
+    EXPECT_EQ(testing::CopyIntoWithNewAtZero(without, with, "source_gate."), 2);
+    CheckpointTensors(with).at("source_gate.bias").fill_(bias);
+    const auto gated = with->Denoise(x, sm, t, Encode(with, src, sm));
+    EXPECT_LT(MaxDiff(gated, base + share * src), 1e-4) << "bound " << bound << ", z " << bias;
+  }
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "model/nn/edit_model.h"
 
+#include <cmath>
+
 #include "absl/strings/str_format.h"
 #include "model/data/edits.h"
 #include "model/motion/features.h"
@@ -239,7 +241,11 @@ torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tens
   auto mod = RowLinear(final_ada_, torch::silu(c), rowwise).unsqueeze(1).chunk(2, -1);
   const auto hidden = final_norm_(out) * (1 + mod[1]) + mod[0];
   auto x = RowLinear(out_, hidden, rowwise);
-  if (source_gate_) x = x + RowLinear(source_gate_, hidden, rowwise) * aligned;  // z ⊙ s (ModelConfig::source_gate)
+  if (source_gate_) {  // z ⊙ s (ModelConfig::source_gate), z at most source_gate_max
+    auto z = RowLinear(source_gate_, hidden, rowwise);
+    if (std::isfinite(config_.source_gate_max)) z = z.clamp_max(config_.source_gate_max);
+    x = x + z * aligned;
+  }
   return x;
 }
 

@@ -1,5 +1,6 @@
 #include "model/nn/model_config.h"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
@@ -115,6 +116,11 @@ absl::Status ValidateModelConfig(const ModelConfig& c) {
   if (c.source_gate && !c.source_input) return bad("source_gate needs source_input (the source on the target's time axis)");
   if (c.source_gate && c.prediction != diffusion::Prediction::kX0)
     return bad("source_gate needs prediction x0 (it adds a share of the source to the x0 estimate)");
+  if (!std::isinf(c.source_gate_max) || c.source_gate_max < 0) {
+    if (!c.source_gate) return bad("source_gate_max needs source_gate");
+    if (!(c.source_gate_max >= -1 && c.source_gate_max <= 10))
+      return bad(absl::StrFormat("source_gate_max must be in [-1, 10], got %g", c.source_gate_max));
+  }
   if (!OneOf(c.text.kind, {"learned", "clip"})) return bad(absl::StrFormat("text.kind '%s' is not learned or clip", c.text.kind));
   return absl::OkStatus();
 }
@@ -139,6 +145,7 @@ std::string ModelConfigToJson(const ModelConfig& c) {
   if (c.word_attention) j["word_attention"] = true;  // likewise: absent means off
   if (c.source_input) j["source_input"] = true;      // likewise
   if (c.source_gate) j["source_gate"] = true;        // likewise
+  if (std::isfinite(c.source_gate_max)) j["source_gate_max"] = c.source_gate_max;  // absent: unbounded
   return j.dump(2);
 }
 
@@ -156,7 +163,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
         "preset", "name", "architecture", "d_model", "heads", "ff_mult", "dropout", "time_layers", "joint_layers",
         "cond_layers", "fusion_layers", "dit_layers", "max_frames", "relative_time", "target_on_source_time", "retime_source", "separator_text", "source_residual", "text", "prediction", "timesteps",
         "similarity_head", "similarity_on", "joint_head", "joint_target", "sdtw_mode", "lambda_sim", "lambda_aux",
-        "lambda_traj", "lambda_text_joints", "lambda_text_family", "lambda_text_side", "word_attention", "source_input", "source_gate", "guidance_text",
+        "lambda_traj", "lambda_text_joints", "lambda_text_family", "lambda_text_side", "word_attention", "source_input", "source_gate", "source_gate_max", "guidance_text",
         "guidance_motion"};
     for (const auto& [key, value] : j.items())
       if (std::find(kKnown.begin(), kKnown.end(), key) == kKnown.end())
@@ -184,6 +191,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
     c.source_residual = j.value("source_residual", c.source_residual);
     c.source_input = j.value("source_input", c.source_input);
     c.source_gate = j.value("source_gate", c.source_gate);
+    c.source_gate_max = j.value("source_gate_max", c.source_gate_max);
     if (j.contains("text")) {
       const auto& t = j["text"];
       c.text.kind = t.value("kind", c.text.kind);

@@ -5,6 +5,7 @@
 #ifndef MOTIONEDIT_MODEL_NN_MODEL_CONFIG_H_
 #define MOTIONEDIT_MODEL_NN_MODEL_CONFIG_H_
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,10 @@ struct ModelConfig {
   // residual is then a pose, not the swing's negative frame by frame). Needs
   // source_input (the aligned source) and x0 prediction. false = the paper.
   bool source_gate = false;
+  // The largest coefficient the source gate may take (z is clamped to at
+  // most this). Infinity (absent in JSON) = unbounded, as the gate was made;
+  // 0 = the gate can only take the source out (hold), never amplify it.
+  double source_gate_max = std::numeric_limits<double>::infinity();
   text::TextEncoderConfig text;
   // Diffusion.
   // "epsilon" (the paper) or "x0" (reference code) in JSON.
