@@ -116,7 +116,7 @@ absl::Status ValidateModelConfig(const ModelConfig& c) {
   if (c.source_gate && !c.source_input) return bad("source_gate needs source_input (the source on the target's time axis)");
   if (c.source_gate && c.prediction != diffusion::Prediction::kX0)
     return bad("source_gate needs prediction x0 (it adds a share of the source to the x0 estimate)");
-  if (!std::isinf(c.source_gate_max) || c.source_gate_max < 0) {
+  if (c.source_gate_max != std::numeric_limits<double>::infinity()) {  // set (NaN too: the range refuses it)
     if (!c.source_gate) return bad("source_gate_max needs source_gate");
     if (!(c.source_gate_max >= -1 && c.source_gate_max <= 10))
       return bad(absl::StrFormat("source_gate_max must be in [-1, 10], got %g", c.source_gate_max));
