@@ -1453,5 +1453,44 @@ TEST(TrainToolTest, SigtermCheckpointsTheCurrentStepAndResumes) {
   ExpectSameRun(root + "/a", out_b, 16);
 }
 
+// Whether `sig` is still waiting to be delivered to process `pid` (the
+// process-wide pending set in /proc/PID/status, where kill(2) puts it).
+bool SignalPending(pid_t pid, int sig) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("ShdPnd:", 0) != 0) continue;
+    return (std::stoull(line.substr(7), nullptr, 16) >> (sig - 1)) & 1;
+  }
+  return false;
+}
+
+// timeout(1) signals the child and then its process group, so the tool gets
+// SIGTERM twice at once: the repeat must not kill it before it checkpoints.
+TEST(TrainToolTest, ARepeatedSigtermStillCheckpoints) {
+  const std::string bin = testing::BinaryPath("motionedit-train");
+  if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
+  int frames = 0;
+  const std::string ds = MakeDataset("train-term2", &frames);
+  const std::string root = testing::MakeTempDir("train-term2-out");
+  const std::string cfg = WriteToolConfig(root, ds, frames, 200, 1000, 4), out = root + "/b";
+  const pid_t pid = StartTrainTool(bin, cfg, out);
+  ASSERT_GE(pid, 0);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (LogLosses(out + "/train_log.jsonl").size() < 2 && std::chrono::steady_clock::now() < deadline) usleep(1000);
+  kill(pid, SIGTERM);
+  // Wait until the first one is delivered, so the second is a separate signal.
+  while (SignalPending(pid, SIGTERM) && std::chrono::steady_clock::now() < deadline) usleep(100);
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "the repeated signal killed it (signal " << WTERMSIG(status) << ")";
+  EXPECT_EQ(WEXITSTATUS(status), 143);
+  const size_t logged = LogLosses(out + "/train_log.jsonl").size();
+  auto stopped = nn::LoadCheckpoint(out + "/checkpoint");
+  ASSERT_TRUE(stopped.ok()) << stopped.status();
+  EXPECT_EQ(stopped->metadata["step"], std::to_string(logged)) << "the checkpoint is of the last step trained";
+}
+
 }  // namespace
 }  // namespace motionedit::train

@@ -1,8 +1,10 @@
 #include "model/tools/train_command.h"
 
 #include <signal.h>
+#include <time.h>
 
 #include <atomic>
+#include <cstdint>
 #include <cstdio>
 #include <string>
 
@@ -31,16 +33,32 @@ namespace motionedit::tools {
 namespace {
 
 // The first SIGINT or SIGTERM asks the trainer to checkpoint after the step
-// in flight and stop; the handler then resets, so a second one kills at once.
+// in flight and stop. A repeat within kRepeatWindowNs of the first is the
+// same request delivered twice and is ignored: timeout(1) and many
+// supervisors signal the child and then its whole process group. A later
+// signal kills at once (the default action), for a user who means it.
+constexpr int64_t kRepeatWindowNs = 2'000'000'000;
 std::atomic<int> g_stop_signal{0};
+std::atomic<int64_t> g_first_signal_ns{0};
 
-extern "C" void OnStopSignal(int sig) { g_stop_signal.store(sig); }
+extern "C" void OnStopSignal(int sig) {
+  timespec now = {};
+  clock_gettime(CLOCK_MONOTONIC, &now);  // async-signal-safe
+  const int64_t ns = int64_t{now.tv_sec} * 1'000'000'000 + now.tv_nsec;
+  if (g_stop_signal.load() == 0) {
+    g_first_signal_ns.store(ns);
+    g_stop_signal.store(sig);
+    return;
+  }
+  if (ns - g_first_signal_ns.load() < kRepeatWindowNs) return;
+  signal(sig, SIG_DFL);
+  raise(sig);
+}
 
 void InstallStopHandlers() {
   struct sigaction sa = {};
   sa.sa_handler = OnStopSignal;
   sigemptyset(&sa.sa_mask);
-  sa.sa_flags = SA_RESETHAND;
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
 }
@@ -51,7 +69,8 @@ const char kTrainUsage[] =
     "  train --config train.json --out DIR [--resume] [--steps N] [--batch_size B] [--device cpu|cuda]\n"
     "        [--lr X] [--checkpoint_every K] [--log_every K] [--dataset DIR] [--init_from CKPT] [--threads N]\n"
     "      train the edit model; --resume continues the run in DIR (docs/training.md);\n"
-    "      SIGINT/SIGTERM checkpoint the current step and exit 130/143\n";
+    "      SIGINT/SIGTERM checkpoint the current step and exit 130/143 (a second signal\n"
+    "      more than 2 s later kills at once)\n";
 
 int RunTrainCommand(const std::vector<std::string>& args) {
   if (!args.empty()) {
