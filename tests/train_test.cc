@@ -1416,20 +1416,37 @@ TEST(TrainToolTest, SigkillAndResumeMatchesUninterruptedRun) {
   ExpectSameRun(root + "/a", out_b, 24);
 }
 
+// The real tool on a 200-step run of a fresh tiny dataset (no periodic
+// checkpoint due), started and waited on until it has logged `steps` steps.
+struct RunningTool {
+  pid_t pid = -1;
+  std::string root, cfg, out;
+};
+RunningTool StartLongRun(const std::string& bin, const std::string& name, size_t steps) {
+  RunningTool t;
+  int frames = 0;
+  const std::string ds = MakeDataset(name, &frames);
+  t.root = testing::MakeTempDir(name + "-out");
+  t.cfg = WriteToolConfig(t.root, ds, frames, 200, 1000, 4);
+  t.out = t.root + "/b";
+  t.pid = StartTrainTool(bin, t.cfg, t.out);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (t.pid >= 0 && LogLosses(t.out + "/train_log.jsonl").size() < steps &&
+         std::chrono::steady_clock::now() < deadline)
+    usleep(1000);
+  return t;
+}
+
 // SIGTERM stops the real tool after the step in flight with a checkpoint of
 // that step (exit 143, no step lost, although no periodic checkpoint was
 // due); resuming finishes the run exactly as an uninterrupted one.
 TEST(TrainToolTest, SigtermCheckpointsTheCurrentStepAndResumes) {
   const std::string bin = testing::BinaryPath("motionedit-train");
   if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
-  int frames = 0;
-  const std::string ds = MakeDataset("train-term", &frames);
-  const std::string root = testing::MakeTempDir("train-term-out");
-  const std::string cfg = WriteToolConfig(root, ds, frames, 200, 1000, 4), out_b = root + "/b";
-  const pid_t pid = StartTrainTool(bin, cfg, out_b);
-  ASSERT_GE(pid, 0);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (LogLosses(out_b + "/train_log.jsonl").size() < 3 && std::chrono::steady_clock::now() < deadline) usleep(1000);
+  const RunningTool run = StartLongRun(bin, "train-term", 3);
+  ASSERT_GE(run.pid, 0);
+  const pid_t pid = run.pid;
+  const std::string &root = run.root, &cfg = run.cfg, &out_b = run.out;
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -1470,16 +1487,13 @@ bool SignalPending(pid_t pid, int sig) {
 TEST(TrainToolTest, ARepeatedSigtermStillCheckpoints) {
   const std::string bin = testing::BinaryPath("motionedit-train");
   if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
-  int frames = 0;
-  const std::string ds = MakeDataset("train-term2", &frames);
-  const std::string root = testing::MakeTempDir("train-term2-out");
-  const std::string cfg = WriteToolConfig(root, ds, frames, 200, 1000, 4), out = root + "/b";
-  const pid_t pid = StartTrainTool(bin, cfg, out);
-  ASSERT_GE(pid, 0);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (LogLosses(out + "/train_log.jsonl").size() < 2 && std::chrono::steady_clock::now() < deadline) usleep(1000);
+  const RunningTool run = StartLongRun(bin, "train-term2", 2);
+  ASSERT_GE(run.pid, 0);
+  const pid_t pid = run.pid;
+  const std::string& out = run.out;
   kill(pid, SIGTERM);
   // Wait until the first one is delivered, so the second is a separate signal.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (SignalPending(pid, SIGTERM) && std::chrono::steady_clock::now() < deadline) usleep(100);
   kill(pid, SIGTERM);
   int status = 0;
