@@ -212,11 +212,17 @@ v1::EditEvent ToProto(const JobEvent& e, const engine::EditRequest& request) {
       out.mutable_preview()->set_step(e.step);
       *out.mutable_preview()->mutable_motion() = codec::FeaturesToProto(e.preview, engine::kModelFps);
       break;
-    case JobEvent::Kind::kResult:
-      *out.mutable_result() = ToProto(e.result, request.output_fps, request.output_frames);
+    case JobEvent::Kind::kResult: {
+      // output_frames is the source's frame count as sent, for an edit that
+      // keeps the source's length; one the model gave another length (a
+      // tempo instruction under a length head, engine/length_policy.h) goes
+      // back over its own time span instead.
+      const bool kept = e.result.motion.num_frames == request.source.num_frames;
+      *out.mutable_result() = ToProto(e.result, request.output_fps, kept ? request.output_frames : 0);
       out.mutable_result()->set_total_seconds(e.total_seconds);
       out.mutable_result()->set_queue_seconds(e.queue_seconds);
       break;
+    }
   }
   return out;
 }

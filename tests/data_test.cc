@@ -331,6 +331,8 @@ TEST(RetimeSourceTest, PutsATempoEditsSourceOnTheTargetsFrames) {
     ASSERT_TRUE(RetimeSourceToTarget(r).ok());
     const int from = t.source.num_frames, to = t.target.num_frames;
     ASSERT_EQ(r.source.num_frames, to);
+    EXPECT_EQ(t.source_frames_before_retime, 0);
+    EXPECT_EQ(r.source_frames_before_retime, from) << "the tempo input reads the length it had";
     ASSERT_EQ(r.frame_similarity.size(), static_cast<size_t>(to));
     ASSERT_EQ(r.source_frame_changed.size(), static_cast<size_t>(to));
     for (int k = 0; k < to; ++k) EXPECT_EQ(r.frame_similarity[k], t.frame_similarity[RetimedSourceFrame(k, from, to)]);
@@ -346,6 +348,7 @@ TEST(RetimeSourceTest, PutsATempoEditsSourceOnTheTargetsFrames) {
   const std::vector<float> before = same.source.data;
   ASSERT_TRUE(RetimeSourceToTarget(same).ok());
   EXPECT_EQ(same.source.data, before);
+  EXPECT_EQ(same.source_frames_before_retime, 0);
 }
 
 // The joint head's targets follow the retimed source: recomputed on the pair

@@ -199,5 +199,24 @@ TEST(EdgeTest, EventsConvertToTheWire) {
   EXPECT_FLOAT_EQ(e.result().source_distance().worst(), 9);
 }
 
+// A result goes back at the source's rate: in the source's frame count as
+// sent when the edit kept the source's length (output_frames, set by
+// FromProto when target_frames is 0), over its own time span when the model
+// chose another length (engine/length_policy.h).
+TEST(EdgeTest, AResultOfAnotherLengthGoesBackOverItsOwnSpan) {
+  engine::EditRequest req = FakeRequest("id-2", 3, 40);
+  req.output_fps = 60;
+  req.output_frames = 80;  // a 60 fps source of 80 frames, 40 at the model's rate
+  server::JobEvent r;
+  r.kind = server::JobEvent::Kind::kResult;
+  r.result.id = "id-2";
+  r.result.motion = motion::Motion::Zeros(40, engine::kModelFps);
+  EXPECT_EQ(server::ToProto(r, req).result().motion().num_frames(), 80) << "the source's frames as sent";
+  r.result.motion = motion::Motion::Zeros(24, engine::kModelFps);  // a faster edit, 0.6 of the time
+  const v1::EditEvent e = server::ToProto(r, req);
+  EXPECT_EQ(e.result().motion().num_frames(), 47) << "24 frames at 30 fps span 23/30 s: 47 frames at 60 fps";
+  EXPECT_FLOAT_EQ(e.result().motion().fps(), 60);
+}
+
 }  // namespace
 }  // namespace motionedit::testing

@@ -3,6 +3,8 @@
 #ifndef MOTIONEDIT_TESTS_TEST_UTIL_H_
 #define MOTIONEDIT_TESTS_TEST_UTIL_H_
 
+#include <chrono>
+#include <functional>
 #include <string>
 
 namespace motionedit::testing {
@@ -19,6 +21,17 @@ std::string BinaryPath(const std::string& name);
 // The device the engine tests run on: $MOTIONEDIT_TEST_DEVICE ("cuda" under
 // scripts/gpu_check), default "cpu".
 std::string TestDevice();
+
+// Blocks until ready() holds, re-checking it whenever a file in the existing
+// directory `dir` is created, written, closed or renamed into it (an inotify
+// watch: no timer polling), or until `timeout` passes. Returns ready()'s
+// last answer.
+bool WaitForDirectoryEvent(const std::string& dir, const std::function<bool()>& ready,
+                           std::chrono::milliseconds timeout);
+// Reads the file descriptor `fd` (a child's stderr pipe), appending to
+// *seen, until *seen contains `text`, the pipe closes or `timeout` passes
+// (poll(2) on the descriptor). Returns whether the text was seen.
+bool ReadUntil(int fd, const std::string& text, std::string* seen, std::chrono::milliseconds timeout);
 
 }  // namespace motionedit::testing
 

@@ -1156,6 +1156,68 @@ TEST(TrainerTest, TextSideHeadNamesTheSideFromTheInstruction) {
   EXPECT_NE(RefusalOf(bare, root + "/d").find("no changed-joint labels (needed by lambda_text_side)"), std::string::npos);
 }
 
+// tempo_input and lambda_length: a batch carries each pair's tempo, log(the
+// source's frames before retiming / the target's), positive for a faster
+// edit played in fewer frames and 0 for an edit that keeps the length; the
+// length head's term is its squared error against -tempo (its gradient
+// reaches the text encoder), and the diffusion loss reaches the tempo MLP's
+// output layer, which starts at zero.
+TEST(TrainerTest, TempoInputAndLengthHeadLearnTheLengthOfATempoEdit) {
+  int frames = 0;
+  const std::string ds = MakeDataset("train-tempo", &frames);
+  const std::string root = testing::MakeTempDir("train-tempo-out");
+  TrainConfig c = TinyConfig(ds, frames);
+  c.model.retime_source = true;
+  c.model.tempo_input = true;
+  c.model.lambda_length = 0.5;
+  c.drop_text = c.drop_source = c.drop_both = 0;
+  auto t = MakeTrainer(c, root);
+  ASSERT_TRUE(t);
+  const int64_t faster = *data::EditFamilyIndex("faster"), slower = *data::EditFamilyIndex("slower");
+  std::optional<data::Batch> b;
+  for (int i = 0; i < 8 && !b; ++i) {
+    auto next = t->NextBatch();
+    ASSERT_TRUE(next.ok()) << next.status();
+    if ((next->tempo.abs() > 1e-3).any().item<bool>()) b = *next;
+  }
+  ASSERT_TRUE(b) << "no batch of the 16-triplet set has a tempo edit that changes the length";
+  for (int64_t k = 0; k < b->tempo.size(0); ++k) {
+    const double r = b->tempo[k].item<double>();
+    const int64_t f = b->families[k].item<int64_t>();
+    if (f == faster) EXPECT_GT(r, 0.1) << "a faster edit plays in fewer frames";
+    else if (f == slower) EXPECT_LT(r, -0.1) << "a slower edit plays in more frames";
+    else EXPECT_EQ(r, 0.0) << "family " << f << " keeps its length";
+  }
+  {  // adaLN-Zero: a new model's output depends on nothing yet (the
+     // modulations and the output layer start at zero); give them weights
+    torch::NoGradGuard g;
+    for (auto& p : t->model()->named_parameters())
+      if (p.key().find("ada") != std::string::npos || p.key().rfind("out.", 0) == 0) p.value().normal_(0, 0.05);
+  }
+  auto l = t->ComputeLoss(*b, 1);
+  ASSERT_TRUE(l.ok()) << l.status();
+  ExpectTermAddsToThePaperLoss(*l, c, &LossTerms::length, 0.5);
+  // The term by hand: the head's answer against -tempo over the batch.
+  torch::Tensor expected;
+  {
+    torch::NoGradGuard g;
+    auto text = t->model()->EncodeText(b->instructions);
+    ASSERT_TRUE(text.ok()) << text.status();
+    expected = (t->model()->TextLengthLogRatio(*text) + b->tempo).pow(2).mean();
+  }
+  EXPECT_NEAR(l->length.item<double>(), expected.item<double>(), 1e-5);
+  l->total.backward();
+  ExpectGradientsReach(*t, {"text_length.weight", "text_encoder.table.weight", "tempo_out.weight"});
+
+  // Without the switch the batch still says the tempo, and the model has
+  // neither part.
+  TrainConfig plain = TinyConfig(ds, frames);
+  plain.steps = 1;
+  const auto tensors = TrainedTensors(plain, root + "/plain");
+  EXPECT_EQ(tensors.count("tempo_in.weight"), 0u);
+  EXPECT_EQ(tensors.count("text_length.weight"), 0u);
+}
+
 // A source_residual model started from a plain checkpoint keeps every tensor
 // but the output layer, which starts at zero: "no change".
 TEST(TrainerTest, InitFromAPlainCheckpointZeroesTheResidualOutput) {
@@ -1365,12 +1427,27 @@ std::string WriteToolConfig(const std::string& root, const std::string& ds, int 
 }
 
 // Starts `motionedit-train train` on `cfg` into `out` as a child process.
-pid_t StartTrainTool(const std::string& bin, const std::string& cfg, const std::string& out) {
+// The out folder is made first (the tool takes an empty one), so that a test
+// can watch it from the start. stderr_fd: when set, the child's stderr goes
+// to a pipe whose read end it receives.
+pid_t StartTrainTool(const std::string& bin, const std::string& cfg, const std::string& out, int* stderr_fd = nullptr) {
+  fs::create_directories(out);
+  int fds[2] = {-1, -1};
+  if (stderr_fd && pipe(fds) != 0) return -1;
   const pid_t pid = fork();
   if (pid == 0) {
+    if (stderr_fd) {
+      dup2(fds[1], STDERR_FILENO);
+      close(fds[0]);
+      close(fds[1]);
+    }
     execl(bin.c_str(), bin.c_str(), "train", "--config", cfg.c_str(), "--threads", "1", "--progress=false", "--out",
           out.c_str(), static_cast<char*>(nullptr));
     _exit(127);
+  }
+  if (stderr_fd) {
+    close(fds[1]);
+    *stderr_fd = fds[0];
   }
   return pid;
 }
@@ -1405,8 +1482,7 @@ TEST(TrainToolTest, SigkillAndResumeMatchesUninterruptedRun) {
 
   const pid_t pid = StartTrainTool(bin, cfg, out_b);
   ASSERT_GE(pid, 0);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!fs::exists(out_b + "/latest") && std::chrono::steady_clock::now() < deadline) usleep(1000);
+  testing::WaitForDirectoryEvent(out_b, [&] { return fs::exists(out_b + "/latest"); }, std::chrono::seconds(60));
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
@@ -1417,24 +1493,29 @@ TEST(TrainToolTest, SigkillAndResumeMatchesUninterruptedRun) {
 }
 
 // The real tool on a 200-step run of a fresh tiny dataset (no periodic
-// checkpoint due), started and waited on until it has logged `steps` steps.
+// checkpoint due), started and waited on until it has logged `steps` steps;
+// its stderr is the pipe `stderr_fd` (closed by the destructor).
 struct RunningTool {
   pid_t pid = -1;
+  int stderr_fd = -1;
   std::string root, cfg, out;
+  RunningTool() = default;
+  RunningTool(const RunningTool&) = delete;
+  RunningTool& operator=(const RunningTool&) = delete;
+  ~RunningTool() {
+    if (stderr_fd >= 0) close(stderr_fd);
+  }
 };
-RunningTool StartLongRun(const std::string& bin, const std::string& name, size_t steps) {
-  RunningTool t;
+void StartLongRun(const std::string& bin, const std::string& name, size_t steps, RunningTool* t) {
   int frames = 0;
   const std::string ds = MakeDataset(name, &frames);
-  t.root = testing::MakeTempDir(name + "-out");
-  t.cfg = WriteToolConfig(t.root, ds, frames, 200, 1000, 4);
-  t.out = t.root + "/b";
-  t.pid = StartTrainTool(bin, t.cfg, t.out);
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (t.pid >= 0 && LogLosses(t.out + "/train_log.jsonl").size() < steps &&
-         std::chrono::steady_clock::now() < deadline)
-    usleep(1000);
-  return t;
+  t->root = testing::MakeTempDir(name + "-out");
+  t->cfg = WriteToolConfig(t->root, ds, frames, 200, 1000, 4);
+  t->out = t->root + "/b";
+  t->pid = StartTrainTool(bin, t->cfg, t->out, &t->stderr_fd);
+  if (t->pid < 0) return;
+  testing::WaitForDirectoryEvent(
+      t->out, [&] { return LogLosses(t->out + "/train_log.jsonl").size() >= steps; }, std::chrono::seconds(60));
 }
 
 // SIGTERM stops the real tool after the step in flight with a checkpoint of
@@ -1443,7 +1524,8 @@ RunningTool StartLongRun(const std::string& bin, const std::string& name, size_t
 TEST(TrainToolTest, SigtermCheckpointsTheCurrentStepAndResumes) {
   const std::string bin = testing::BinaryPath("motionedit-train");
   if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
-  const RunningTool run = StartLongRun(bin, "train-term", 3);
+  RunningTool run;
+  StartLongRun(bin, "train-term", 3, &run);
   ASSERT_GE(run.pid, 0);
   const pid_t pid = run.pid;
   const std::string &root = run.root, &cfg = run.cfg, &out_b = run.out;
@@ -1470,31 +1552,23 @@ TEST(TrainToolTest, SigtermCheckpointsTheCurrentStepAndResumes) {
   ExpectSameRun(root + "/a", out_b, 16);
 }
 
-// Whether `sig` is still waiting to be delivered to process `pid` (the
-// process-wide pending set in /proc/PID/status, where kill(2) puts it).
-bool SignalPending(pid_t pid, int sig) {
-  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(status, line)) {
-    if (line.rfind("ShdPnd:", 0) != 0) continue;
-    return (std::stoull(line.substr(7), nullptr, 16) >> (sig - 1)) & 1;
-  }
-  return false;
-}
-
 // timeout(1) signals the child and then its process group, so the tool gets
 // SIGTERM twice at once: the repeat must not kill it before it checkpoints.
 TEST(TrainToolTest, ARepeatedSigtermStillCheckpoints) {
   const std::string bin = testing::BinaryPath("motionedit-train");
   if (!fs::exists(bin)) GTEST_SKIP() << bin << " not built";
-  const RunningTool run = StartLongRun(bin, "train-term2", 2);
+  RunningTool run;
+  StartLongRun(bin, "train-term2", 2, &run);
   ASSERT_GE(run.pid, 0);
   const pid_t pid = run.pid;
   const std::string& out = run.out;
   kill(pid, SIGTERM);
-  // Wait until the first one is delivered, so the second is a separate signal.
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (SignalPending(pid, SIGTERM) && std::chrono::steady_clock::now() < deadline) usleep(100);
+  // The tool says at once that it took the request: the first signal has
+  // been handled, so the second is a separate one.
+  std::string said;
+  EXPECT_TRUE(testing::ReadUntil(run.stderr_fd, "SIGTERM: stopping after the current step", &said,
+                                 std::chrono::seconds(60)))
+      << said;
   kill(pid, SIGTERM);
   int status = 0;
   waitpid(pid, &status, 0);

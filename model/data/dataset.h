@@ -42,6 +42,9 @@ struct Triplet {
   std::vector<uint8_t> source_frame_changed, target_frame_changed, frame_similarity;
   bool has_softdtw = false;
   std::array<double, motion::kNumRotationChannels> sdtw_raw{}, sdtw_divergence{}, sdtw_debiased{};
+  // RetimeSourceToTarget: the source's frames before it was retimed (0: never
+  // retimed; the source's own frames count). Not stored in datasets.
+  int source_frames_before_retime = 0;
 };
 
 struct DatasetMeta {

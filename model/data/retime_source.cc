@@ -24,6 +24,7 @@ absl::Status RetimeSourceToTarget(Triplet& t, double softdtw_gamma) {
     return absl::Status(retimed.status().code(), absl::StrCat("triplet '", t.info.id, "': retime source: ",
                                                                retimed.status().message()));
   t.source = *std::move(retimed);
+  if (t.source_frames_before_retime == 0) t.source_frames_before_retime = from;
   for (std::vector<uint8_t>* labels : {&t.source_frame_changed, &t.frame_similarity}) {
     if (static_cast<int>(labels->size()) != from) continue;  // absent
     std::vector<uint8_t> out(static_cast<size_t>(to));

@@ -21,7 +21,9 @@ int RetimedSourceFrame(int k, int from, int to);
 // (source_frame_changed, frame_similarity) to the new frames by
 // RetimedSourceFrame. A triplet with Soft-DTW targets gets them recomputed
 // (temperature `softdtw_gamma`, the dataset's) on the retimed source, the
-// pair the model is trained on. Equal lengths: nothing changes.
+// pair the model is trained on. The source's frames before retiming are kept
+// in t.source_frames_before_retime (the tempo, ModelConfig::tempo_input).
+// Equal lengths: nothing changes.
 absl::Status RetimeSourceToTarget(Triplet& t, double softdtw_gamma = 10.0);
 
 }  // namespace motionedit::data

@@ -29,6 +29,9 @@ struct Batch {
   torch::Tensor similarity;      // [B, Ns] int64 classes, -1 on padding (empty if absent)
   torch::Tensor families;         // [B] int64: the edit family's index in AllEditFamilies(), -1 unknown
   torch::Tensor sides;            // [B] int64: ChangedSide of the triplet, -1 also when unlabelled
+  // [B] float32: log(source frames / target frames), the source's frames
+  // counted before retiming (Triplet::source_frames_before_retime); 0 = same length.
+  torch::Tensor tempo;
   std::vector<std::string> instructions;
 };
 

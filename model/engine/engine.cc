@@ -13,6 +13,7 @@
 #include "model/diffusion/guidance.h"
 #include "model/engine/denoise_plan.h"
 #include "model/engine/errors.h"
+#include "model/engine/length_policy.h"
 #include "model/motion/floor_contact.h"
 #include "model/motion/kinematics.h"
 #include "model/motion/resample.h"
@@ -129,7 +130,22 @@ absl::StatusOr<int64_t> Engine::AddSlot(const EditRequest& r) {
   auto slot = std::make_unique<Slot>();
   slot->id = next_id_++;
   slot->request = r;
-  const int64_t nt = r.target_frames > 0 ? r.target_frames : r.source.num_frames;
+  auto& model = checkpoint_.model;
+  absl::StatusOr<motionedit::text::TextStates> text;
+  try {
+    text = model->EncodeTextStates({r.instruction});
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrFormat("text encoder failed: %s", e.what()));
+  }
+  if (!text.ok()) return Invalid(absl::StrFormat("instruction: %s", text.status().message()));
+  int64_t nt = r.target_frames > 0 ? r.target_frames : r.source.num_frames;
+  // target_frames 0 and a length head: the length the instruction asks for
+  // (length_policy.h); strength < 1 and locks stay on the source's frames.
+  const bool aligned = r.strength < 1 || !r.locked_joints.empty() || !r.locked_frames.empty();
+  if (r.target_frames == 0 && !aligned && checkpoint_.config.lambda_length > 0) {
+    const double log_ratio = model->TextLengthLogRatio(text->pooled).item<double>();
+    nt = PolicyTargetFrames(log_ratio, r.source.num_frames, limits_.max_frames);
+  }
   // retime_source: the model sees the source on the target's time axis.
   const motion::Features* source = &r.source;
   motion::Features retimed;
@@ -148,14 +164,6 @@ absl::StatusOr<int64_t> Engine::AddSlot(const EditRequest& r) {
   if (first_mean_.defined())  // frame 0's translation slot has statistics of its own
     slot->source[0].slice(0, 0, data::kTranslationDims) =
         (raw[0].slice(0, 0, data::kTranslationDims) - first_mean_) / first_std_;
-  auto& model = checkpoint_.model;
-  absl::StatusOr<motionedit::text::TextStates> text;
-  try {
-    text = model->EncodeTextStates({r.instruction});
-  } catch (const std::exception& e) {
-    return absl::InternalError(absl::StrFormat("text encoder failed: %s", e.what()));
-  }
-  if (!text.ok()) return Invalid(absl::StrFormat("instruction: %s", text.status().message()));
   // The m and tm branches in one encoder call; the condition is computed once.
   auto src2 = slot->source.unsqueeze(0).expand({2, ns, motion::kFeatureDims});
   auto mask2 = torch::ones({2, ns}, torch::TensorOptions().dtype(torch::kBool).device(device_));
@@ -167,6 +175,9 @@ absl::StatusOr<int64_t> Engine::AddSlot(const EditRequest& r) {
     text2.mask = text->mask.expand({2, -1});
   }
   slot->cond = model->EncodeCondition(src2, mask2, text2, drop_text, {});
+  if (checkpoint_.config.tempo_input)  // both branches keep the source, so both read its tempo
+    slot->cond.tempo = torch::full({2}, std::log(static_cast<double>(r.source.num_frames) / static_cast<double>(nt)),
+                                   torch::TensorOptions().dtype(torch::kFloat).device(device_));
   if (workers_) {
     // CPU chunks: the m and tm rows, padded once, as the chunks take them every step.
     const nn::Condition padded = PadCondition(slot->cond, PadLength(slot->cond.tokens.size(1)));

@@ -29,7 +29,7 @@ Condition Condition::Select(const torch::Tensor& index) const {
   auto pick = [&](const torch::Tensor& x) { return x.defined() ? x.index_select(0, index) : x; };
   return {pick(tokens),       pick(mask),          pick(text),  pick(similarity_logits),
           pick(joint_change), pick(source_frames), pick(words), pick(words_mask),
-          pick(aligned_source)};
+          pick(aligned_source), pick(tempo)};
 }
 
 Condition Condition::Cat(const std::vector<Condition>& parts) {
@@ -54,7 +54,7 @@ Condition Condition::Cat(const std::vector<Condition>& parts) {
           cat(&Condition::text, 0),           cat(&Condition::similarity_logits, ns),
           cat(&Condition::joint_change, 0),   cat(&Condition::source_frames, 0),
           cat(&Condition::words, lw),         cat(&Condition::words_mask, lw),
-          cat(&Condition::aligned_source, na)};
+          cat(&Condition::aligned_source, na), cat(&Condition::tempo, 0)};
 }
 
 EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::TextEncoderImpl> text_encoder)
@@ -101,8 +101,15 @@ EditModelImpl::EditModelImpl(const ModelConfig& config, std::shared_ptr<text::Te
   // After it, for the same reason.
   if (config.lambda_text_side > 0)
     text_side_ = register_module("text_side", torch::nn::Linear(text_encoder_->output_dim(), 2));
+  // After it, for the same reason.
+  if (config.tempo_input) {
+    tempo_in_ = register_module("tempo_in", torch::nn::Linear(1, d));
+    tempo_out_ = register_module("tempo_out", torch::nn::Linear(d, d));
+  }
+  // After it, for the same reason.
+  if (config.lambda_length > 0) text_length_ = register_module("text_length", torch::nn::Linear(text_encoder_->output_dim(), 1));
   torch::NoGradGuard no_grad;
-  for (auto* lin : {&final_ada_, &out_, &source_in_, &source_gate_}) {
+  for (auto* lin : {&final_ada_, &out_, &source_in_, &source_gate_, &tempo_out_}) {
     if (!*lin) continue;
     (*lin)->weight.zero_();
     (*lin)->bias.zero_();
@@ -127,6 +134,10 @@ torch::Tensor EditModelImpl::TextFamilyLogits(const torch::Tensor& text) {
 
 torch::Tensor EditModelImpl::TextSideLogits(const torch::Tensor& text) {
   return text_side_ ? text_side_(text) : torch::Tensor();
+}
+
+torch::Tensor EditModelImpl::TextLengthLogRatio(const torch::Tensor& text) {
+  return text_length_ ? text_length_(text).squeeze(-1) : torch::Tensor();
 }
 
 Condition EditModelImpl::EncodeCondition(const torch::Tensor& source, const torch::Tensor& source_mask,
@@ -192,6 +203,7 @@ Condition EditModelImpl::NullCondition(int64_t batch, int64_t source_frames) {
   c.mask = torch::ones({batch, 1}, torch::TensorOptions().dtype(torch::kBool).device(null_source_.device()));
   c.text = text_proj_(null_text_.unsqueeze(0)).expand({batch, -1}).contiguous();
   c.source_frames = torch::zeros({batch}, null_source_.options());
+  if (config_.tempo_input) c.tempo = torch::zeros({batch}, null_source_.options());  // no source, no tempo
   if (config_.source_input) c.aligned_source = torch::zeros({batch, 1, motion::kFeatureDims}, null_source_.options());
   if (config_.word_attention) {  // the null word alone, padded as EncodeCondition pads
     const int64_t lw = config_.text.max_tokens + 1;
@@ -207,6 +219,11 @@ torch::Tensor EditModelImpl::Denoise(const torch::Tensor& x_t, const torch::Tens
                                      const torch::Tensor& t, const Condition& cond, bool rowwise) {
   const int64_t b = x_t.size(0), lc = cond.tokens.size(1), nt = x_t.size(1);
   auto c = t_embed_(t, rowwise);
+  if (tempo_in_) {  // tempo_input: log(source / target frames), 0 where the condition has none
+    const torch::Tensor r = cond.tempo.defined() ? cond.tempo.to(c.device()).to(c.dtype()).view({b, 1})
+                                                 : torch::zeros({b, 1}, c.options());
+    c = c + RowLinear(tempo_out_, torch::silu(RowLinear(tempo_in_, r, rowwise)), rowwise);
+  }
   torch::Tensor index;  // the target's frame-index encoding, counted in source frames
   if (config_.target_on_source_time && cond.source_frames.defined()) {
     const auto ns = cond.source_frames.to(x_t.device());

@@ -48,6 +48,10 @@ struct Condition {
   // axis, zeros on padded frames and where the source is dropped (the null
   // condition: one frame of zeros); Denoise pads or cuts it to the target.
   torch::Tensor aligned_source;     // [B, Ns, 207]
+  // tempo_input only (undefined = 0 for every row): log(source frames before
+  // retiming / target frames) [B] float, set by the caller (EncodeCondition
+  // sees only the retimed source); 0 in the null condition.
+  torch::Tensor tempo;
 
   // Rows `index` of every tensor (used to slice and to batch conditions).
   Condition Select(const torch::Tensor& index) const;
@@ -79,6 +83,10 @@ class EditModelImpl : public torch::nn::Module {
   // the edit changes alone (data::ChangedSide), from the pooled text vector
   // alone (a training signal). Undefined without the head.
   torch::Tensor TextSideLogits(const torch::Tensor& text);
+  // With lambda_length > 0: log(target frames / source frames) [B] the
+  // instruction asks for, from the pooled text vector alone (the engine's
+  // length policy, engine/length_policy.h). Undefined without the head.
+  torch::Tensor TextLengthLogRatio(const torch::Tensor& text);
 
   // source [B, Ns, 207] normalised features, source_mask [B, Ns];
   // text [B, text_dim] from EncodeText; drop_text / drop_source [B] bool
@@ -112,7 +120,8 @@ class EditModelImpl : public torch::nn::Module {
   torch::Tensor null_text_, null_source_, sep_, cond_type_, target_type_, null_word_;
   torch::nn::Linear text_proj_{nullptr}, sep_text_{nullptr}, text_joints_{nullptr}, word_proj_{nullptr},
       text_family_{nullptr}, source_in_{nullptr}, source_gate_{nullptr},
-      text_side_{nullptr};  // source_in_, source_gate_: source_input, source_gate; start at zero
+      text_side_{nullptr}, tempo_in_{nullptr}, tempo_out_{nullptr},
+      text_length_{nullptr};  // source_in_, source_gate_, tempo_out_: source_input, source_gate, tempo_input; start at zero
   torch::nn::ModuleList word_attn_{nullptr};  // one WordAttention per DiT block (word_attention)
   std::unique_ptr<ConditionEncoder> condition_;  // per architecture (condition_encoder.h)
   FrameEmbedding target_embed_{nullptr};

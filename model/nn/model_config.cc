@@ -100,6 +100,9 @@ absl::Status ValidateModelConfig(const ModelConfig& c) {
   if (!(c.lambda_text_joints >= 0)) return bad(absl::StrFormat("lambda_text_joints must be >= 0, got %g", c.lambda_text_joints));
   if (!(c.lambda_text_family >= 0)) return bad(absl::StrFormat("lambda_text_family must be >= 0, got %g", c.lambda_text_family));
   if (!(c.lambda_text_side >= 0)) return bad(absl::StrFormat("lambda_text_side must be >= 0, got %g", c.lambda_text_side));
+  if (!(c.lambda_length >= 0)) return bad(absl::StrFormat("lambda_length must be >= 0, got %g", c.lambda_length));
+  if (c.tempo_input && !c.retime_source)
+    return bad("tempo_input needs retime_source (without it the frame index already carries the tempo)");
   if (c.dropout < 0 || c.dropout >= 1) return bad("dropout must be in [0, 1)");
   if (c.time_layers < 0 || c.joint_layers < 0 || c.cond_layers < 0 || c.dit_layers <= 0 || c.fusion_layers <= 0)
     return bad("layer counts must be >= 0 (dit_layers and fusion_layers >= 1)");
@@ -145,6 +148,8 @@ std::string ModelConfigToJson(const ModelConfig& c) {
   if (c.word_attention) j["word_attention"] = true;  // likewise: absent means off
   if (c.source_input) j["source_input"] = true;      // likewise
   if (c.source_gate) j["source_gate"] = true;        // likewise
+  if (c.tempo_input) j["tempo_input"] = true;        // likewise
+  if (c.lambda_length > 0) j["lambda_length"] = c.lambda_length;  // likewise: absent means 0
   if (std::isfinite(c.source_gate_max)) j["source_gate_max"] = c.source_gate_max;  // absent: unbounded
   return j.dump(2);
 }
@@ -163,7 +168,7 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
         "preset", "name", "architecture", "d_model", "heads", "ff_mult", "dropout", "time_layers", "joint_layers",
         "cond_layers", "fusion_layers", "dit_layers", "max_frames", "relative_time", "target_on_source_time", "retime_source", "separator_text", "source_residual", "text", "prediction", "timesteps",
         "similarity_head", "similarity_on", "joint_head", "joint_target", "sdtw_mode", "lambda_sim", "lambda_aux",
-        "lambda_traj", "lambda_text_joints", "lambda_text_family", "lambda_text_side", "word_attention", "source_input", "source_gate", "source_gate_max", "guidance_text",
+        "lambda_traj", "lambda_text_joints", "lambda_text_family", "lambda_text_side", "word_attention", "source_input", "source_gate", "source_gate_max", "tempo_input", "lambda_length", "guidance_text",
         "guidance_motion"};
     for (const auto& [key, value] : j.items())
       if (std::find(kKnown.begin(), kKnown.end(), key) == kKnown.end())
@@ -222,6 +227,8 @@ absl::StatusOr<ModelConfig> ParseModelConfig(const std::string& text) {
     c.lambda_text_family = j.value("lambda_text_family", c.lambda_text_family);
     c.lambda_text_side = j.value("lambda_text_side", c.lambda_text_side);
     c.word_attention = j.value("word_attention", c.word_attention);
+    c.tempo_input = j.value("tempo_input", c.tempo_input);
+    c.lambda_length = j.value("lambda_length", c.lambda_length);
     c.guidance_text = j.value("guidance_text", c.guidance_text);
     c.guidance_motion = j.value("guidance_motion", c.guidance_motion);
   } catch (const json::exception& e) {

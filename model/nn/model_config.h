@@ -136,6 +136,22 @@ struct ModelConfig {
   // checkpoint without it is a valid init_from. The paper's condition carries one pooled
   // text vector, which does not keep "left" apart from "right". false = off.
   bool word_attention = false;
+  // Not in the paper (docs/model.md, "Tempo input"): the denoiser reads the
+  // tempo of the pair, log(source frames / target frames) before retiming
+  // (0 = same length), through a small MLP added to the timestep embedding.
+  // With retime_source the model otherwise cannot tell a source already
+  // played at the target's speed (a shorter target: copy it) from one that
+  // keeps its length (play more of the clip in it). The MLP's output layer
+  // starts at zero, so a checkpoint without it is a valid init_from. Needs
+  // retime_source.
+  bool tempo_input = false;
+  // Not in the paper: weight of the length loss (docs/training.md) — a linear
+  // head on the pooled text vector alone regresses log(target frames /
+  // source frames), learned on every row but the tempo edits that keep their
+  // length. With it, a request with target_frames 0 gets the length the head
+  // asks for when that differs from the source's by more than
+  // kLengthPolicyMinRatio (engine/length_policy.h). 0 = no head.
+  double lambda_length = 0.0;
   // Guidance defaults.
   double guidance_text = 2.0;
   double guidance_motion = 2.0;

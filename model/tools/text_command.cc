@@ -1,5 +1,6 @@
 #include "model/tools/text_command.h"
 
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <unordered_set>
@@ -8,6 +9,7 @@
 #include "absl/flags/flag.h"
 #include "absl/strings/str_format.h"
 #include "model/data/edits.h"
+#include "model/engine/length_policy.h"
 #include "model/motion/skeleton.h"
 #include "model/nn/checkpoint.h"
 #include "model/text/word_vectors.h"
@@ -93,6 +95,18 @@ int Similarity(const std::vector<std::string>& texts) {
     const auto pa = p.accessor<double, 2>();
     std::printf("text-side head, the side an edit changes alone:\n");
     for (size_t i = 0; i < texts.size(); ++i) std::printf("%2zu left %.2f, right %.2f\n", i + 1, pa[i][0], pa[i][1]);
+  }
+  // With the length head: the target / source frame ratio it asks for, and
+  // whether the engine's length policy acts on it (engine/length_policy.h).
+  const torch::Tensor length = ck->model->TextLengthLogRatio(*v);
+  if (length.defined()) {
+    const torch::Tensor r = length.to(torch::kFloat64).contiguous();
+    const auto ra = r.accessor<double, 1>();
+    std::printf("length head, target / source frames (the engine acts beyond x%.2f either way):\n",
+                engine::kLengthPolicyMinRatio);
+    for (size_t i = 0; i < texts.size(); ++i)
+      std::printf("%2zu x%.2f%s\n", i + 1, std::exp(ra[i]),
+                  engine::PolicyTargetFrames(ra[i], 1000, 100000) == 1000 ? " (keeps the length)" : "");
   }
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include <signal.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cstdint>
@@ -48,6 +49,13 @@ extern "C" void OnStopSignal(int sig) {
   if (g_stop_signal.load() == 0) {
     g_first_signal_ns.store(ns);
     g_stop_signal.store(sig);
+    // The request is taken: say so at once (write(2) is async-signal-safe;
+    // the step in flight may take a while on a large model).
+    static const char kTerm[] = "motionedit-train train: SIGTERM: stopping after the current step\n";
+    static const char kInt[] = "motionedit-train train: SIGINT: stopping after the current step\n";
+    const ssize_t ignored = sig == SIGINT ? write(STDERR_FILENO, kInt, sizeof(kInt) - 1)
+                                          : write(STDERR_FILENO, kTerm, sizeof(kTerm) - 1);
+    (void)ignored;
     return;
   }
   if (ns - g_first_signal_ns.load() < kRepeatWindowNs) return;
@@ -119,6 +127,7 @@ int RunTrainCommand(const std::vector<std::string>& args) {
     if (l.text_joints >= 0) extra += absl::StrFormat(" tj %.4f", l.text_joints);
     if (l.text_family >= 0) extra += absl::StrFormat(" tf %.4f", l.text_family);
     if (l.text_side >= 0) extra += absl::StrFormat(" ts %.4f", l.text_side);
+    if (l.length >= 0) extra += absl::StrFormat(" len %.4f", l.length);
     extra += absl::StrFormat(" %.1f samples/s", l.samples_per_s);
     bar.Update(l.step, total, extra);
   };

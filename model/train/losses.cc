@@ -69,6 +69,11 @@ torch::Tensor TextClassLoss(const torch::Tensor& logits, const torch::Tensor& la
   return KeptRowMean(per_row, keep.to(logits.device()) & (y >= 0));
 }
 
+torch::Tensor LengthLoss(const torch::Tensor& pred, const torch::Tensor& tempo, const torch::Tensor& keep) {
+  const torch::Tensor y = -tempo.to(pred.device(), pred.scalar_type());
+  return KeptRowMean((pred - y).pow(2), keep.to(pred.device()));
+}
+
 torch::Tensor TrajectoryLoss(const torch::Tensor& pred, const torch::Tensor& target, const torch::Tensor& mask) {
   const torch::Tensor m = mask.to(pred.device(), pred.scalar_type()).unsqueeze(-1);  // [B, N, 1]
   const torch::Tensor y = target.to(pred.device(), pred.scalar_type());

@@ -43,6 +43,10 @@ torch::Tensor TextJointLoss(const torch::Tensor& logits, const torch::Tensor& ch
 // the side; -1 = none), averaged over the rows that keep their text (keep
 // [B] bool) and have a label. 0 when none does.
 torch::Tensor TextClassLoss(const torch::Tensor& logits, const torch::Tensor& labels, const torch::Tensor& keep);
+// The length head's loss (ModelConfig::lambda_length): squared error of the
+// predicted log(target / source frames) [B] against -tempo [B] (tempo =
+// log(source / target frames), data::Batch::tempo), mean over the kept rows.
+torch::Tensor LengthLoss(const torch::Tensor& pred, const torch::Tensor& tempo, const torch::Tensor& keep);
 
 // Eq. 8: mean over the kept rows and the 126 channels of (pred - target)^2.
 // pred/target [B, 126]; keep [B] bool (undefined = all). 0 when none kept.

@@ -23,6 +23,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "model/data/edits.h"
 #include "model/data/retime_source.h"
 #include "model/diffusion/sampler.h"
 #include "model/motion/features.h"
@@ -60,6 +61,7 @@ const OptionalTerm kOptionalTerms[] = {
     {"text_joints", "text joints", &LossTerms::text_joints, &StepLog::text_joints},
     {"text_family", "text family", &LossTerms::text_family, &StepLog::text_family},
     {"text_side", "text side", &LossTerms::text_side, &StepLog::text_side},
+    {"length", "length", &LossTerms::length, &StepLog::length},
 };
 
 nlohmann::ordered_json LogToJsonObject(const StepLog& l) {
@@ -255,7 +257,8 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
   };
   // The parts a model may have that its checkpoint lacks: each starts as a
   // no-op (relative time, word attention and source input project from zero)
-  // or is a head the sampler never reads (text joints, family, side), so the
+  // (and the tempo MLP's output) or is a head the sampler never reads (text
+  // joints, family, side; the length head picks a length only), so the
   // start computes what the checkpoint computed. A part's tensors are new
   // only where the checkpoint's config is without it.
   const nn::ModelConfig &now = config_.model, &was = ck->model->config();
@@ -271,6 +274,9 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
       {now.source_input && !was.source_input, prefix("source_in.")},
       {now.source_gate && !was.source_gate, prefix("source_gate.")},
       {now.lambda_text_side > 0 && !(was.lambda_text_side > 0), prefix("text_side.")},
+      {now.tempo_input && !was.tempo_input,
+       [](const std::string& n) { return absl::StartsWith(n, "tempo_in.") || absl::StartsWith(n, "tempo_out."); }},
+      {now.lambda_length > 0 && !(was.lambda_length > 0), prefix("text_length.")},
   };
   const auto is_new_part = [&parts](const std::string& name) {
     return std::any_of(parts.begin(), parts.end(), [&name](const auto& p) { return p.first && p.second(name); });
@@ -321,8 +327,8 @@ absl::Status Trainer::InitFrom(const std::string& dir) {
               << " tensors are left behind (separator_text is off here): " << absl::StrJoin(dropped, ", ") << "\n";
   if (!added.empty())
     std::cerr << "init_from " << dir << ": " << added.size()
-              << " tensors are new (relative-time, word-attention, source-input and source-gate projections start at zero, "
-                 "the text heads as drawn): "
+              << " tensors are new (relative-time, word-attention, source-input, source-gate and tempo-output "
+                 "projections start at zero, the tempo input and the text heads as drawn): "
               << absl::StrJoin(added, ", ") << "\n";
   return absl::OkStatus();
 }
@@ -422,7 +428,11 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
   auto text = model_->EncodeTextStates(DropWords(batch.instructions, config_.word_dropout, MixSeed(step_seed, 0x770d)));
   if (!text.ok()) return text.status();
   const torch::Tensor drop_text = drops.drop_text.to(device_), drop_source = drops.drop_source.to(device_);
-  const nn::Condition cond = model_->EncodeCondition(src, smask, *text, drop_text, drop_source);
+  nn::Condition cond = model_->EncodeCondition(src, smask, *text, drop_text, drop_source);
+  const torch::Tensor tempo = batch.tempo.to(device_);
+  // tempo_input: the pair's tempo, none where the source is dropped (as in
+  // the null condition).
+  if (config_.model.tempo_input) cond.tempo = torch::where(drop_source, torch::zeros_like(tempo), tempo);
   const torch::Tensor xt = schedule_->QSample(x0, t, eps);
   const torch::Tensor pred = model_->Denoise(xt, tmask, t, cond);
   LossTerms out;
@@ -470,6 +480,16 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
     // Likewise; rows whose edit changes both sides or neither count nothing.
     out.text_side = TextClassLoss(model_->TextSideLogits(text->pooled), batch.sides, ~drop_text);
     out.total = out.total + config_.model.lambda_text_side * out.text_side;
+  }
+  if (config_.model.lambda_length > 0) {
+    // From the instruction alone; a tempo edit that keeps its length (a walk
+    // covering more ground) says nothing of the length the words ask for.
+    const torch::Tensor fam = batch.families.to(device_);
+    const int64_t faster = data::EditFamilyIndex("faster").value_or(-2), slower = data::EditFamilyIndex("slower").value_or(-2);
+    const torch::Tensor tempo_family = (fam == faster) | (fam == slower);
+    const torch::Tensor kept_length = tempo_family & (tempo.abs() < 1e-6);
+    out.length = LengthLoss(model_->TextLengthLogRatio(text->pooled), tempo, ~drop_text & ~kept_length);
+    out.total = out.total + config_.model.lambda_length * out.length;
   }
   if (config_.model.lambda_traj > 0 || config_.lambda_heading > 0 || config_.lambda_velocity > 0) {
     torch::Tensor x0_hat =

@@ -37,14 +37,14 @@ inline constexpr int kBucketWindow = 16;
 
 // The loss of one batch, with each term (undefined tensors for absent terms).
 struct LossTerms {
-  torch::Tensor total, diffusion, similarity, aux, trajectory, heading, velocity, text_joints, text_family, text_side;
+  torch::Tensor total, diffusion, similarity, aux, trajectory, heading, velocity, text_joints, text_family, text_side, length;
 };
 
 // What one logged step reports (also one JSON line of train_log.jsonl).
 struct StepLog {
   int64_t step = 0, epoch = 0;
   double loss = 0, diffusion = 0, similarity = -1, aux = -1, trajectory = -1, heading = -1, velocity = -1,
-         text_joints = -1, text_family = -1, text_side = -1;  // -1: term absent
+         text_joints = -1, text_family = -1, text_side = -1, length = -1;  // -1: term absent
   double lr = 0, samples_per_s = 0, elapsed_s = 0;
 };
 std::string StepLogToJson(const StepLog& log);
