@@ -59,12 +59,7 @@ TEST(SourceGateTest, ConfigKeyRoundTripsAndNeedsSourceInputAndX0) {
 }
 
 TEST(SourceGateTest, TheEstimateMovesByTheGateTimesTheSourceFromZero) {
-  torch::manual_seed(11);
-  auto text = std::make_shared<testing::FakeTextEncoder>();
-  auto without = *MakeEditModel(Tiny(false), text);
-  auto with = *MakeEditModel(Tiny(true), text);
-  without->eval();
-  with->eval();
+  auto [without, with] = testing::MakeModelPair(Tiny(false), Tiny(true), 11);
   testing::PerturbParameters(without, [](const std::string&) { return true; });
   EXPECT_EQ(testing::CopyIntoWithNewAtZero(without, with, "source_gate."), 2);  // its weight and bias
   torch::NoGradGuard g;

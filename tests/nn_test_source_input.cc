@@ -53,12 +53,7 @@ TEST(SourceInputTest, ConfigKeyRoundTripsNeedsRetimingAndIsAbsentWhenOff) {
 }
 
 TEST(SourceInputTest, ANewModelComputesWhatTheModelWithoutComputes) {
-  torch::manual_seed(5);
-  auto text = std::make_shared<testing::FakeTextEncoder>();
-  auto without = *MakeEditModel(Tiny(false), text);
-  auto with = *MakeEditModel(Tiny(true), text);
-  without->eval();
-  with->eval();
+  auto [without, with] = testing::MakeModelPair(Tiny(false), Tiny(true), 5);
   Perturb(without, false);
   EXPECT_EQ(testing::CopyIntoWithNewAtZero(without, with, "source_in."), 2);  // its weight and bias
   torch::NoGradGuard g;

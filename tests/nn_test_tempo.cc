@@ -60,12 +60,7 @@ TEST(TempoInputTest, ConfigKeysRoundTripAndTheInputNeedsRetimeSource) {
 }
 
 TEST(TempoInputTest, ANewTempoInputChangesNothingThenTheTempoMovesEachRow) {
-  torch::manual_seed(21);
-  auto text = std::make_shared<testing::FakeTextEncoder>();
-  auto without = *MakeEditModel(Tiny(false), text);
-  auto with = *MakeEditModel(Tiny(true), text);
-  without->eval();
-  with->eval();
+  auto [without, with] = testing::MakeModelPair(Tiny(false), Tiny(true), 21);
   testing::PerturbParameters(without, [](const std::string&) { return true; });
   const auto have = CheckpointTensors(without);
   auto into = CheckpointTensors(with);

@@ -4,12 +4,16 @@
 
 #include <torch/torch.h>
 
+#include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "gtest/gtest.h"
 #include "model/nn/checkpoint.h"
 #include "model/nn/edit_model.h"
+#include "model/nn/model_config.h"
+#include "tests/nn_test_fake_text.h"
 
 namespace motionedit::testing {
 
@@ -20,6 +24,21 @@ inline void PerturbParameters(nn::EditModel& m, const std::function<bool(const s
   torch::NoGradGuard g;
   for (auto& p : m->named_parameters())
     if (perturb(p.key())) p.value().normal_(0, 0.05);
+}
+
+// A model without a new part and one with it, over one fake text encoder,
+// both in eval mode, drawn after torch::manual_seed(seed): the pair the
+// "a new part changes nothing" tests compare.
+struct ModelPair {
+  nn::EditModel without{nullptr}, with{nullptr};
+};
+inline ModelPair MakeModelPair(const nn::ModelConfig& without, const nn::ModelConfig& with, uint64_t seed) {
+  torch::manual_seed(seed);
+  auto text = std::make_shared<FakeTextEncoder>();
+  ModelPair p{*nn::MakeEditModel(without, text), *nn::MakeEditModel(with, text)};
+  p.without->eval();
+  p.with->eval();
+  return p;
 }
 
 // An adaLN modulation or the output layer: the parameters that start at zero

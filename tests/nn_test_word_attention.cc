@@ -47,12 +47,7 @@ TEST(WordAttentionTest, ConfigKeyRoundTripsAndIsAbsentWhenOff) {
 }
 
 TEST(WordAttentionTest, ANewModelComputesWhatTheModelWithoutComputes) {
-  torch::manual_seed(5);
-  auto text = std::make_shared<testing::FakeTextEncoder>();
-  auto without = *MakeEditModel(Tiny(false), text);
-  auto with = *MakeEditModel(Tiny(true), text);
-  without->eval();
-  with->eval();
+  auto [without, with] = testing::MakeModelPair(Tiny(false), Tiny(true), 5);
   Perturb(without, false);
   const auto from = CheckpointTensors(without);
   auto to = CheckpointTensors(with);
