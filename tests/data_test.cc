@@ -349,6 +349,9 @@ TEST(RetimeSourceTest, PutsATempoEditsSourceOnTheTargetsFrames) {
   ASSERT_TRUE(RetimeSourceToTarget(same).ok());
   EXPECT_EQ(same.source.data, before);
   EXPECT_EQ(same.source_frames_before_retime, 0);
+  EXPECT_DOUBLE_EQ(TempoLogRatio(50, 30), std::log(50.0 / 30.0));
+  EXPECT_EQ(TempoLogRatio(40, 40), 0.0);
+  EXPECT_EQ(TempoLogRatio(0, 30), 0.0);
 }
 
 // The joint head's targets follow the retimed source: recomputed on the pair

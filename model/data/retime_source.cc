@@ -16,6 +16,11 @@ int RetimedSourceFrame(int k, int from, int to) {
   return std::clamp(f, 0, from - 1);
 }
 
+double TempoLogRatio(int source_frames, int target_frames) {
+  if (source_frames <= 0 || target_frames <= 0) return 0.0;
+  return std::log(static_cast<double>(source_frames) / static_cast<double>(target_frames));
+}
+
 absl::Status RetimeSourceToTarget(Triplet& t, double softdtw_gamma) {
   const int from = t.source.num_frames, to = t.target.num_frames;
   if (from == to) return absl::OkStatus();

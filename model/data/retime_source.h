@@ -16,6 +16,10 @@ namespace motionedit::data {
 // k (from - 1) / (to - 1).
 int RetimedSourceFrame(int k, int from, int to);
 
+// The tempo of a pair (ModelConfig::tempo_input): log(source frames / target
+// frames), the source's frames counted before any retiming; 0 = same length.
+double TempoLogRatio(int source_frames, int target_frames);
+
 // Retimes t.source to t.target.num_frames (motion::RetimeFeatures on the
 // default skeleton) and resamples the per-source-frame labels
 // (source_frame_changed, frame_similarity) to the new frames by

@@ -1,11 +1,11 @@
 #include "model/data/tensor_batch.h"
 
 #include <algorithm>
-#include <cmath>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_format.h"
 #include "model/data/edits.h"
+#include "model/data/retime_source.h"
 #include "model/motion/skeleton.h"
 
 namespace motionedit::data {
@@ -64,9 +64,7 @@ absl::StatusOr<Batch> Collate(const std::vector<const Triplet*>& triplets, const
   for (int64_t k = 0; k < b; ++k) {
     const Triplet& t = *triplets[k];
     const int before = t.source_frames_before_retime > 0 ? t.source_frames_before_retime : t.source.num_frames;
-    if (t.target.num_frames > 0 && before > 0)
-      batch.tempo.accessor<float, 1>()[k] =
-          static_cast<float>(std::log(static_cast<double>(before) / static_cast<double>(t.target.num_frames)));
+    batch.tempo.accessor<float, 1>()[k] = static_cast<float>(TempoLogRatio(before, t.target.num_frames));
     Fill(t.source, *options.feature_stats, k, batch.source, batch.source_mask);
     Fill(t.target, *options.feature_stats, k, batch.target, batch.target_mask);
     batch.instructions.push_back(t.info.instruction);

@@ -141,8 +141,7 @@ absl::StatusOr<int64_t> Engine::AddSlot(const EditRequest& r) {
   int64_t nt = r.target_frames > 0 ? r.target_frames : r.source.num_frames;
   // target_frames 0 and a length head: the length the instruction asks for
   // (length_policy.h); strength < 1 and locks stay on the source's frames.
-  const bool aligned = r.strength < 1 || !r.locked_joints.empty() || !r.locked_frames.empty();
-  if (r.target_frames == 0 && !aligned && checkpoint_.config.lambda_length > 0) {
+  if (r.target_frames == 0 && !NeedsSourceFrames(r) && checkpoint_.config.lambda_length > 0) {
     const double log_ratio = model->TextLengthLogRatio(text->pooled).item<double>();
     nt = PolicyTargetFrames(log_ratio, r.source.num_frames, limits_.max_frames);
   }
@@ -176,7 +175,7 @@ absl::StatusOr<int64_t> Engine::AddSlot(const EditRequest& r) {
   }
   slot->cond = model->EncodeCondition(src2, mask2, text2, drop_text, {});
   if (checkpoint_.config.tempo_input)  // both branches keep the source, so both read its tempo
-    slot->cond.tempo = torch::full({2}, std::log(static_cast<double>(r.source.num_frames) / static_cast<double>(nt)),
+    slot->cond.tempo = torch::full({2}, data::TempoLogRatio(r.source.num_frames, static_cast<int>(nt)),
                                    torch::TensorOptions().dtype(torch::kFloat).device(device_));
   if (workers_) {
     // CPU chunks: the m and tm rows, padded once, as the chunks take them every step.

@@ -14,6 +14,10 @@ absl::Status Invalid(const std::string& msg) { return absl::InvalidArgumentError
 
 }  // namespace
 
+bool NeedsSourceFrames(const EditRequest& r) {
+  return r.strength < 1 || !r.locked_joints.empty() || !r.locked_frames.empty();
+}
+
 absl::Status ValidateRequest(const EditRequest& r, const Limits& limits) {
   if (absl::Status s = motion::ValidateFeatures(r.source); !s.ok()) return Invalid(absl::StrFormat("source: %s", s.message()));
   if (std::abs(r.source.fps - kModelFps) > 1e-6)
@@ -46,8 +50,7 @@ absl::Status ValidateRequest(const EditRequest& r, const Limits& limits) {
     return Invalid(absl::StrFormat("output_fps %g is out of range [0, 1000] (0 = the source's)", r.output_fps));
   if (r.output_frames < 0 || r.output_frames > 100000)
     return Invalid(absl::StrFormat("output frames %d are out of range [0, 100000]", r.output_frames));
-  const bool aligned = r.strength < 1 || !r.locked_joints.empty() || !r.locked_frames.empty();
-  if (aligned && r.target_frames != 0 && r.target_frames != r.source.num_frames)
+  if (NeedsSourceFrames(r) && r.target_frames != 0 && r.target_frames != r.source.num_frames)
     return Invalid("controls: strength < 1 and locks need target_frames equal to the source's frames (or 0)");
   for (int j : r.locked_joints)
     if (j < 0 || j >= motion::kNumJoints)

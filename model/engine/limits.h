@@ -22,6 +22,10 @@ struct Limits {
   int max_instruction_bytes = 512;
 };
 
+// Whether the request's controls need the edit on the source's frames:
+// strength < 1 (SDEdit starts from the noised source) or locks.
+bool NeedsSourceFrames(const EditRequest& request);
+
 // OK, or InvalidArgument naming the field and the allowed range.
 absl::Status ValidateRequest(const EditRequest& request, const Limits& limits);
 

@@ -485,7 +485,8 @@ absl::StatusOr<LossTerms> Trainer::ComputeLoss(const data::Batch& batch, uint64_
     // From the instruction alone; a tempo edit that keeps its length (a walk
     // covering more ground) says nothing of the length the words ask for.
     const torch::Tensor fam = batch.families.to(device_);
-    const int64_t faster = data::EditFamilyIndex("faster").value_or(-2), slower = data::EditFamilyIndex("slower").value_or(-2);
+    static const int64_t faster = data::EditFamilyIndex("faster").value_or(-2),
+                         slower = data::EditFamilyIndex("slower").value_or(-2);
     const torch::Tensor tempo_family = (fam == faster) | (fam == slower);
     const torch::Tensor kept_length = tempo_family & (tempo.abs() < 1e-6);
     out.length = LengthLoss(model_->TextLengthLogRatio(text->pooled), tempo, ~drop_text & ~kept_length);
